@@ -1,0 +1,37 @@
+# gpsplace — guided policy search for object placement, with an allocation-free runtime.
+#
+# Two CMake builds share this file:
+#   * the host build (default): runtime library for the host, simulator, trainer, CLI, tests;
+#     it also drives the firmware build below as an external project when the
+#     arm-none-eabi toolchain is installed, so that ctest can run the target tests in QEMU.
+#   * the firmware build: configured with toolchain/arm-none-eabi-cortex-m4f.cmake; only the
+#     runtime and the firmware images for firmware/targets/<board>/.
+cmake_minimum_required(VERSION 3.20)
+project(gpsplace VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# The runtime must produce the same float bits on every target: no FMA contraction anywhere.
+set(GPSPLACE_RUNTIME_FLAGS -Wall -Wextra -Werror -ffp-contract=off -fno-exceptions -fno-rtti)
+
+if(CMAKE_CROSSCOMPILING)
+  add_subdirectory(firmware)
+  return()
+endif()
+
+option(GPSPLACE_SANITIZE "Build the host with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(GPSPLACE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+enable_testing()
+add_subdirectory(firmware)
+add_subdirectory(sim)
+add_subdirectory(host)
+add_subdirectory(tests)

@@ -1,0 +1,43 @@
+// `gpsplace` — one program, one subcommand per task (train, eval, inspect, sim, render, hil, ...).
+#include <cstdio>
+#include <cstring>
+
+#include "commands.hpp"
+
+namespace gpsplace::cli {
+// Subcommands are declared here and defined in cmd_<name>.cpp.
+}  // namespace gpsplace::cli
+
+namespace {
+
+using gpsplace::cli::Command;
+
+// Add a subcommand: declare its run function above and list it here.
+constexpr Command kCommands[] = {
+    {"version", "print the program and blob-format versions", nullptr},
+};
+
+void print_usage(std::FILE* out) {
+  std::fprintf(out, "usage: gpsplace <command> [options]\n\ncommands:\n");
+  for (const Command& c : kCommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+  std::fprintf(out, "\nRun 'gpsplace <command> --help' for the options of one command.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    print_usage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  if (std::strcmp(argv[1], "version") == 0 || std::strcmp(argv[1], "--version") == 0) {
+    std::printf("gpsplace 0.1.0\n");
+    return 0;
+  }
+  for (const Command& c : kCommands) {
+    if (c.run != nullptr && std::strcmp(argv[1], c.name) == 0) return c.run(argc - 1, argv + 1);
+  }
+  std::fprintf(stderr, "gpsplace: unknown command '%s'\n\n", argv[1]);
+  print_usage(stderr);
+  return 2;
+}

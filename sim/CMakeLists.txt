@@ -1,0 +1,1 @@
+# ODE simulation of a URDF arm: world, servo, tasks, camera.
