@@ -1,0 +1,106 @@
+// Int8 CNN kernels (cnn_kernels.hpp). Integer sums are exact, so their order is free; the inner
+// loops are contiguous int8 dot products (HWC activations, OHWI / output-major weights), the
+// shape the Cortex-M4 runs with SXTB16 + SMLAD and a host compiler vectorises. The section
+// validator bounds every accumulator inside int32 (so no partial sum overflows either).
+#include "gpsplace/cnn_fixed_point.hpp"
+#include "gpsplace/cnn_kernels.hpp"
+
+namespace gpsplace {
+namespace {
+
+inline int8_t requantise(int32_t acc, uint32_t channel, const CnnRequantisation& rq) {
+  int32_t q = rq.output_zero_point + cnn_rescale(acc, rq.multiplier[channel], rq.shift[channel]);
+  if (q < rq.activation_min) q = rq.activation_min;
+  if (q > 127) q = 127;
+  return static_cast<int8_t>(q);
+}
+
+// sum_k w[k] * (x[k] - zero_point) over n contiguous elements.
+inline int32_t dot_offset_s8(const int8_t* x, const int8_t* w, uint32_t n, int32_t zero_point) {
+  int32_t sum = 0;
+  for (uint32_t k = 0; k < n; ++k) {
+    sum += static_cast<int32_t>(w[k]) * (static_cast<int32_t>(x[k]) - zero_point);
+  }
+  return sum;
+}
+
+inline int32_t dot_s8(const int8_t* x, const int8_t* w, uint32_t n) {
+  int32_t sum = 0;
+  for (uint32_t k = 0; k < n; ++k) sum += static_cast<int32_t>(w[k]) * static_cast<int32_t>(x[k]);
+  return sum;
+}
+
+}  // namespace
+
+void cnn_conv3x3_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t in_channels,
+                    int32_t input_zero_point, const int8_t* weights_ohwi, const int32_t* bias,
+                    uint32_t out_channels, const CnnRequantisation& requant, int8_t* out) {
+  const uint32_t kernel_row = 3 * in_channels;   // weights of one ky row, per output channel
+  const uint32_t kernel = 3 * kernel_row;        // weights per output channel
+  for (uint32_t y = 0; y < height; ++y) {
+    const uint32_t ky0 = y == 0 ? 1 : 0;
+    const uint32_t ky1 = y + 1 == height ? 2 : 3;
+    for (uint32_t x = 0; x < width; ++x) {
+      const uint32_t kx0 = x == 0 ? 1 : 0;
+      const uint32_t kx1 = x + 1 == width ? 2 : 3;
+      const uint32_t run = (kx1 - kx0) * in_channels;  // contiguous bytes per kernel row
+      int8_t* dst = out + (y * width + x) * out_channels;
+      for (uint32_t o = 0; o < out_channels; ++o) {
+        const int8_t* wo = weights_ohwi + o * kernel;
+        int32_t acc = bias[o];
+        for (uint32_t ky = ky0; ky < ky1; ++ky) {
+          const int8_t* px = in + ((y + ky - 1) * width + (x + kx0 - 1)) * in_channels;
+          acc += dot_offset_s8(px, wo + ky * kernel_row + kx0 * in_channels, run,
+                               input_zero_point);
+        }
+        dst[o] = requantise(acc, o, requant);
+      }
+    }
+  }
+}
+
+void cnn_maxpool2x2_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t channels,
+                       int8_t* out) {
+  const uint32_t out_h = height / 2;
+  const uint32_t out_w = width / 2;
+  const uint32_t row = width * channels;
+  for (uint32_t y = 0; y < out_h; ++y) {
+    const int8_t* r0 = in + (2 * y) * row;
+    const int8_t* r1 = r0 + row;
+    int8_t* dst = out + y * out_w * channels;
+    for (uint32_t x = 0; x < out_w; ++x) {
+      const int8_t* a = r0 + 2 * x * channels;
+      const int8_t* b = r1 + 2 * x * channels;
+      for (uint32_t c = 0; c < channels; ++c) {
+        const int8_t m0 = a[c] > a[c + channels] ? a[c] : a[c + channels];
+        const int8_t m1 = b[c] > b[c + channels] ? b[c] : b[c + channels];
+        dst[x * channels + c] = m0 > m1 ? m0 : m1;
+      }
+    }
+  }
+}
+
+void cnn_fully_connected_s8(const int8_t* in, uint32_t n_in, const int8_t* weights_oi,
+                            const int32_t* bias, uint32_t n_out, const CnnRequantisation& requant,
+                            int8_t* out) {
+  for (uint32_t o = 0; o < n_out; ++o) {
+    const int32_t acc = bias[o] + dot_s8(in, weights_oi + static_cast<size_t>(o) * n_in, n_in);
+    out[o] = requantise(acc, o, requant);
+  }
+}
+
+void cnn_fully_connected_s8_dequantise(const int8_t* in, uint32_t n_in, const int8_t* weights_oi,
+                                       const int32_t* bias, uint32_t n_out,
+                                       const float* output_scale, float* out) {
+  for (uint32_t o = 0; o < n_out; ++o) {
+    const int32_t acc = bias[o] + dot_s8(in, weights_oi + static_cast<size_t>(o) * n_in, n_in);
+    out[o] = output_scale[o] * static_cast<float>(acc);
+  }
+}
+
+void cnn_relu_s8(int8_t* x, uint32_t count, int32_t zero_point) {
+  const int8_t z = static_cast<int8_t>(zero_point);
+  for (uint32_t i = 0; i < count; ++i) x[i] = x[i] > z ? x[i] : z;
+}
+
+}  // namespace gpsplace

@@ -1,0 +1,66 @@
+#pragma once
+// The CNN policy's kernels, float32 and int8, on HWC activations (cnn_section.hpp gives the
+// layouts). No checks: callers (cnn_infer, tests) pass consistent sizes. Outputs never alias
+// inputs.
+#include <stddef.h>
+#include <stdint.h>
+
+namespace gpsplace {
+
+// ---- float32 ----
+
+// 3x3 convolution, stride 1, "same" zero padding: out[y][x][o] = bias[o] +
+// sum_{ky,kx,i} w[ky][kx][i][o] * in[y+ky-1][x+kx-1][i], terms added in (ky, kx, i) order;
+// ReLU applied when `relu`. in: h x w x cin, weights HWIO, out: h x w x cout.
+void cnn_conv3x3_f32(const float* in, uint32_t height, uint32_t width, uint32_t in_channels,
+                     const float* weights_hwio, const float* bias, uint32_t out_channels,
+                     bool relu, float* out);
+
+// 2x2 max-pool, stride 2, floor: in h x w x c, out (h/2) x (w/2) x c.
+void cnn_maxpool2x2_f32(const float* in, uint32_t height, uint32_t width, uint32_t channels,
+                        float* out);
+
+// Fully connected: out[o] = bias[o] + sum_i w[i][o] * in[i], terms in i order (zero inputs
+// skipped: they add nothing); ReLU when `relu`. weights input-major [n_in][n_out].
+void cnn_fully_connected_f32(const float* in, uint32_t n_in, const float* weights_io,
+                             const float* bias, uint32_t n_out, bool relu, float* out);
+
+// x = max(x, 0) in place.
+void cnn_relu_f32(float* x, uint32_t count);
+
+// ---- int8 ----
+
+// Requantisation of one layer's outputs: q = clamp(zero_point + rescale(acc, M[c], shift[c]),
+// activation_min, 127) (cnn_fixed_point.hpp).
+struct CnnRequantisation {
+  const int32_t* multiplier;  // [n_out]
+  const int32_t* shift;       // [n_out]
+  int32_t output_zero_point;
+  int32_t activation_min;     // output_zero_point with a fused ReLU, else -128
+};
+
+// 3x3 conv, same padding: acc = bias[o] + sum w[o][ky][kx][i] * (in[..] - input_zero_point)
+// over the taps inside the image (padding is the real value 0, i.e. q = input_zero_point).
+void cnn_conv3x3_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t in_channels,
+                    int32_t input_zero_point, const int8_t* weights_ohwi, const int32_t* bias,
+                    uint32_t out_channels, const CnnRequantisation& requant, int8_t* out);
+
+// 2x2 max-pool on int8 (same scale in and out: the max commutes with the affine map).
+void cnn_maxpool2x2_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t channels,
+                       int8_t* out);
+
+// Fully connected, requantised: acc = bias[o] + sum_i w[o][i] * in[i] (input zero point folded
+// into the bias). weights output-major [n_out][n_in].
+void cnn_fully_connected_s8(const int8_t* in, uint32_t n_in, const int8_t* weights_oi,
+                            const int32_t* bias, uint32_t n_out, const CnnRequantisation& requant,
+                            int8_t* out);
+
+// Fully connected to float: out[o] = output_scale[o] * (bias[o] + sum_i w[o][i] * in[i]).
+void cnn_fully_connected_s8_dequantise(const int8_t* in, uint32_t n_in, const int8_t* weights_oi,
+                                       const int32_t* bias, uint32_t n_out,
+                                       const float* output_scale, float* out);
+
+// x = max(x, zero_point) in place: ReLU in the quantised domain.
+void cnn_relu_s8(int8_t* x, uint32_t count, int32_t zero_point);
+
+}  // namespace gpsplace

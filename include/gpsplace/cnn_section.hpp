@@ -1,0 +1,210 @@
+#pragma once
+// Payload layout of the two CNN sections of the parameter blob (blob.hpp reserves their type
+// ids): kSectionCnnPolicy and kSectionObservationNormalisation. Same conventions as blob.hpp:
+// little-endian, a 16-byte header of four u32 first, every array starting at a multiple of
+// 16 bytes from the start of the payload, zero padding between arrays, weights read in place.
+//
+// ---- kSectionCnnPolicy ------------------------------------------------------------------
+//   offset  field
+//   0       u32 numeric_format   kCnnFormatFloat32 (1) or kCnnFormatInt8 (2)
+//   4       u32 image_height     H, pixels
+//   8       u32 image_width      W, pixels
+//   12      u32 image_channels   C (3 for RGB)
+//   16      u32 conv1_channels   C1
+//   20      u32 conv2_channels   C2
+//   24      u32 pool_after_conv2 0 (Table I) or 1 (section IV.A.3 variant)
+//   28      u32 fc1_outputs      F1; 0 = no FC1 (Fig. 3 variant: features feed FC2 directly)
+//   32      u32 joint_dim        J (12: joint angles and velocities)
+//   36      u32 fc2_outputs      F2
+//   40      u32 action_dim       A (6 joint increments, rad)
+//   44      u32 reserved         0
+//   48      arrays (below)
+//
+// Network (Table I): image u8 HxWxC -> normalise -> Conv1 3x3 same +ReLU (H x W x C1)
+//   -> max-pool 2x2 (H1 = H/2, W1 = W/2) -> Conv2 3x3 same +ReLU (H1 x W1 x C2)
+//   -> [max-pool 2x2] (Hf x Wf x C2) -> flatten (N = Hf*Wf*C2) -> [FC1 +ReLU (F1)]
+//   -> concat [features, normalised joints] (Ncat = (F1 ? F1 : N) + J) -> FC2 +ReLU (F2)
+//   -> FC3 (A). Pooling floors odd sizes (as PyTorch's max_pool2d).
+//
+// Activation layout: HWC (channel fastest) everywhere; the flattened feature index is
+// (h*Wf + w)*C2 + c (the exporter permutes PyTorch's channel-major FC1 columns to match).
+// HWC is chosen for the int8 kernels: one 3x3 kernel row of a conv output is kw*Cin
+// consecutive bytes in both the input and the OHWI weights, a contiguous int8 dot product
+// that the Cortex-M4 executes with SXTB16 + SMLAD (two MACs per cycle); CHW would split it
+// into 3-element runs.
+//
+// Float32 arrays (kCnnFormatFloat32), in this order:
+//   conv1 weights [3][3][C][C1] (HWIO), conv1 bias [C1]
+//   conv2 weights [3][3][C1][C2] (HWIO), conv2 bias [C2]
+//   if F1 > 0: fc1 weights [N][F1] (input-major), fc1 bias [F1]
+//   fc2 weights [Ncat][F2] (input-major), fc2 bias [F2]
+//   fc3 weights [F2][A] (input-major), fc3 bias [A]
+//   Float weights are output-channel fastest: the float kernels then accumulate all outputs
+//   of a pixel in lanes (vectorisable without reassociating any sum), so every target adds the
+//   terms of each output in the same order and produces the same bits.
+//
+// Int8 arrays (kCnnFormatInt8), in this order:
+//   tensor quantisation table: kCnnQuantTensorCount entries {f32 scale, i32 zero_point}:
+//     input (normalised image), conv1 output, conv2 output (after ReLU and pooling),
+//     concat (FC2 input; FC1 writes straight into it), fc2 output. real = scale*(q - zero_point).
+//     Without FC1 the conv2 output entry must equal the concat entry.
+//   per conv layer (conv1, conv2): weights i8 [Cout][3][3][Cin] (OHWI), bias i32 [Cout],
+//     multiplier i32 [Cout], shift i32 [Cout]
+//   per requantised FC layer (fc1 if F1 > 0, fc2): weights i8 [Nout][Nin] (output-major),
+//     bias i32 [Nout], multiplier i32 [Nout], shift i32 [Nout]
+//   fc3: weights i8 [A][F2], bias i32 [A], output_scale f32 [A]
+//   Weights: symmetric per output channel, in [-127, 127], real w = s_w[c] * q.
+//   Conv biases: round(b / (s_in * s_w[c])); the kernel accumulates bias + sum w*(x - z_in)
+//     (padding taps contribute 0: the padded real value 0 is x = z_in).
+//   FC biases have the input zero point folded in: round(b / (s_in s_w[c])) - z_in * sum w,
+//     so the FC kernels accumulate bias + sum w*x (pure int8 x int8 dot products).
+//   Requantisation (cnn_fixed_point.hpp): q_out = clamp(z_out + rescale(acc, M[c], shift[c]),
+//     lo, 127) with M[c] * 2^(shift[c] - 31) = s_in * s_w[c] / s_out, M in [2^30, 2^31 - 1],
+//     shift in [kCnnMinShift, kCnnMaxShift] (multipliers < 1 only). lo = z_out where a ReLU
+//     follows (conv1, conv2, fc1, fc2), -128 otherwise.
+//   fc3 output (the action, rad): output_scale[c] * acc with output_scale = s_in * s_w[c].
+//
+// ---- kSectionObservationNormalisation -----------------------------------------------------
+//   0  u32 joint_dim J     4  u32 image_channels C     8, 12  u32 reserved 0
+//   16 arrays: joint_mean [J], joint_std [J] (rad, rad/s), image_mean [C], image_std [C]
+//      (units of the pixel scaled to [0, 1]; a global normalisation repeats one value).
+//   The network input is x = (u8 / 255 - image_mean[c]) / image_std[c] per pixel and
+//   (j - joint_mean[k]) / joint_std[k] per joint value; std > 0.
+#include <stddef.h>
+#include <stdint.h>
+
+namespace gpsplace {
+
+constexpr uint32_t kCnnFormatFloat32 = 1;
+constexpr uint32_t kCnnFormatInt8 = 2;
+
+constexpr uint32_t kCnnSectionHeaderBytes = 48;   // header + architecture words
+constexpr uint32_t kCnnArrayAlignment = 16;
+constexpr uint32_t kCnnNormalisationHeaderBytes = 16;
+
+// Maxima checked by the validator (every loop bound and every size product then fits u32).
+constexpr uint32_t kCnnMaxImageSide = 1024;
+constexpr uint32_t kCnnMaxImageChannels = 4;
+constexpr uint32_t kCnnMaxConvChannels = 64;
+constexpr uint32_t kCnnMaxFcOutputs = 1024;
+constexpr uint32_t kCnnMaxJointDim = 64;
+constexpr uint32_t kCnnMaxActionDim = 16;
+
+constexpr int32_t kCnnMinShift = -31;
+constexpr int32_t kCnnMaxShift = 0;
+constexpr int32_t kCnnMinMultiplier = 1 << 30;
+
+// Quantised tensors of the int8 format, in table order.
+enum CnnQuantTensor : uint32_t {
+  kCnnQuantInput = 0,
+  kCnnQuantConv1Out = 1,
+  kCnnQuantConv2Out = 2,
+  kCnnQuantConcat = 3,
+  kCnnQuantFc2Out = 4,
+  kCnnQuantTensorCount = 5
+};
+constexpr uint32_t kCnnQuantEntryBytes = 8;
+
+// Byte offsets of the header words.
+namespace cnn_header_offset {
+constexpr uint32_t kNumericFormat = 0;
+constexpr uint32_t kImageHeight = 4;
+constexpr uint32_t kImageWidth = 8;
+constexpr uint32_t kImageChannels = 12;
+constexpr uint32_t kConv1Channels = 16;
+constexpr uint32_t kConv2Channels = 20;
+constexpr uint32_t kPoolAfterConv2 = 24;
+constexpr uint32_t kFc1Outputs = 28;
+constexpr uint32_t kJointDim = 32;
+constexpr uint32_t kFc2Outputs = 36;
+constexpr uint32_t kActionDim = 40;
+constexpr uint32_t kReserved = 44;
+}  // namespace cnn_header_offset
+
+// Bytes an array of `bytes` occupies, padded to kCnnArrayAlignment (64-bit: never overflows for
+// dimensions below the maxima).
+constexpr uint64_t cnn_padded_bytes(uint64_t bytes) {
+  return (bytes + kCnnArrayAlignment - 1) / kCnnArrayAlignment * kCnnArrayAlignment;
+}
+
+// The architecture words of a CNN section, and the sizes derived from them.
+struct CnnDims {
+  uint32_t image_height;
+  uint32_t image_width;
+  uint32_t image_channels;
+  uint32_t conv1_channels;
+  uint32_t conv2_channels;
+  uint32_t pool_after_conv2;
+  uint32_t fc1_outputs;
+  uint32_t joint_dim;
+  uint32_t fc2_outputs;
+  uint32_t action_dim;
+};
+
+// Spatial size after Conv1 + pool (Conv2 keeps it), and of the flattened feature map.
+constexpr uint32_t cnn_pool1_height(const CnnDims& d) { return d.image_height / 2; }
+constexpr uint32_t cnn_pool1_width(const CnnDims& d) { return d.image_width / 2; }
+constexpr uint32_t cnn_feature_height(const CnnDims& d) {
+  return d.pool_after_conv2 ? cnn_pool1_height(d) / 2 : cnn_pool1_height(d);
+}
+constexpr uint32_t cnn_feature_width(const CnnDims& d) {
+  return d.pool_after_conv2 ? cnn_pool1_width(d) / 2 : cnn_pool1_width(d);
+}
+constexpr uint32_t cnn_flat_features(const CnnDims& d) {
+  return cnn_feature_height(d) * cnn_feature_width(d) * d.conv2_channels;
+}
+constexpr uint32_t cnn_concat_inputs(const CnnDims& d) {
+  return (d.fc1_outputs ? d.fc1_outputs : cnn_flat_features(d)) + d.joint_dim;
+}
+
+// Weight counts of the five layers (FC1 is 0 when absent).
+constexpr uint64_t cnn_conv1_weight_count(const CnnDims& d) {
+  return 9ull * d.image_channels * d.conv1_channels;
+}
+constexpr uint64_t cnn_conv2_weight_count(const CnnDims& d) {
+  return 9ull * d.conv1_channels * d.conv2_channels;
+}
+constexpr uint64_t cnn_fc1_weight_count(const CnnDims& d) {
+  return static_cast<uint64_t>(cnn_flat_features(d)) * d.fc1_outputs;
+}
+constexpr uint64_t cnn_fc2_weight_count(const CnnDims& d) {
+  return static_cast<uint64_t>(cnn_concat_inputs(d)) * d.fc2_outputs;
+}
+constexpr uint64_t cnn_fc3_weight_count(const CnnDims& d) {
+  return static_cast<uint64_t>(d.fc2_outputs) * d.action_dim;
+}
+
+// Total payload bytes of a float32 section with these dims.
+constexpr uint64_t cnn_float_section_bytes(const CnnDims& d) {
+  return kCnnSectionHeaderBytes + cnn_padded_bytes(4 * cnn_conv1_weight_count(d)) +
+         cnn_padded_bytes(4ull * d.conv1_channels) + cnn_padded_bytes(4 * cnn_conv2_weight_count(d)) +
+         cnn_padded_bytes(4ull * d.conv2_channels) +
+         (d.fc1_outputs ? cnn_padded_bytes(4 * cnn_fc1_weight_count(d)) +
+                              cnn_padded_bytes(4ull * d.fc1_outputs)
+                        : 0) +
+         cnn_padded_bytes(4 * cnn_fc2_weight_count(d)) + cnn_padded_bytes(4ull * d.fc2_outputs) +
+         cnn_padded_bytes(4 * cnn_fc3_weight_count(d)) + cnn_padded_bytes(4ull * d.action_dim);
+}
+
+// Bytes of one requantised int8 layer: weights, bias, multiplier, shift.
+constexpr uint64_t cnn_int8_layer_bytes(uint64_t weights, uint32_t outputs) {
+  return cnn_padded_bytes(weights) + 3 * cnn_padded_bytes(4ull * outputs);
+}
+
+// Total payload bytes of an int8 section with these dims.
+constexpr uint64_t cnn_int8_section_bytes(const CnnDims& d) {
+  return kCnnSectionHeaderBytes + cnn_padded_bytes(kCnnQuantTensorCount * kCnnQuantEntryBytes) +
+         cnn_int8_layer_bytes(cnn_conv1_weight_count(d), d.conv1_channels) +
+         cnn_int8_layer_bytes(cnn_conv2_weight_count(d), d.conv2_channels) +
+         (d.fc1_outputs ? cnn_int8_layer_bytes(cnn_fc1_weight_count(d), d.fc1_outputs) : 0) +
+         cnn_int8_layer_bytes(cnn_fc2_weight_count(d), d.fc2_outputs) +
+         cnn_padded_bytes(cnn_fc3_weight_count(d)) + 2 * cnn_padded_bytes(4ull * d.action_dim);
+}
+
+// Total payload bytes of an observation-normalisation section.
+constexpr uint64_t cnn_normalisation_section_bytes(uint32_t joint_dim, uint32_t image_channels) {
+  return kCnnNormalisationHeaderBytes + 2 * cnn_padded_bytes(4ull * joint_dim) +
+         2 * cnn_padded_bytes(4ull * image_channels);
+}
+
+}  // namespace gpsplace
