@@ -4,8 +4,8 @@
 //   rescale(acc, M, shift) = RoundingDivideByPOT(SaturatingRoundingDoublingHighMul(acc, M), -shift)
 // which computes acc * M * 2^(shift - 31) with
 //   * SaturatingRoundingDoublingHighMul: (acc * M + 2^30) / 2^31 for acc*M >= 0 and
-//     (acc * M + 1 - 2^30) / 2^31 otherwise, the division truncating toward zero, i.e. the high
-//     32 bits of 2*acc*M rounded to nearest, ties away from zero;
+//     (acc * M + 1 - 2^30) / 2^31 otherwise, the division truncating toward zero, i.e.
+//     acc * M / 2^31 rounded to nearest with ties toward +infinity (floor(v + 1/2));
 //   * RoundingDivideByPOT: x / 2^e rounded to nearest, ties away from zero.
 // The multiplier M is in [2^30, 2^31 - 1] and shift in [-31, 0] (real multipliers < 1), checked
 // once by the section validator. Signed right shifts are arithmetic (GCC and Clang on every

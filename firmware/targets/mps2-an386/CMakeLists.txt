@@ -1,0 +1,29 @@
+# Images for QEMU's mps2-an386 (Cortex-M4F). Built only in the firmware (cross) build.
+#   gpsplace_replay.elf        golden replay of a blob + replay input loaded by -device loader
+#   gpsplace_target_tests.elf  the portable runtime test suite (tests/runtime/portable)
+#   gpsplace_bench.elf         instruction counts per TVLG step (run with -icount shift=0)
+set(board_dir ${CMAKE_CURRENT_SOURCE_DIR})
+set(tests_dir ${PROJECT_SOURCE_DIR}/tests/runtime)
+
+add_library(gpsplace_board_mps2_an386 OBJECT startup.cpp semihosting.cpp console.cpp)
+target_compile_options(gpsplace_board_mps2_an386 PRIVATE ${GPSPLACE_RUNTIME_FLAGS})
+target_include_directories(gpsplace_board_mps2_an386 PUBLIC ${board_dir} ${PROJECT_SOURCE_DIR}/include)
+
+function(gpsplace_add_image name)
+  add_executable(${name} ${ARGN} $<TARGET_OBJECTS:gpsplace_board_mps2_an386>)
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf" RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  target_include_directories(${name} PRIVATE ${board_dir})
+  target_compile_options(${name} PRIVATE ${GPSPLACE_RUNTIME_FLAGS})
+  target_link_libraries(${name} PRIVATE gpsplace_runtime)
+  target_link_options(${name} PRIVATE -T${board_dir}/mps2-an386.ld -Wl,-Map=${CMAKE_BINARY_DIR}/bin/${name}.map)
+  set_target_properties(${name} PROPERTIES LINK_DEPENDS ${board_dir}/mps2-an386.ld)
+  add_custom_command(TARGET ${name} POST_BUILD
+    COMMAND ${GPSPLACE_ARM_SIZE} $<TARGET_FILE:${name}> > ${CMAKE_BINARY_DIR}/bin/${name}.size.txt
+    VERBATIM)
+endfunction()
+
+gpsplace_add_image(gpsplace_replay replay_main.cpp)
+
+file(GLOB portable_sources CONFIGURE_DEPENDS ${tests_dir}/portable/*.cpp)
+gpsplace_add_image(gpsplace_target_tests ${tests_dir}/target/test_main.cpp ${portable_sources})
+target_include_directories(gpsplace_target_tests PRIVATE ${tests_dir})
