@@ -1,0 +1,42 @@
+#pragma once
+// The CNN policy's architecture (paper Table I) as a config: defaults are Table I; the
+// section IV.A.3 variant adds a max-pool after Conv2 and uses FC1 = 15; fc1_outputs = 0 is the
+// Fig. 3 variant without FC1 (flattened conv features feed FC2 directly).
+#include <cstdint>
+
+#include "gpsplace/cnn_section.hpp"
+
+namespace gpsplace::cnn {
+
+struct CnnArchitecture {
+  uint32_t image_height = 200;  // pixels
+  uint32_t image_width = 200;
+  uint32_t image_channels = 3;  // RGB
+  uint32_t conv1_channels = 12;
+  uint32_t conv2_channels = 10;
+  bool pool_after_conv2 = false;
+  uint32_t fc1_outputs = 26;  // 0: no FC1
+  uint32_t joint_dim = 12;    // joint angles (6) and velocities (6)
+  uint32_t fc2_outputs = 20;
+  uint32_t action_dim = 6;    // joint increments, rad
+
+  static CnnArchitecture table_i() { return CnnArchitecture{}; }
+  static CnnArchitecture section_iv_a3() {
+    CnnArchitecture a;
+    a.pool_after_conv2 = true;
+    a.fc1_outputs = 15;
+    return a;
+  }
+
+  // The section's dimension words (cnn_section.hpp) and the sizes derived from them.
+  CnnDims dims() const {
+    return CnnDims{image_height,   image_width, image_channels, conv1_channels,
+                   conv2_channels, pool_after_conv2 ? 1u : 0u, fc1_outputs, joint_dim,
+                   fc2_outputs,    action_dim};
+  }
+  uint32_t flat_features() const { return cnn_flat_features(dims()); }
+  uint32_t concat_inputs() const { return cnn_concat_inputs(dims()); }
+  uint32_t image_bytes() const { return image_height * image_width * image_channels; }
+};
+
+}  // namespace gpsplace::cnn

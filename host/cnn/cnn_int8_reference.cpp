@@ -1,0 +1,153 @@
+// Integer reference forward pass (cnn_int8_reference.hpp).
+#include "cnn/cnn_int8_reference.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gpsplace::cnn {
+namespace {
+
+int8_t saturate_int8(int64_t v, int32_t lo) {
+  return static_cast<int8_t>(std::clamp<int64_t>(v, lo, 127));
+}
+
+// q = clamp(round_half_away(x / scale) + zero_point, -128, 127); NaN -> -128.
+int8_t quantise_value(float x, const TensorQuantisation& q) {
+  const float t = x / q.scale;
+  if (std::isnan(t)) return -128;
+  const float r = std::round(std::clamp(t, -1.0e6f, 1.0e6f));  // ties away from zero
+  return saturate_int8(static_cast<int64_t>(r) + q.zero_point, -128);
+}
+
+std::vector<int8_t> conv3x3(const std::vector<int8_t>& in, uint32_t cin, uint32_t h, uint32_t w,
+                            int32_t z_in, const Int8Layer& layer, uint32_t cout,
+                            const TensorQuantisation& out_q) {
+  std::vector<int8_t> out(static_cast<size_t>(cout) * h * w);
+  for (uint32_t o = 0; o < cout; ++o) {
+    for (uint32_t y = 0; y < h; ++y) {
+      for (uint32_t x = 0; x < w; ++x) {
+        int64_t acc = layer.bias[o];
+        for (uint32_t i = 0; i < cin; ++i) {
+          for (int ky = 0; ky < 3; ++ky) {
+            for (int kx = 0; kx < 3; ++kx) {
+              const int yy = static_cast<int>(y) + ky - 1, xx = static_cast<int>(x) + kx - 1;
+              // Padding holds the real value 0, i.e. q = z_in: it contributes w * 0.
+              if (yy < 0 || xx < 0 || yy >= static_cast<int>(h) || xx >= static_cast<int>(w)) {
+                continue;
+              }
+              acc += static_cast<int64_t>(layer.weight[((o * cin + i) * 3 + ky) * 3 + kx]) *
+                     (in[(i * h + yy) * w + xx] - z_in);
+            }
+          }
+        }
+        const int32_t r = reference_rescale(static_cast<int32_t>(acc), layer.multiplier[o],
+                                            layer.shift[o]);
+        out[(o * h + y) * w + x] = saturate_int8(int64_t{out_q.zero_point} + r, out_q.zero_point);
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<int8_t> maxpool2x2(const std::vector<int8_t>& in, uint32_t c, uint32_t h, uint32_t w) {
+  const uint32_t oh = h / 2, ow = w / 2;
+  std::vector<int8_t> out(static_cast<size_t>(c) * oh * ow);
+  for (uint32_t k = 0; k < c; ++k) {
+    for (uint32_t y = 0; y < oh; ++y) {
+      for (uint32_t x = 0; x < ow; ++x) {
+        const int8_t* p = &in[(k * h + 2 * y) * w + 2 * x];
+        out[(k * oh + y) * ow + x] = std::max({p[0], p[1], p[w], p[w + 1]});
+      }
+    }
+  }
+  return out;
+}
+
+// acc[o] = bias[o] + sum_i w[o][i] (x[i] - z_in), exact in 64 bits.
+std::vector<int64_t> linear_acc(const std::vector<int8_t>& in, int32_t z_in,
+                                const Int8Layer& layer) {
+  const size_t n_out = layer.bias.size(), n_in = in.size();
+  std::vector<int64_t> acc(n_out);
+  for (size_t o = 0; o < n_out; ++o) {
+    int64_t a = layer.bias[o];
+    for (size_t i = 0; i < n_in; ++i) a += int64_t{layer.weight[o * n_in + i]} * (in[i] - z_in);
+    acc[o] = a;
+  }
+  return acc;
+}
+
+std::vector<int8_t> linear_requantised(const std::vector<int8_t>& in, int32_t z_in,
+                                       const Int8Layer& layer, const TensorQuantisation& out_q) {
+  const std::vector<int64_t> acc = linear_acc(in, z_in, layer);
+  std::vector<int8_t> out(acc.size());
+  for (size_t o = 0; o < acc.size(); ++o) {
+    const int32_t r = reference_rescale(static_cast<int32_t>(acc[o]), layer.multiplier[o],
+                                        layer.shift[o]);
+    out[o] = saturate_int8(int64_t{out_q.zero_point} + r, out_q.zero_point);  // ReLU: lo = z
+  }
+  return out;
+}
+
+}  // namespace
+
+int32_t reference_rescale(int32_t acc, int32_t multiplier, int32_t shift) {
+  // Step 1: floor(acc * M / 2^31 + 1/2), saturating the single overflow case.
+  const int64_t product = int64_t{acc} * multiplier;
+  int64_t high = product + (int64_t{1} << 30);
+  high = high >= 0 ? high / (int64_t{1} << 31)
+                   : -((-high + (int64_t{1} << 31) - 1) / (int64_t{1} << 31));  // floor
+  if (high > INT32_MAX) high = INT32_MAX;
+  // Step 2: divide by 2^e, rounding half away from zero.
+  const int32_t e = -shift;
+  if (e == 0) return static_cast<int32_t>(high);
+  const int64_t magnitude = high < 0 ? -high : high;
+  const int64_t rounded = (magnitude + (int64_t{1} << (e - 1))) >> e;
+  return static_cast<int32_t>(high < 0 ? -rounded : rounded);
+}
+
+CnnInt8Activations cnn_int8_reference(const CnnInt8Model& model,
+                                      const ObservationNormalisation& n, const uint8_t* image,
+                                      const float* joint_info) {
+  const CnnArchitecture& a = model.architecture;
+  const TensorQuantisation* t = model.tensors;
+  const uint32_t H = a.image_height, W = a.image_width, C = a.image_channels;
+  CnnInt8Activations act;
+  act.input.resize(static_cast<size_t>(C) * H * W);
+  for (uint32_t y = 0; y < H; ++y) {
+    for (uint32_t x = 0; x < W; ++x) {
+      for (uint32_t c = 0; c < C; ++c) {
+        const float v = static_cast<float>(image[(y * W + x) * C + c]) / 255.0f;
+        act.input[(c * H + y) * W + x] =
+            quantise_value((v - n.image_mean[c]) / n.image_std[c], t[kCnnQuantInput]);
+      }
+    }
+  }
+  act.conv1 = conv3x3(act.input, C, H, W, t[kCnnQuantInput].zero_point, model.conv1,
+                      a.conv1_channels, t[kCnnQuantConv1Out]);
+  act.pool1 = maxpool2x2(act.conv1, a.conv1_channels, H, W);
+  const uint32_t H1 = H / 2, W1 = W / 2;
+  act.conv2 = conv3x3(act.pool1, a.conv1_channels, H1, W1, t[kCnnQuantConv1Out].zero_point,
+                      model.conv2, a.conv2_channels, t[kCnnQuantConv2Out]);
+  act.features =
+      a.pool_after_conv2 ? maxpool2x2(act.conv2, a.conv2_channels, H1, W1) : act.conv2;
+  if (a.fc1_outputs > 0) {
+    act.concat = linear_requantised(act.features, t[kCnnQuantConv2Out].zero_point, model.fc1,
+                                    t[kCnnQuantConcat]);
+  } else {
+    act.concat = act.features;  // conv2's output tensor is the concat tensor
+  }
+  for (uint32_t k = 0; k < a.joint_dim; ++k) {
+    const float x = (joint_info[k] - n.joint_mean[k]) / n.joint_std[k];
+    act.concat.push_back(quantise_value(x, t[kCnnQuantConcat]));
+  }
+  act.fc2 = linear_requantised(act.concat, t[kCnnQuantConcat].zero_point, model.fc2,
+                               t[kCnnQuantFc2Out]);
+  const std::vector<int64_t> acc = linear_acc(act.fc2, t[kCnnQuantFc2Out].zero_point, model.fc3);
+  act.action.resize(acc.size());
+  for (size_t o = 0; o < acc.size(); ++o) {
+    act.action[o] = model.fc3.output_scale[o] * static_cast<float>(static_cast<int32_t>(acc[o]));
+  }
+  return act;
+}
+
+}  // namespace gpsplace::cnn

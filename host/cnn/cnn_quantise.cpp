@@ -1,0 +1,199 @@
+// Post-training quantisation of the CNN policy (cnn_quantise.hpp).
+#include "cnn/cnn_quantise.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cnn/cnn_float_reference.hpp"
+
+namespace gpsplace::cnn {
+namespace {
+
+struct Range {
+  float lo = std::numeric_limits<float>::infinity();
+  float hi = -std::numeric_limits<float>::infinity();
+  void add(const std::vector<float>& v) {
+    for (float x : v) {
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+  }
+  void add(const Range& r) {
+    lo = std::min(lo, r.lo);
+    hi = std::max(hi, r.hi);
+  }
+};
+
+// Multipliers must stay below 1 after float rounding of the stored scales: keep this margin.
+constexpr double kMultiplierMargin = 1.0001;
+
+// Per-output-channel symmetric weights: s_w[c] = max|w_c| / 127 (0 for an all-zero row, fixed
+// up by finish_layer once the output scale is known).
+Int8Layer quantise_weights(const std::vector<float>& w, size_t n_out) {
+  Int8Layer layer;
+  const size_t row = w.size() / n_out;
+  layer.weight.resize(w.size());
+  layer.weight_scale.resize(n_out);
+  for (size_t o = 0; o < n_out; ++o) {
+    float max_abs = 0.0f;
+    for (size_t k = 0; k < row; ++k) max_abs = std::max(max_abs, std::fabs(w[o * row + k]));
+    const float s = max_abs / 127.0f;
+    layer.weight_scale[o] = s;
+    for (size_t k = 0; k < row; ++k) {
+      const double q = s > 0.0f ? std::round(static_cast<double>(w[o * row + k]) / s) : 0.0;
+      layer.weight[o * row + k] = static_cast<int8_t>(std::clamp(q, -127.0, 127.0));
+    }
+  }
+  return layer;
+}
+
+float max_weight_scale(const Int8Layer& layer) {
+  return *std::max_element(layer.weight_scale.begin(), layer.weight_scale.end());
+}
+
+// Biases at scale s_in * s_w[c] and, when s_out > 0, the requantisation multipliers.
+bool finish_layer(Int8Layer* layer, const std::vector<float>& bias, float s_in, float s_out,
+                  const char* name, std::string* error) {
+  const size_t n_out = bias.size();
+  layer->bias.resize(n_out);
+  for (size_t o = 0; o < n_out; ++o) {
+    float& s_w = layer->weight_scale[o];
+    if (s_w == 0.0f) {
+      s_w = s_out > 0.0f ? std::min(1.0f / 127.0f, 0.5f * s_out / s_in) : 1.0f / 127.0f;
+    }
+    const double b = std::round(static_cast<double>(bias[o]) /
+                                (static_cast<double>(s_in) * static_cast<double>(s_w)));
+    if (!(std::fabs(b) < 2147483647.0)) {
+      *error = std::string(name) + ": bias does not fit int32 at scale s_in*s_w";
+      return false;
+    }
+    layer->bias[o] = static_cast<int32_t>(b);
+  }
+  if (s_out <= 0.0f) return true;
+  layer->multiplier.resize(n_out);
+  layer->shift.resize(n_out);
+  for (size_t o = 0; o < n_out; ++o) {
+    const double m = static_cast<double>(s_in) * layer->weight_scale[o] / s_out;
+    if (!quantise_multiplier(m, &layer->multiplier[o], &layer->shift[o])) {
+      *error = std::string(name) + ": requantisation multiplier out of (2^-32, 1)";
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+TensorQuantisation tensor_quantisation_from_range(float lo, float hi, float min_scale) {
+  lo = std::min(lo, 0.0f);
+  hi = std::max(hi, 0.0f);
+  double scale = (static_cast<double>(hi) - lo) / 255.0;
+  if (scale < min_scale) scale = min_scale;
+  if (!(scale > 0.0)) scale = 1.0 / 255.0;  // an all-zero tensor
+  TensorQuantisation q;
+  q.scale = static_cast<float>(scale);
+  const double z = std::round(-128.0 - lo / static_cast<double>(q.scale));
+  q.zero_point = static_cast<int32_t>(std::clamp(z, -128.0, 127.0));
+  return q;
+}
+
+bool quantise_multiplier(double m, int32_t* multiplier, int32_t* shift) {
+  if (!(m > 0.0 && m < 1.0)) return false;
+  int exponent = 0;
+  const double fraction = std::frexp(m, &exponent);  // m = fraction * 2^exponent, [0.5, 1)
+  int64_t q = std::llround(fraction * 2147483648.0);
+  if (q == (int64_t{1} << 31)) {
+    q >>= 1;
+    ++exponent;
+  }
+  if (exponent > 0 || exponent < kCnnMinShift) return false;
+  *multiplier = static_cast<int32_t>(q);
+  *shift = exponent;
+  return true;
+}
+
+bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation& normalisation,
+                  const uint8_t* images, const float* joint_info, size_t count,
+                  CnnInt8Model* out, std::string* error) {
+  if (count == 0) {
+    *error = "calibration set is empty";
+    return false;
+  }
+  const CnnArchitecture& a = weights.architecture;
+  Range input, conv1, conv2, fc1, joints, fc2;
+  for (size_t s = 0; s < count; ++s) {
+    const CnnFloatActivations act = cnn_float_reference(
+        weights, normalisation, images + s * a.image_bytes(), joint_info + s * a.joint_dim);
+    input.add(act.input);
+    conv1.add(act.conv1);
+    conv2.add(act.conv2);
+    fc1.add(act.fc1);
+    joints.add(act.joints);
+    fc2.add(act.fc2);
+  }
+
+  CnnInt8Model m;
+  m.architecture = a;
+  TensorQuantisation* t = m.tensors;
+  t[kCnnQuantInput] = tensor_quantisation_from_range(input.lo, input.hi, 0.0f);
+
+  m.conv1 = quantise_weights(weights.conv1_weight, a.conv1_channels);
+  const float s_in = t[kCnnQuantInput].scale;
+  t[kCnnQuantConv1Out] = tensor_quantisation_from_range(
+      conv1.lo, conv1.hi, static_cast<float>(s_in * max_weight_scale(m.conv1) * kMultiplierMargin));
+  if (!finish_layer(&m.conv1, weights.conv1_bias, s_in, t[kCnnQuantConv1Out].scale, "conv1",
+                    error)) {
+    return false;
+  }
+
+  m.conv2 = quantise_weights(weights.conv2_weight, a.conv2_channels);
+  const float s_c1 = t[kCnnQuantConv1Out].scale;
+  const float conv2_min_scale =
+      static_cast<float>(s_c1 * max_weight_scale(m.conv2) * kMultiplierMargin);
+  if (a.fc1_outputs > 0) {
+    t[kCnnQuantConv2Out] = tensor_quantisation_from_range(conv2.lo, conv2.hi, conv2_min_scale);
+  } else {
+    Range concat = conv2;
+    concat.add(joints);
+    t[kCnnQuantConv2Out] = tensor_quantisation_from_range(concat.lo, concat.hi, conv2_min_scale);
+    t[kCnnQuantConcat] = t[kCnnQuantConv2Out];
+  }
+  if (!finish_layer(&m.conv2, weights.conv2_bias, s_c1, t[kCnnQuantConv2Out].scale, "conv2",
+                    error)) {
+    return false;
+  }
+
+  if (a.fc1_outputs > 0) {
+    m.fc1 = quantise_weights(weights.fc1_weight, a.fc1_outputs);
+    const float s_c2 = t[kCnnQuantConv2Out].scale;
+    Range concat = fc1;
+    concat.add(joints);
+    t[kCnnQuantConcat] = tensor_quantisation_from_range(
+        concat.lo, concat.hi,
+        static_cast<float>(s_c2 * max_weight_scale(m.fc1) * kMultiplierMargin));
+    if (!finish_layer(&m.fc1, weights.fc1_bias, s_c2, t[kCnnQuantConcat].scale, "fc1", error)) {
+      return false;
+    }
+  }
+
+  m.fc2 = quantise_weights(weights.fc2_weight, a.fc2_outputs);
+  const float s_cat = t[kCnnQuantConcat].scale;
+  t[kCnnQuantFc2Out] = tensor_quantisation_from_range(
+      fc2.lo, fc2.hi, static_cast<float>(s_cat * max_weight_scale(m.fc2) * kMultiplierMargin));
+  if (!finish_layer(&m.fc2, weights.fc2_bias, s_cat, t[kCnnQuantFc2Out].scale, "fc2", error)) {
+    return false;
+  }
+
+  m.fc3 = quantise_weights(weights.fc3_weight, a.action_dim);
+  const float s_f2 = t[kCnnQuantFc2Out].scale;
+  if (!finish_layer(&m.fc3, weights.fc3_bias, s_f2, 0.0f, "fc3", error)) return false;
+  m.fc3.output_scale.resize(a.action_dim);
+  for (size_t o = 0; o < a.action_dim; ++o) {
+    m.fc3.output_scale[o] = static_cast<float>(static_cast<double>(s_f2) * m.fc3.weight_scale[o]);
+  }
+  *out = std::move(m);
+  return true;
+}
+
+}  // namespace gpsplace::cnn

@@ -1,0 +1,33 @@
+#pragma once
+// Post-training quantisation of the CNN policy (scheme in cnn_int8_model.hpp), calibrated on a
+// set of sampled observations: the float reference (cnn_float_reference.hpp) runs on each and
+// the min/max of every quantised tensor sets its scale and zero point. Two adjustments, both
+// so that the runtime needs only one requantisation form:
+//   * an output scale is raised if needed so that every multiplier s_in s_w[c] / s_out < 1;
+//   * FC1 writes straight into the concat (FC2 input) tensor, whose range covers both the FC1
+//     outputs and the normalised joint info; without FC1, conv2's output tensor is the concat.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "cnn/cnn_float_weights.hpp"
+#include "cnn/cnn_int8_model.hpp"
+#include "cnn/observation_normalisation.hpp"
+
+namespace gpsplace::cnn {
+
+// images: count x H x W x C bytes, joint_info: count x J. Returns false with a message when the
+// model cannot be represented (count == 0, a bias or multiplier outside its integer range).
+bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation& normalisation,
+                  const uint8_t* images, const float* joint_info, size_t count,
+                  CnnInt8Model* out, std::string* error);
+
+// Quantisation parameters of a real range [lo, hi] (widened to contain 0; scale at least
+// min_scale): scale = (hi - lo) / 255, zero_point = round(-128 - lo / scale) in [-128, 127].
+TensorQuantisation tensor_quantisation_from_range(float lo, float hi, float min_scale);
+
+// m in (0, 1) as multiplier * 2^(shift - 31), multiplier in [2^30, 2^31). False if m is not
+// in (2^-32, 1).
+bool quantise_multiplier(double m, int32_t* multiplier, int32_t* shift);
+
+}  // namespace gpsplace::cnn

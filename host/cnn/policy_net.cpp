@@ -1,0 +1,175 @@
+// The libtorch CNN policy (policy_net.hpp, torch_policy_module.hpp).
+#include "cnn/policy_net.hpp"
+
+#include <cstring>
+
+#include "cnn/torch_policy_module.hpp"
+
+namespace gpsplace::cnn {
+
+TorchPolicyModuleImpl::TorchPolicyModuleImpl(const CnnArchitecture& architecture)
+    : arch(architecture) {
+  using torch::nn::Conv2dOptions;
+  conv1 = register_module(
+      "conv1", torch::nn::Conv2d(Conv2dOptions(arch.image_channels, arch.conv1_channels, 3)
+                                     .stride(1)
+                                     .padding(1)));
+  conv2 = register_module(
+      "conv2", torch::nn::Conv2d(Conv2dOptions(arch.conv1_channels, arch.conv2_channels, 3)
+                                     .stride(1)
+                                     .padding(1)));
+  if (arch.fc1_outputs > 0) {
+    fc1 = register_module("fc1", torch::nn::Linear(arch.flat_features(), arch.fc1_outputs));
+  }
+  fc2 = register_module("fc2", torch::nn::Linear(arch.concat_inputs(), arch.fc2_outputs));
+  fc3 = register_module("fc3", torch::nn::Linear(arch.fc2_outputs, arch.action_dim));
+  const int64_t C = arch.image_channels, J = arch.joint_dim;
+  image_mean = register_buffer("image_mean", torch::zeros({1, C, 1, 1}));
+  image_std = register_buffer("image_std", torch::ones({1, C, 1, 1}));
+  joint_mean = register_buffer("joint_mean", torch::zeros({1, J}));
+  joint_std = register_buffer("joint_std", torch::ones({1, J}));
+}
+
+torch::Tensor TorchPolicyModuleImpl::forward(const torch::Tensor& images_u8,
+                                             const torch::Tensor& joints) {
+  // [B, H, W, C] bytes -> [B, C, H, W] floats in [0, 1], normalised.
+  torch::Tensor x = images_u8.permute({0, 3, 1, 2}).to(torch::kFloat32).div(255.0f);
+  x = (x - image_mean) / image_std;
+  x = torch::relu(conv1->forward(x));
+  x = torch::max_pool2d(x, 2);
+  x = torch::relu(conv2->forward(x));
+  if (arch.pool_after_conv2) x = torch::max_pool2d(x, 2);
+  x = x.flatten(1);  // channel-major (c, h, w)
+  if (arch.fc1_outputs > 0) x = torch::relu(fc1->forward(x));
+  const torch::Tensor j = (joints - joint_mean) / joint_std;
+  x = torch::cat({x, j}, 1);
+  x = torch::relu(fc2->forward(x));
+  return fc3->forward(x);
+}
+
+void TorchPolicyModuleImpl::set_normalisation(const ObservationNormalisation& n) {
+  torch::NoGradGuard no_grad;
+  const int64_t C = arch.image_channels, J = arch.joint_dim;
+  image_mean.copy_(torch::tensor(n.image_mean).reshape({1, C, 1, 1}));
+  image_std.copy_(torch::tensor(n.image_std).reshape({1, C, 1, 1}));
+  joint_mean.copy_(torch::tensor(n.joint_mean).reshape({1, J}));
+  joint_std.copy_(torch::tensor(n.joint_std).reshape({1, J}));
+}
+
+std::vector<torch::Tensor> TorchPolicyModuleImpl::regularised_weights() const {
+  std::vector<torch::Tensor> w{conv1->weight, conv2->weight, fc2->weight, fc3->weight};
+  if (fc1) w.push_back(fc1->weight);
+  return w;
+}
+
+torch::Tensor image_tensor(const CnnArchitecture& arch, const uint8_t* images, size_t count) {
+  return torch::from_blob(const_cast<uint8_t*>(images),
+                          {static_cast<int64_t>(count), arch.image_height, arch.image_width,
+                           arch.image_channels},
+                          torch::kUInt8);
+}
+
+torch::Tensor joint_tensor(const CnnArchitecture& arch, const float* joint_info, size_t count) {
+  return torch::from_blob(const_cast<float*>(joint_info),
+                          {static_cast<int64_t>(count), arch.joint_dim}, torch::kFloat32);
+}
+
+namespace {
+
+std::vector<float> to_vector(const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().contiguous().to(torch::kFloat32);
+  return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+}
+
+bool copy_into(torch::Tensor& dst, const std::vector<float>& src) {
+  if (static_cast<int64_t>(src.size()) != dst.numel()) return false;
+  torch::NoGradGuard no_grad;
+  dst.copy_(torch::from_blob(const_cast<float*>(src.data()), dst.sizes(), torch::kFloat32));
+  return true;
+}
+
+}  // namespace
+
+CnnPolicyNet::CnnPolicyNet(const CnnArchitecture& architecture, uint64_t seed) {
+  at::set_num_threads(1);
+  torch::manual_seed(seed);
+  impl_ = std::make_unique<Impl>(architecture);
+  impl_->normalisation = identity_normalisation(architecture);
+}
+
+CnnPolicyNet::~CnnPolicyNet() = default;
+CnnPolicyNet::CnnPolicyNet(CnnPolicyNet&&) noexcept = default;
+CnnPolicyNet& CnnPolicyNet::operator=(CnnPolicyNet&&) noexcept = default;
+
+const CnnArchitecture& CnnPolicyNet::architecture() const { return impl_->module->arch; }
+
+void CnnPolicyNet::set_normalisation(const ObservationNormalisation& normalisation) {
+  impl_->normalisation = normalisation;
+  impl_->module->set_normalisation(normalisation);
+}
+
+const ObservationNormalisation& CnnPolicyNet::normalisation() const {
+  return impl_->normalisation;
+}
+
+CnnFloatWeights CnnPolicyNet::weights() const {
+  const TorchPolicyModuleImpl& m = *impl_->module;
+  CnnFloatWeights w;
+  w.architecture = m.arch;
+  w.conv1_weight = to_vector(m.conv1->weight);
+  w.conv1_bias = to_vector(m.conv1->bias);
+  w.conv2_weight = to_vector(m.conv2->weight);
+  w.conv2_bias = to_vector(m.conv2->bias);
+  if (m.fc1) {
+    w.fc1_weight = to_vector(m.fc1->weight);
+    w.fc1_bias = to_vector(m.fc1->bias);
+  }
+  w.fc2_weight = to_vector(m.fc2->weight);
+  w.fc2_bias = to_vector(m.fc2->bias);
+  w.fc3_weight = to_vector(m.fc3->weight);
+  w.fc3_bias = to_vector(m.fc3->bias);
+  return w;
+}
+
+bool CnnPolicyNet::set_weights(const CnnFloatWeights& w) {
+  TorchPolicyModuleImpl& m = *impl_->module;
+  const auto n = [](const torch::Tensor& t) { return static_cast<size_t>(t.numel()); };
+  bool sizes_ok = w.conv1_weight.size() == n(m.conv1->weight) &&
+                  w.conv1_bias.size() == n(m.conv1->bias) &&
+                  w.conv2_weight.size() == n(m.conv2->weight) &&
+                  w.conv2_bias.size() == n(m.conv2->bias) &&
+                  w.fc2_weight.size() == n(m.fc2->weight) &&
+                  w.fc2_bias.size() == n(m.fc2->bias) &&
+                  w.fc3_weight.size() == n(m.fc3->weight) && w.fc3_bias.size() == n(m.fc3->bias);
+  if (m.fc1) {
+    sizes_ok = sizes_ok && w.fc1_weight.size() == n(m.fc1->weight) &&
+               w.fc1_bias.size() == n(m.fc1->bias);
+  } else {
+    sizes_ok = sizes_ok && w.fc1_weight.empty() && w.fc1_bias.empty();
+  }
+  if (!sizes_ok) return false;
+  copy_into(m.conv1->weight, w.conv1_weight);
+  copy_into(m.conv1->bias, w.conv1_bias);
+  copy_into(m.conv2->weight, w.conv2_weight);
+  copy_into(m.conv2->bias, w.conv2_bias);
+  if (m.fc1) {
+    copy_into(m.fc1->weight, w.fc1_weight);
+    copy_into(m.fc1->bias, w.fc1_bias);
+  }
+  copy_into(m.fc2->weight, w.fc2_weight);
+  copy_into(m.fc2->bias, w.fc2_bias);
+  copy_into(m.fc3->weight, w.fc3_weight);
+  copy_into(m.fc3->bias, w.fc3_bias);
+  return true;
+}
+
+std::vector<float> CnnPolicyNet::forward(const uint8_t* images, const float* joint_info,
+                                         size_t count) const {
+  torch::NoGradGuard no_grad;
+  const CnnArchitecture& arch = architecture();
+  const torch::Tensor out = impl_->module->forward(image_tensor(arch, images, count),
+                                                   joint_tensor(arch, joint_info, count));
+  return to_vector(out);
+}
+
+}  // namespace gpsplace::cnn

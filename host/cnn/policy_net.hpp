@@ -1,0 +1,49 @@
+#pragma once
+// The CNN policy network (paper section III, Table I) in libtorch, behind a plain C++ interface
+// (host arrays in and out) so that callers never include libtorch:
+//   u8 image HxWxC -> /255, normalise -> Conv1 3x3 same (C1) + ReLU -> max-pool 2x2
+//   -> Conv2 3x3 same (C2) + ReLU -> [max-pool 2x2] -> flatten (channel-major)
+//   -> [FC1 (F1) + ReLU] -> concat normalised joint info (J) -> FC2 (F2) + ReLU -> FC3 (A).
+// libtorch runs single-threaded (at::set_num_threads(1)) so results are reproducible.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "cnn/cnn_architecture.hpp"
+#include "cnn/cnn_float_weights.hpp"
+#include "cnn/observation_normalisation.hpp"
+
+namespace gpsplace::cnn {
+
+class CnnPolicyNet {
+ public:
+  // Weights initialised by libtorch's defaults after torch::manual_seed(seed); identity
+  // normalisation until set_normalisation.
+  CnnPolicyNet(const CnnArchitecture& architecture, uint64_t seed);
+  ~CnnPolicyNet();
+  CnnPolicyNet(CnnPolicyNet&&) noexcept;
+  CnnPolicyNet& operator=(CnnPolicyNet&&) noexcept;
+
+  const CnnArchitecture& architecture() const;
+
+  void set_normalisation(const ObservationNormalisation& normalisation);
+  const ObservationNormalisation& normalisation() const;
+
+  CnnFloatWeights weights() const;
+  // Sizes must match the architecture (returns false otherwise, weights unchanged).
+  bool set_weights(const CnnFloatWeights& weights);
+
+  // Mean actions (rad) for `count` samples: images count x H x W x C bytes (HWC),
+  // joint_info count x J. Returns count x A values, row-major.
+  std::vector<float> forward(const uint8_t* images, const float* joint_info, size_t count) const;
+
+  struct Impl;  // libtorch state (torch_policy_module.hpp)
+  Impl& impl() { return *impl_; }
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gpsplace::cnn

@@ -1,0 +1,159 @@
+// Supervised CNN policy training, eq. 11 (policy_trainer.hpp).
+#include "cnn/policy_trainer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "cnn/torch_policy_module.hpp"
+
+namespace gpsplace::cnn {
+
+const char* policy_train_status_name(PolicyTrainStatus status) {
+  switch (status) {
+    case PolicyTrainStatus::kOk: return "kOk";
+    case PolicyTrainStatus::kEmptySet: return "kEmptySet";
+    case PolicyTrainStatus::kSizeMismatch: return "kSizeMismatch";
+    case PolicyTrainStatus::kNonFiniteLoss: return "kNonFiniteLoss";
+  }
+  return "kUnknownPolicyTrainStatus";
+}
+
+struct PolicyTrainer::Optimiser {
+  Optimiser(TorchPolicyModule& module, double lr)
+      : adam(module->parameters(), torch::optim::AdamOptions(lr)) {}
+  torch::optim::Adam adam;
+};
+
+namespace {
+
+bool sizes_match(const CnnArchitecture& arch, const PolicyTrainingSet& s) {
+  const size_t dU = arch.action_dim;
+  return s.images.size() == s.count * arch.image_bytes() &&
+         s.joint_info.size() == s.count * arch.joint_dim &&
+         s.target_action.size() == s.count * dU && s.precision.size() == s.count * dU * dU;
+}
+
+// Eq. 11 on the samples `index` (all of them when empty).
+torch::Tensor eq11_loss(TorchPolicyModule& module, const PolicyTrainingSet& s,
+                        const std::vector<int64_t>& index, double weight_decay) {
+  const CnnArchitecture& arch = module->arch;
+  const int64_t dU = arch.action_dim;
+  torch::Tensor images = image_tensor(arch, s.images.data(), s.count);
+  torch::Tensor joints = joint_tensor(arch, s.joint_info.data(), s.count);
+  torch::Tensor target = torch::from_blob(const_cast<float*>(s.target_action.data()),
+                                          {static_cast<int64_t>(s.count), dU}, torch::kFloat32);
+  torch::Tensor precision =
+      torch::from_blob(const_cast<float*>(s.precision.data()),
+                       {static_cast<int64_t>(s.count), dU, dU}, torch::kFloat32);
+  if (!index.empty()) {
+    const torch::Tensor idx = torch::tensor(index, torch::kInt64);
+    images = images.index_select(0, idx);
+    joints = joints.index_select(0, idx);
+    target = target.index_select(0, idx);
+    precision = precision.index_select(0, idx);
+  }
+  const torch::Tensor mean_action = module->forward(images, joints);
+  const torch::Tensor d = (target - mean_action).unsqueeze(2);               // [B, dU, 1]
+  const torch::Tensor quad = d.transpose(1, 2).bmm(precision.bmm(d)).view({-1});  // d^T Q d
+  torch::Tensor loss = 0.5 * quad.mean();
+  for (const torch::Tensor& w : module->regularised_weights()) {
+    loss = loss + weight_decay * w.pow(2).sum();
+  }
+  return loss;
+}
+
+bool all_finite(TorchPolicyModule& module) {
+  for (const torch::Tensor& p : module->parameters()) {
+    if (!torch::isfinite(p).all().item<bool>()) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+PolicyTrainer::PolicyTrainer(CnnPolicyNet* net, const PolicyTrainerConfig& config)
+    : net_(net), config_(config), rng_(config.seed) {
+  optimiser_ = std::make_unique<Optimiser>(net_->impl().module, config_.learning_rate);
+}
+
+PolicyTrainer::~PolicyTrainer() = default;
+
+PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set) {
+  PolicyTrainReport report;
+  TorchPolicyModule& module = net_->impl().module;
+  if (set.count == 0) {
+    report.status = PolicyTrainStatus::kEmptySet;
+    return report;
+  }
+  if (!sizes_match(module->arch, set)) {
+    report.status = PolicyTrainStatus::kSizeMismatch;
+    return report;
+  }
+  at::set_num_threads(1);
+  const CnnFloatWeights before = net_->weights();
+  const size_t batch = std::max<size_t>(1, std::min(config_.batch_size, set.count));
+  std::vector<int64_t> order(set.count);
+  std::iota(order.begin(), order.end(), int64_t{0});
+  size_t cursor = set.count;  // forces a shuffle on the first step
+  std::vector<int64_t> index(batch);
+  for (size_t it = 0; it < config_.iterations; ++it) {
+    for (size_t b = 0; b < batch; ++b) {
+      if (cursor == set.count) {
+        std::shuffle(order.begin(), order.end(), rng_);
+        cursor = 0;
+      }
+      index[b] = order[cursor++];
+    }
+    optimiser_->adam.zero_grad();
+    torch::Tensor loss = eq11_loss(module, set, index, config_.weight_decay);
+    const double value = loss.item<double>();
+    if (!std::isfinite(value)) {
+      report.status = PolicyTrainStatus::kNonFiniteLoss;
+      break;
+    }
+    loss.backward();
+    optimiser_->adam.step();
+    if (!all_finite(module)) {
+      report.status = PolicyTrainStatus::kNonFiniteLoss;
+      break;
+    }
+    if (it == 0) report.first_loss = value;
+    report.last_loss = value;
+    ++report.iterations;
+  }
+  if (report.status != PolicyTrainStatus::kOk) {
+    net_->set_weights(before);
+    optimiser_ = std::make_unique<Optimiser>(module, config_.learning_rate);
+    report.iterations = 0;
+  }
+  return report;
+}
+
+double PolicyTrainer::loss(const PolicyTrainingSet& set) const {
+  TorchPolicyModule& module = net_->impl().module;
+  if (set.count == 0 || !sizes_match(module->arch, set)) return std::nan("");
+  torch::NoGradGuard no_grad;
+  return eq11_loss(module, set, {}, config_.weight_decay).item<double>();
+}
+
+bool policy_covariance_from_precisions(const float* precision, size_t count, size_t action_dim,
+                                       Eigen::MatrixXd* covariance) {
+  if (count == 0 || precision == nullptr || covariance == nullptr) return false;
+  const size_t n = action_dim;
+  Eigen::MatrixXd mean = Eigen::MatrixXd::Zero(n, n);
+  for (size_t s = 0; s < count; ++s) {
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t j = 0; j < n; ++j) mean(i, j) += precision[(s * n + i) * n + j];
+    }
+  }
+  mean /= static_cast<double>(count);
+  mean = 0.5 * (mean + mean.transpose());  // symmetrise float round-off
+  const Eigen::LLT<Eigen::MatrixXd> llt(mean);
+  if (llt.info() != Eigen::Success || !mean.allFinite()) return false;
+  Eigen::MatrixXd inv = llt.solve(Eigen::MatrixXd::Identity(n, n));
+  *covariance = 0.5 * (inv + inv.transpose());
+  return true;
+}
+
+}  // namespace gpsplace::cnn

@@ -1,0 +1,80 @@
+#pragma once
+// Supervised training of the CNN policy on the controllers' action distributions (paper
+// section III.C, eq. 11): minimise over the network weights
+//   L = 1/B sum_i 1/2 (mu_p,i - mu_pi(o_i))^T Quu_i (mu_p,i - mu_pi(o_i)) + lambda * sum_W ||W||^2
+// with lambda = 0.005 on the conv and linear weights only (not the biases: a bias shifts an
+// output, it does not add capacity, and penalising it would bias the mean action), by Adam on
+// minibatches. Data arrive as plain host arrays; no libtorch in this header.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "cnn/policy_net.hpp"
+
+namespace gpsplace::cnn {
+
+// One training set: `count` samples (the controllers' time steps).
+struct PolicyTrainingSet {
+  size_t count = 0;
+  std::vector<uint8_t> images;        // count x H x W x C (HWC bytes)
+  std::vector<float> joint_info;      // count x J
+  std::vector<float> target_action;   // count x dU: mu_p, the controller's mean action (rad)
+  std::vector<float> precision;       // count x dU x dU: Quu, row-major, symmetric PSD
+};
+
+struct PolicyTrainerConfig {
+  double learning_rate = 1e-3;  // Adam
+  double weight_decay = 0.005;  // lambda of eq. 11
+  size_t batch_size = 25;       // samples per Adam step (capped at the set size)
+  size_t iterations = 100;      // Adam steps per train() call
+  uint64_t seed = 1;            // minibatch order
+};
+
+enum class PolicyTrainStatus {
+  kOk,
+  kEmptySet,
+  kSizeMismatch,     // array sizes disagree with count and the architecture
+  kNonFiniteLoss,    // NaN/Inf loss or weights: the weights before the call are restored
+};
+const char* policy_train_status_name(PolicyTrainStatus status);
+
+struct PolicyTrainReport {
+  PolicyTrainStatus status = PolicyTrainStatus::kOk;
+  size_t iterations = 0;     // Adam steps taken (and kept)
+  double first_loss = 0.0;   // minibatch loss of the first step
+  double last_loss = 0.0;    // minibatch loss of the last step
+};
+
+class PolicyTrainer {
+ public:
+  // `net` must outlive the trainer. The Adam state persists across train() calls.
+  PolicyTrainer(CnnPolicyNet* net, const PolicyTrainerConfig& config);
+  ~PolicyTrainer();
+
+  // config.iterations Adam steps on minibatches drawn without replacement (reshuffled each
+  // epoch). On a non-finite loss or weight the network is restored to its state at the call
+  // and the Adam moments are reset.
+  PolicyTrainReport train(const PolicyTrainingSet& set);
+
+  // Full-set loss L (eq. 11 with the weight term), no update. NaN on a size mismatch.
+  double loss(const PolicyTrainingSet& set) const;
+
+ private:
+  struct Optimiser;
+  CnnPolicyNet* net_;
+  PolicyTrainerConfig config_;
+  std::mt19937_64 rng_;
+  std::unique_ptr<Optimiser> optimiser_;
+};
+
+// The policy covariance of BADMM's policy step: the inverse of the mean precision,
+// Sigma_pi = (1/N sum_i Quu_i)^-1. precision: count x dU x dU row-major. Returns false (and
+// leaves *covariance unchanged) if count == 0 or the mean is not positive definite.
+bool policy_covariance_from_precisions(const float* precision, size_t count, size_t action_dim,
+                                       Eigen::MatrixXd* covariance);
+
+}  // namespace gpsplace::cnn

@@ -1,0 +1,43 @@
+#pragma once
+// Internal to host/cnn (policy_net.cpp, policy_trainer.cpp): the libtorch module behind
+// CnnPolicyNet. The only header that includes libtorch; never include it from a public header.
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "cnn/cnn_architecture.hpp"
+#include "cnn/observation_normalisation.hpp"
+#include "cnn/policy_net.hpp"
+
+namespace gpsplace::cnn {
+
+struct TorchPolicyModuleImpl : torch::nn::Module {
+  explicit TorchPolicyModuleImpl(const CnnArchitecture& architecture);
+
+  // images: [B, H, W, C] uint8 (HWC bytes), joints: [B, J] float -> actions [B, A].
+  torch::Tensor forward(const torch::Tensor& images_u8, const torch::Tensor& joints);
+
+  void set_normalisation(const ObservationNormalisation& n);
+
+  // The tensors the L2 term of eq. 11 covers: every conv and linear weight, no biases.
+  std::vector<torch::Tensor> regularised_weights() const;
+
+  CnnArchitecture arch;
+  torch::nn::Conv2d conv1{nullptr}, conv2{nullptr};
+  torch::nn::Linear fc1{nullptr}, fc2{nullptr}, fc3{nullptr};
+  torch::Tensor image_mean, image_std;  // [1, C, 1, 1] buffers
+  torch::Tensor joint_mean, joint_std;  // [1, J] buffers
+};
+TORCH_MODULE(TorchPolicyModule);
+
+struct CnnPolicyNet::Impl {
+  explicit Impl(const CnnArchitecture& arch) : module(arch) {}
+  TorchPolicyModule module;
+  ObservationNormalisation normalisation;
+};
+
+// Wraps host arrays as tensors (no copy; the tensors must not outlive the arrays).
+torch::Tensor image_tensor(const CnnArchitecture& arch, const uint8_t* images, size_t count);
+torch::Tensor joint_tensor(const CnnArchitecture& arch, const float* joint_info, size_t count);
+
+}  // namespace gpsplace::cnn
