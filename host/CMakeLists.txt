@@ -1,4 +1,5 @@
 # Host side: GPS trainer, exporter, evaluator, HIL harness and the `gpsplace` CLI.
+add_subdirectory(cnn)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
