@@ -27,3 +27,6 @@ gpsplace_add_image(gpsplace_replay replay_main.cpp)
 file(GLOB portable_sources CONFIGURE_DEPENDS ${tests_dir}/portable/*.cpp)
 gpsplace_add_image(gpsplace_target_tests ${tests_dir}/target/test_main.cpp ${portable_sources})
 target_include_directories(gpsplace_target_tests PRIVATE ${tests_dir})
+
+gpsplace_add_image(gpsplace_bench ${tests_dir}/target/bench_main.cpp ${tests_dir}/portable/fixtures.cpp)
+target_include_directories(gpsplace_bench PRIVATE ${tests_dir})

@@ -1,0 +1,15 @@
+# ctest helper: fails when a firmware image contains a heap symbol.
+#   cmake -DNM=arm-none-eabi-nm -DIMAGE=path.elf -P check_no_heap.cmake
+execute_process(COMMAND ${NM} ${IMAGE} OUTPUT_VARIABLE symbols RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${NM} failed on ${IMAGE}")
+endif()
+string(REGEX MATCHALL "[ \t](malloc|_malloc_r|calloc|_calloc_r|realloc|_realloc_r|free|_free_r|_sbrk|_sbrk_r|_Znwj|_Znaj|__cxa_allocate_exception)\n" found "${symbols}")
+if(found)
+  message(FATAL_ERROR "heap symbols in ${IMAGE}: ${found}")
+endif()
+string(REGEX MATCH "Reset_Handler" has_reset "${symbols}")
+if(NOT has_reset)
+  message(FATAL_ERROR "${IMAGE} has no Reset_Handler: not a firmware image?")
+endif()
+message(STATUS "no heap symbols in ${IMAGE}")
