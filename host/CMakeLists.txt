@@ -1,5 +1,6 @@
 # Host side: GPS trainer, exporter, evaluator, HIL harness and the `gpsplace` CLI.
-add_subdirectory(cnn)
+add_subdirectory(io)
+add_subdirectory(gps)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
