@@ -1,6 +1,7 @@
 # Host side: GPS trainer, exporter, evaluator, HIL harness and the `gpsplace` CLI.
 add_subdirectory(io)
 add_subdirectory(gps)
+add_subdirectory(cnn)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
