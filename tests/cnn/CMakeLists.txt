@@ -1,0 +1,51 @@
+# CNN policy tests: kernels, section validation, arena, zero allocations (no libtorch), golden
+# tests against libtorch and the integer reference, training, and the target-portable golden
+# check (the vectors are generated into the build tree by cnn_golden_gen).
+set(CNN_TEST_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(cnn_runtime_tests test_cnn_kernels.cpp test_cnn_section.cpp)
+target_link_libraries(cnn_runtime_tests PRIVATE gpsplace_cnn_export GTest::gtest_main)
+target_compile_options(cnn_runtime_tests PRIVATE -Wall -Wextra)
+gtest_discover_tests(cnn_runtime_tests PROPERTIES LABELS cnn)
+
+# Its own binary: it replaces malloc and operator new.
+add_executable(cnn_no_alloc_tests test_cnn_no_alloc.cpp)
+target_link_libraries(cnn_no_alloc_tests PRIVATE gpsplace_cnn_export GTest::gtest_main)
+target_compile_options(cnn_no_alloc_tests PRIVATE -Wall -Wextra)
+gtest_discover_tests(cnn_no_alloc_tests PROPERTIES LABELS cnn)
+
+add_executable(cnn_torch_tests test_cnn_golden.cpp test_cnn_trainer.cpp)
+target_link_libraries(cnn_torch_tests PRIVATE gpsplace_cnn GTest::gtest_main)
+target_compile_options(cnn_torch_tests PRIVATE -Wall -Wextra)
+gtest_discover_tests(cnn_torch_tests PROPERTIES LABELS cnn DISCOVERY_TIMEOUT 60)
+
+# Golden vectors for every target: generated header in the build tree.
+add_executable(cnn_golden_gen cnn_golden_gen.cpp)
+target_link_libraries(cnn_golden_gen PRIVATE gpsplace_cnn)
+target_compile_options(cnn_golden_gen PRIVATE -Wall -Wextra)
+set(CNN_GOLDEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(CNN_GOLDEN_HEADER ${CNN_GOLDEN_DIR}/cnn_golden_vectors.hpp)
+add_custom_command(
+  OUTPUT ${CNN_GOLDEN_HEADER}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CNN_GOLDEN_DIR}
+  COMMAND cnn_golden_gen ${CNN_GOLDEN_HEADER}
+  DEPENDS cnn_golden_gen
+  COMMENT "Generating the CNN golden vectors")
+add_custom_target(cnn_golden_vectors DEPENDS ${CNN_GOLDEN_HEADER})
+set(GPSPLACE_CNN_GOLDEN_DIR ${CNN_GOLDEN_DIR} CACHE INTERNAL "Directory of cnn_golden_vectors.hpp")
+
+# The target-portable check, compiled with the runtime flags, run on the host.
+add_library(gpsplace_cnn_golden_check STATIC target/cnn_golden_check.cpp ${CNN_GOLDEN_HEADER})
+target_include_directories(gpsplace_cnn_golden_check PUBLIC ${CNN_TEST_DIR}/target ${CNN_GOLDEN_DIR})
+target_link_libraries(gpsplace_cnn_golden_check PUBLIC gpsplace_cnn_runtime)
+target_compile_options(gpsplace_cnn_golden_check PRIVATE ${GPSPLACE_RUNTIME_FLAGS})
+add_executable(cnn_golden_target_tests test_cnn_golden_target.cpp)
+target_link_libraries(cnn_golden_target_tests PRIVATE gpsplace_cnn_golden_check GTest::gtest_main)
+gtest_discover_tests(cnn_golden_target_tests PROPERTIES LABELS cnn)
+
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_cnn bench_cnn.cpp)
+  target_link_libraries(bench_cnn PRIVATE gpsplace_cnn benchmark::benchmark)
+  target_compile_options(bench_cnn PRIVATE -Wall -Wextra)
+endif()

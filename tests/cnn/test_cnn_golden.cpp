@@ -1,0 +1,110 @@
+// Golden tests of the CNN policy: the runtime's float forward pass against libtorch on the same
+// weights and inputs, the int8 runtime against the host integer reference (bit for bit), and
+// the int8 policy's action error against float.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "cnn/cnn_export.hpp"
+#include "cnn/cnn_float_reference.hpp"
+#include "cnn/cnn_int8_reference.hpp"
+#include "cnn/cnn_quantise.hpp"
+#include "cnn/policy_net.hpp"
+#include "cnn_test_util.hpp"
+
+namespace gpsplace::cnn::test {
+namespace {
+
+struct Case {
+  const char* name;
+  CnnArchitecture arch;
+  size_t samples;
+};
+
+// Max |a - b| over max |b|: the error relative to the output's magnitude.
+double relative_error(const std::vector<float>& a, const std::vector<float>& b) {
+  double err = 0.0, mag = 0.0;
+  for (size_t k = 0; k < b.size(); ++k) {
+    err = std::max(err, std::fabs(double(a[k]) - b[k]));
+    mag = std::max(mag, std::fabs(double(b[k])));
+  }
+  return err / std::max(mag, 1e-12);
+}
+
+std::vector<float> runtime_actions(const RuntimeModel& rt, const CnnArchitecture& a,
+                                   const std::vector<uint8_t>& images,
+                                   const std::vector<float>& joints, size_t count) {
+  std::vector<float> out(count * a.action_dim);
+  for (size_t s = 0; s < count; ++s) {
+    EXPECT_EQ(rt.infer(images.data() + s * a.image_bytes(), joints.data() + s * a.joint_dim,
+                       out.data() + s * a.action_dim),
+              CnnStatus::kOk);
+  }
+  return out;
+}
+
+class CnnGolden : public ::testing::TestWithParam<Case> {};
+
+TEST_P(CnnGolden, FloatRuntimeMatchesLibtorchAndInt8MatchesIntegerReference) {
+  const Case c = GetParam();
+  const CnnArchitecture& a = c.arch;
+  CnnPolicyNet net(a, 42);
+  const std::vector<uint8_t> images = random_images(a, c.samples, 7);
+  const std::vector<float> joints = random_joints(a, c.samples, 8);
+  const ObservationNormalisation norm = fit_observation_normalisation(
+      a, images.data(), joints.data(), c.samples, ImageNormalisation::kPerChannel);
+  net.set_normalisation(norm);
+  const std::vector<float> torch_actions = net.forward(images.data(), joints.data(), c.samples);
+  const CnnFloatWeights weights = net.weights();
+
+  // Float: runtime vs libtorch within 1e-5 of the output's magnitude.
+  const RuntimeModel rt_f(export_cnn_section_float32(weights),
+                          export_observation_normalisation_section(norm));
+  ASSERT_EQ(rt_f.status, CnnStatus::kOk);
+  const std::vector<float> float_actions = runtime_actions(rt_f, a, images, joints, c.samples);
+  EXPECT_LE(relative_error(float_actions, torch_actions), 1e-5) << c.name;
+  // The host float reference (used for calibration) agrees with libtorch too.
+  const CnnFloatActivations ref = cnn_float_reference(weights, norm, images.data(), joints.data());
+  const std::vector<float> torch0(torch_actions.begin(), torch_actions.begin() + a.action_dim);
+  EXPECT_LE(relative_error(ref.action, torch0), 1e-5) << c.name;
+
+  // Int8: runtime bit-identical to the integer reference.
+  CnnInt8Model q;
+  std::string error;
+  ASSERT_TRUE(quantise_cnn(weights, norm, images.data(), joints.data(), c.samples, &q, &error))
+      << error;
+  const RuntimeModel rt_q(export_cnn_section_int8(q, &error),
+                          export_observation_normalisation_section(norm));
+  ASSERT_EQ(rt_q.status, CnnStatus::kOk) << cnn_status_name(rt_q.status);
+  const std::vector<float> int8_actions = runtime_actions(rt_q, a, images, joints, c.samples);
+  for (size_t s = 0; s < c.samples; ++s) {
+    const CnnInt8Activations r = cnn_int8_reference(q, norm, images.data() + s * a.image_bytes(),
+                                                    joints.data() + s * a.joint_dim);
+    ASSERT_EQ(std::memcmp(r.action.data(), int8_actions.data() + s * a.action_dim,
+                          a.action_dim * sizeof(float)),
+              0)
+        << c.name << " sample " << s;
+  }
+  // Int8 vs float: the stated bound is 5% of the action magnitude (observed: see the log).
+  const double q_err = relative_error(int8_actions, torch_actions);
+  std::printf("[%s] float vs libtorch %.3g, int8 vs float %.3g (relative to max |action| %.3g)\n",
+              c.name, relative_error(float_actions, torch_actions), q_err,
+              *std::max_element(torch_actions.begin(), torch_actions.end(),
+                                [](float x, float y) { return std::fabs(x) < std::fabs(y); }));
+  EXPECT_LE(q_err, 0.05) << c.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Architectures, CnnGolden,
+    ::testing::Values(Case{"TableI_32", small_architecture(32, false, 26), 8},
+                      Case{"IVA3_32", small_architecture(32, true, 15), 8},
+                      Case{"NoFc1_16", small_architecture(16, true, 0), 8},
+                      Case{"OddSide_15", small_architecture(15, true, 26), 4},
+                      Case{"TableI_200", CnnArchitecture::table_i(), 2}),
+    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace gpsplace::cnn::test

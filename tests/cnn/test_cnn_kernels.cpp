@@ -1,0 +1,234 @@
+// Every runtime CNN kernel alone against a naive reference written here, plus the fixed-point
+// requantisation against the host integer reference's independent formulation.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "cnn/cnn_int8_reference.hpp"
+#include "cnn_test_util.hpp"
+#include "gpsplace/cnn_fixed_point.hpp"
+#include "gpsplace/cnn_kernels.hpp"
+
+namespace gpsplace::cnn::test {
+namespace {
+
+std::vector<int8_t> random_s8(size_t n, int lo, int hi, std::mt19937_64* rng) {
+  std::uniform_int_distribution<int> u(lo, hi);
+  std::vector<int8_t> v(n);
+  for (int8_t& x : v) x = static_cast<int8_t>(u(*rng));
+  return v;
+}
+
+// Naive HWC conv in double, HWIO weights.
+std::vector<double> naive_conv_f32(const std::vector<float>& in, uint32_t h, uint32_t w,
+                                   uint32_t ci, const std::vector<float>& wt,
+                                   const std::vector<float>& b, uint32_t co, bool relu) {
+  std::vector<double> out(static_cast<size_t>(h) * w * co);
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x)
+      for (uint32_t o = 0; o < co; ++o) {
+        double acc = b[o];
+        for (int ky = 0; ky < 3; ++ky)
+          for (int kx = 0; kx < 3; ++kx) {
+            const int yy = int(y) + ky - 1, xx = int(x) + kx - 1;
+            if (yy < 0 || xx < 0 || yy >= int(h) || xx >= int(w)) continue;
+            for (uint32_t i = 0; i < ci; ++i)
+              acc += double(wt[((ky * 3 + kx) * ci + i) * co + o]) * in[(yy * w + xx) * ci + i];
+          }
+        out[(y * w + x) * co + o] = relu ? std::max(acc, 0.0) : acc;
+      }
+  return out;
+}
+
+class ConvF32 : public ::testing::TestWithParam<uint32_t> {};
+
+TEST_P(ConvF32, MatchesNaiveReferenceIncludingBorders) {
+  const uint32_t co = GetParam();
+  const uint32_t h = 7, w = 9, ci = 3;
+  std::mt19937_64 rng(co);
+  const std::vector<float> in = random_vector(h * w * ci, 1.0f, &rng);
+  const std::vector<float> wt = random_vector(9 * ci * co, 0.5f, &rng);
+  const std::vector<float> b = random_vector(co, 0.5f, &rng);
+  for (bool relu : {false, true}) {
+    std::vector<float> out(h * w * co, -1.0f);
+    cnn_conv3x3_f32(in.data(), h, w, ci, wt.data(), b.data(), co, relu, out.data());
+    const std::vector<double> ref = naive_conv_f32(in, h, w, ci, wt, b, co, relu);
+    size_t negatives = 0;
+    for (size_t k = 0; k < out.size(); ++k) {
+      EXPECT_NEAR(out[k], ref[k], 1e-5) << "k=" << k << " relu=" << relu;
+      negatives += out[k] < 0.0f;
+    }
+    if (relu) {
+      EXPECT_EQ(negatives, 0u);
+    } else {
+      EXPECT_GT(negatives, 0u);  // the data exercise the ReLU
+    }
+  }
+}
+
+// 12 and 10 take the specialised paths, 5 the generic one.
+INSTANTIATE_TEST_SUITE_P(Channels, ConvF32, ::testing::Values(5u, 10u, 12u));
+
+TEST(CnnKernels, MaxPoolF32FloorsOddSizes) {
+  const uint32_t h = 5, w = 7, c = 3;
+  std::mt19937_64 rng(3);
+  const std::vector<float> in = random_vector(h * w * c, 1.0f, &rng);
+  std::vector<float> out((h / 2) * (w / 2) * c);
+  cnn_maxpool2x2_f32(in.data(), h, w, c, out.data());
+  for (uint32_t y = 0; y < h / 2; ++y)
+    for (uint32_t x = 0; x < w / 2; ++x)
+      for (uint32_t k = 0; k < c; ++k) {
+        float m = -std::numeric_limits<float>::infinity();
+        for (uint32_t dy = 0; dy < 2; ++dy)
+          for (uint32_t dx = 0; dx < 2; ++dx)
+            m = std::max(m, in[((2 * y + dy) * w + 2 * x + dx) * c + k]);
+        EXPECT_EQ(out[(y * (w / 2) + x) * c + k], m);
+      }
+}
+
+TEST(CnnKernels, FullyConnectedF32MatchesNaiveAndSkipsZerosExactly) {
+  const uint32_t n_in = 37, n_out = 11;
+  std::mt19937_64 rng(4);
+  std::vector<float> in = random_vector(n_in, 1.0f, &rng);
+  for (uint32_t i = 0; i < n_in; i += 3) in[i] = 0.0f;
+  const std::vector<float> wt = random_vector(n_in * n_out, 1.0f, &rng);  // input-major
+  const std::vector<float> b = random_vector(n_out, 1.0f, &rng);
+  std::vector<float> out(n_out);
+  cnn_fully_connected_f32(in.data(), n_in, wt.data(), b.data(), n_out, false, out.data());
+  for (uint32_t o = 0; o < n_out; ++o) {
+    float acc = b[o];  // same order, float: bit-identical
+    for (uint32_t i = 0; i < n_in; ++i) acc = acc + in[i] * wt[i * n_out + o];
+    EXPECT_EQ(out[o], acc);
+  }
+}
+
+TEST(CnnKernels, ReluF32AndS8) {
+  std::vector<float> f{-2.0f, -0.0f, 0.0f, 1.5f, -1e-30f, 3.0f};
+  cnn_relu_f32(f.data(), static_cast<uint32_t>(f.size()));
+  const std::vector<float> expect_f{0.0f, 0.0f, 0.0f, 1.5f, 0.0f, 3.0f};
+  EXPECT_EQ(f, expect_f);
+  std::vector<int8_t> q{-128, -20, -19, -18, 0, 127};
+  cnn_relu_s8(q.data(), static_cast<uint32_t>(q.size()), -19);
+  const std::vector<int8_t> expect_q{-19, -19, -19, -18, 0, 127};
+  EXPECT_EQ(q, expect_q);
+}
+
+int8_t naive_requantise(int64_t acc, int32_t m, int32_t s, int32_t z, int32_t lo) {
+  const int64_t r = int64_t{z} + reference_rescale(static_cast<int32_t>(acc), m, s);
+  return static_cast<int8_t>(std::clamp<int64_t>(r, lo, 127));
+}
+
+TEST(CnnKernels, ConvS8MatchesNaiveReference) {
+  const uint32_t h = 6, w = 5, ci = 4, co = 7;
+  std::mt19937_64 rng(5);
+  const std::vector<int8_t> in = random_s8(h * w * ci, -128, 127, &rng);
+  const std::vector<int8_t> wt = random_s8(co * 9 * ci, -127, 127, &rng);  // OHWI
+  std::vector<int32_t> bias(co), mult(co), shift(co);
+  std::uniform_int_distribution<int32_t> ub(-5000, 5000), um(1 << 30, INT32_MAX), us(-12, -6);
+  for (uint32_t o = 0; o < co; ++o) {
+    bias[o] = ub(rng);
+    mult[o] = um(rng);
+    shift[o] = us(rng);
+  }
+  const int32_t z_in = 17, z_out = -40;
+  for (int32_t lo : {-128, z_out}) {
+    const CnnRequantisation rq{mult.data(), shift.data(), z_out, lo};
+    std::vector<int8_t> out(h * w * co);
+    cnn_conv3x3_s8(in.data(), h, w, ci, z_in, wt.data(), bias.data(), co, rq, out.data());
+    size_t clamped_low = 0;
+    for (uint32_t y = 0; y < h; ++y)
+      for (uint32_t x = 0; x < w; ++x)
+        for (uint32_t o = 0; o < co; ++o) {
+          int64_t acc = bias[o];
+          for (int ky = 0; ky < 3; ++ky)
+            for (int kx = 0; kx < 3; ++kx) {
+              const int yy = int(y) + ky - 1, xx = int(x) + kx - 1;
+              if (yy < 0 || xx < 0 || yy >= int(h) || xx >= int(w)) continue;
+              for (uint32_t i = 0; i < ci; ++i)
+                acc += int64_t{wt[((o * 3 + ky) * 3 + kx) * ci + i]} *
+                       (in[(yy * w + xx) * ci + i] - z_in);
+            }
+          const int8_t expect = naive_requantise(acc, mult[o], shift[o], z_out, lo);
+          EXPECT_EQ(out[(y * w + x) * co + o], expect);
+          clamped_low += expect == lo;
+        }
+    EXPECT_GT(clamped_low, 0u);  // the clamp is exercised
+  }
+}
+
+TEST(CnnKernels, MaxPoolS8) {
+  const uint32_t h = 4, w = 6, c = 2;
+  std::mt19937_64 rng(6);
+  const std::vector<int8_t> in = random_s8(h * w * c, -128, 127, &rng);
+  std::vector<int8_t> out((h / 2) * (w / 2) * c);
+  cnn_maxpool2x2_s8(in.data(), h, w, c, out.data());
+  for (uint32_t y = 0; y < h / 2; ++y)
+    for (uint32_t x = 0; x < w / 2; ++x)
+      for (uint32_t k = 0; k < c; ++k) {
+        const int8_t m = std::max({in[((2 * y) * w + 2 * x) * c + k], in[((2 * y) * w + 2 * x + 1) * c + k],
+                                   in[((2 * y + 1) * w + 2 * x) * c + k],
+                                   in[((2 * y + 1) * w + 2 * x + 1) * c + k]});
+        EXPECT_EQ(out[(y * (w / 2) + x) * c + k], m);
+      }
+}
+
+TEST(CnnKernels, FullyConnectedS8AndDequantise) {
+  const uint32_t n_in = 301, n_out = 9;
+  std::mt19937_64 rng(7);
+  const std::vector<int8_t> in = random_s8(n_in, -128, 127, &rng);
+  const std::vector<int8_t> wt = random_s8(n_in * n_out, -127, 127, &rng);  // output-major
+  std::vector<int32_t> bias(n_out), mult(n_out, 1518500250), shift(n_out, -14);
+  std::vector<float> scale(n_out);
+  for (uint32_t o = 0; o < n_out; ++o) {
+    bias[o] = static_cast<int32_t>(o) * 1000 - 4000;
+    scale[o] = 1e-4f * (o + 1);
+  }
+  const CnnRequantisation rq{mult.data(), shift.data(), 3, -128};
+  std::vector<int8_t> out(n_out);
+  std::vector<float> outf(n_out);
+  cnn_fully_connected_s8(in.data(), n_in, wt.data(), bias.data(), n_out, rq, out.data());
+  cnn_fully_connected_s8_dequantise(in.data(), n_in, wt.data(), bias.data(), n_out, scale.data(),
+                                    outf.data());
+  for (uint32_t o = 0; o < n_out; ++o) {
+    int64_t acc = bias[o];
+    for (uint32_t i = 0; i < n_in; ++i) acc += int64_t{wt[o * n_in + i]} * in[i];
+    EXPECT_EQ(out[o], naive_requantise(acc, mult[o], shift[o], 3, -128));
+    EXPECT_EQ(outf[o], scale[o] * static_cast<float>(acc));
+  }
+}
+
+TEST(CnnFixedPoint, RescaleMatchesIndependentReferenceAndExactRational) {
+  std::mt19937_64 rng(8);
+  std::uniform_int_distribution<int32_t> ua(INT32_MIN + 1, INT32_MAX), um(1 << 30, INT32_MAX),
+      us(-31, 0);
+  for (int k = 0; k < 200000; ++k) {
+    const int32_t a = k < 100000 ? ua(rng) : ua(rng) % 100000;
+    const int32_t m = um(rng), s = us(rng);
+    ASSERT_EQ(cnn_rescale(a, m, s), reference_rescale(a, m, s)) << a << " " << m << " " << s;
+  }
+  // Ties: acc*M/2^31 = +-0.5 exactly rounds toward +inf in step 1; step 2 rounds ties away.
+  EXPECT_EQ(cnn_rescale(1, 1 << 30, 0), 1);
+  EXPECT_EQ(cnn_rescale(-1, 1 << 30, 0), 0);
+  EXPECT_EQ(cnn_rescale(6, 1 << 30, -2), 1);    // 3 / 4 -> 1
+  EXPECT_EQ(cnn_rescale(4, 1 << 30, -2), 1);    // 2 / 4 = 0.5 -> 1
+  EXPECT_EQ(cnn_rescale(-4, 1 << 30, -2), -1);  // -0.5 -> -1 (away from zero)
+  EXPECT_EQ(cnn_rescale(1000, INT32_MAX, 0), 1000);
+}
+
+TEST(CnnFixedPoint, RoundClampIsHalfAwayFromZeroAndSafeForNaN) {
+  EXPECT_EQ(cnn_round_clamp(0.5f, -128, 127), 1);
+  EXPECT_EQ(cnn_round_clamp(-0.5f, -128, 127), -1);
+  EXPECT_EQ(cnn_round_clamp(0.49999997f, -128, 127), 0);  // no double rounding
+  EXPECT_EQ(cnn_round_clamp(2.5f, -128, 127), 3);
+  EXPECT_EQ(cnn_round_clamp(-2.4f, -128, 127), -2);
+  EXPECT_EQ(cnn_round_clamp(1e30f, -128, 127), 127);
+  EXPECT_EQ(cnn_round_clamp(-1e30f, -128, 127), -128);
+  EXPECT_EQ(cnn_round_clamp(std::numeric_limits<float>::quiet_NaN(), -128, 127), -128);
+}
+
+}  // namespace
+}  // namespace gpsplace::cnn::test

@@ -1,0 +1,282 @@
+// Section validation (each malformed section has its own status), normalisation binding,
+// arena sizing and preparation, and the image-size check of cnn_infer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "cnn/cnn_export.hpp"
+#include "cnn/cnn_quantise.hpp"
+#include "cnn_test_util.hpp"
+
+namespace gpsplace::cnn::test {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+void put_u32(std::vector<uint8_t>* b, size_t offset, uint32_t v) { std::memcpy(b->data() + offset, &v, 4); }
+void put_i32(std::vector<uint8_t>* b, size_t offset, int32_t v) { std::memcpy(b->data() + offset, &v, 4); }
+void put_f32(std::vector<uint8_t>* b, size_t offset, float v) { std::memcpy(b->data() + offset, &v, 4); }
+
+CnnStatus validate(const std::vector<uint8_t>& bytes) {
+  AlignedPayload p(bytes);
+  CnnModelView m;
+  return validate_cnn_section(p.data(), p.size(), &m);
+}
+
+CnnStatus validate_norm(const std::vector<uint8_t>& bytes) {
+  AlignedPayload p(bytes);
+  ObservationNormalisationView n;
+  return validate_observation_normalisation_section(p.data(), p.size(), &n);
+}
+
+class CnnSectionTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    arch_ = small_architecture(8, false, 26);
+    weights_ = random_weights(arch_, 11);
+    norm_ = identity_normalisation(arch_);
+    float_section_ = export_cnn_section_float32(weights_);
+    const std::vector<uint8_t> images = random_images(arch_, 4, 12);
+    const std::vector<float> joints = random_joints(arch_, 4, 13);
+    std::string error;
+    ASSERT_TRUE(quantise_cnn(weights_, norm_, images.data(), joints.data(), 4, &model_, &error))
+        << error;
+    int8_section_ = export_cnn_section_int8(model_, &error);
+    ASSERT_FALSE(int8_section_.empty()) << error;
+  }
+
+  // Byte offsets inside the int8 section of this architecture.
+  size_t conv1_weights_offset() const {
+    return kCnnSectionHeaderBytes + cnn_padded_bytes(kCnnQuantTensorCount * kCnnQuantEntryBytes);
+  }
+  size_t conv1_bias_offset() const {
+    return conv1_weights_offset() + cnn_padded_bytes(cnn_conv1_weight_count(arch_.dims()));
+  }
+  size_t conv1_multiplier_offset() const {
+    return conv1_bias_offset() + cnn_padded_bytes(4ull * arch_.conv1_channels);
+  }
+  size_t conv1_shift_offset() const {
+    return conv1_multiplier_offset() + cnn_padded_bytes(4ull * arch_.conv1_channels);
+  }
+
+  CnnArchitecture arch_;
+  CnnFloatWeights weights_;
+  ObservationNormalisation norm_;
+  CnnInt8Model model_;
+  std::vector<uint8_t> float_section_, int8_section_;
+};
+
+TEST_F(CnnSectionTest, ValidSectionsPassAndViewHoldsDims) {
+  AlignedPayload p(float_section_);
+  CnnModelView m;
+  ASSERT_EQ(validate_cnn_section(p.data(), p.size(), &m), CnnStatus::kOk);
+  EXPECT_EQ(m.format, CnnNumericFormat::kFloat32);
+  EXPECT_EQ(m.dims.image_height, 8u);
+  EXPECT_EQ(m.dims.fc1_outputs, 26u);
+  EXPECT_EQ(p.size(), cnn_float_section_bytes(arch_.dims()));
+  EXPECT_EQ(validate(int8_section_), CnnStatus::kOk);
+  EXPECT_EQ(int8_section_.size(), cnn_int8_section_bytes(arch_.dims()));
+}
+
+TEST_F(CnnSectionTest, RejectsArgumentsAndStructure) {
+  CnnModelView m;
+  EXPECT_EQ(validate_cnn_section(nullptr, 100, &m), CnnStatus::kNullArgument);
+  AlignedPayload p(float_section_);
+  EXPECT_EQ(validate_cnn_section(p.data() + 1, p.size() - 1, &m), CnnStatus::kMisalignedBuffer);
+  EXPECT_EQ(validate_cnn_section(p.data(), 40, &m), CnnStatus::kTruncated);
+
+  std::vector<uint8_t> b = float_section_;
+  put_u32(&b, cnn_header_offset::kNumericFormat, 7);
+  EXPECT_EQ(validate(b), CnnStatus::kUnknownNumericFormat);
+  b = float_section_;
+  put_u32(&b, cnn_header_offset::kReserved, 1);
+  EXPECT_EQ(validate(b), CnnStatus::kReservedNotZero);
+  b = float_section_;
+  put_u32(&b, cnn_header_offset::kConv1Channels, 0);
+  EXPECT_EQ(validate(b), CnnStatus::kDimensionZero);
+  b = float_section_;
+  put_u32(&b, cnn_header_offset::kConv1Channels, kCnnMaxConvChannels + 1);
+  EXPECT_EQ(validate(b), CnnStatus::kDimensionTooLarge);
+  b = float_section_;
+  put_u32(&b, cnn_header_offset::kImageWidth, kCnnMaxImageSide + 1);
+  EXPECT_EQ(validate(b), CnnStatus::kDimensionTooLarge);
+  b = float_section_;
+  put_u32(&b, cnn_header_offset::kPoolAfterConv2, 2);
+  EXPECT_EQ(validate(b), CnnStatus::kBadPoolFlag);
+  b = float_section_;
+  put_u32(&b, cnn_header_offset::kImageHeight, 1);
+  EXPECT_EQ(validate(b), CnnStatus::kImageTooSmall);
+  b = float_section_;
+  put_u32(&b, cnn_header_offset::kFc2Outputs, 21);  // dims consistent, length not
+  EXPECT_EQ(validate(b), CnnStatus::kSectionLengthMismatch);
+  b = float_section_;
+  b.resize(b.size() - 16);
+  EXPECT_EQ(validate(b), CnnStatus::kSectionLengthMismatch);
+  b = float_section_;
+  b.back() = 1;  // fc3 bias: 6 floats, 8 bytes of padding at the end
+  EXPECT_EQ(validate(b), CnnStatus::kPaddingNotZero);
+}
+
+TEST_F(CnnSectionTest, RejectsNonFiniteFloatWeights) {
+  std::vector<uint8_t> b = float_section_;
+  put_f32(&b, kCnnSectionHeaderBytes + 40, kNaN);
+  EXPECT_EQ(validate(b), CnnStatus::kNonFiniteValue);
+  b = float_section_;
+  put_f32(&b, b.size() - 12, std::numeric_limits<float>::infinity());  // last fc3 bias
+  EXPECT_EQ(validate(b), CnnStatus::kNonFiniteValue);
+}
+
+TEST_F(CnnSectionTest, RejectsBadQuantisationParameters) {
+  std::vector<uint8_t> b = int8_section_;
+  put_f32(&b, kCnnSectionHeaderBytes + kCnnQuantConv1Out * kCnnQuantEntryBytes, -1.0f);
+  EXPECT_EQ(validate(b), CnnStatus::kNonPositiveScale);
+  b = int8_section_;
+  put_f32(&b, kCnnSectionHeaderBytes, kNaN);
+  EXPECT_EQ(validate(b), CnnStatus::kNonPositiveScale);
+  b = int8_section_;
+  put_i32(&b, kCnnSectionHeaderBytes + kCnnQuantFc2Out * kCnnQuantEntryBytes + 4, 200);
+  EXPECT_EQ(validate(b), CnnStatus::kZeroPointOutOfRange);
+  b = int8_section_;
+  b[conv1_weights_offset() + 5] = 0x80;  // -128
+  EXPECT_EQ(validate(b), CnnStatus::kWeightOutOfRange);
+  b = int8_section_;
+  put_i32(&b, conv1_multiplier_offset() + 4, (1 << 30) - 1);
+  EXPECT_EQ(validate(b), CnnStatus::kMultiplierOutOfRange);
+  b = int8_section_;
+  put_i32(&b, conv1_shift_offset(), 1);
+  EXPECT_EQ(validate(b), CnnStatus::kShiftOutOfRange);
+  b = int8_section_;
+  put_i32(&b, conv1_shift_offset(), -32);
+  EXPECT_EQ(validate(b), CnnStatus::kShiftOutOfRange);
+  b = int8_section_;
+  put_i32(&b, conv1_bias_offset(), INT32_MAX - 10);
+  EXPECT_EQ(validate(b), CnnStatus::kAccumulatorOverflow);
+  b = int8_section_;
+  put_f32(&b, b.size() - 8 - 4 * arch_.action_dim + 4, 0.0f);  // fc3 output_scale[1]
+  EXPECT_EQ(validate(b), CnnStatus::kNonPositiveScale);
+}
+
+TEST(CnnSectionNoFc1, ConcatMustShareConv2Quantisation) {
+  const CnnArchitecture a = small_architecture(8, true, 0);
+  const CnnFloatWeights w = random_weights(a, 21);
+  const std::vector<uint8_t> images = random_images(a, 2, 22);
+  const std::vector<float> joints = random_joints(a, 2, 23);
+  CnnInt8Model m;
+  std::string error;
+  ASSERT_TRUE(quantise_cnn(w, identity_normalisation(a), images.data(), joints.data(), 2, &m, &error));
+  std::vector<uint8_t> b = export_cnn_section_int8(m, &error);
+  ASSERT_EQ(validate(b), CnnStatus::kOk);
+  put_i32(&b, kCnnSectionHeaderBytes + kCnnQuantConcat * kCnnQuantEntryBytes + 4,
+          m.tensors[kCnnQuantConcat].zero_point + 1);
+  EXPECT_EQ(validate(b), CnnStatus::kConcatQuantisationMismatch);
+}
+
+TEST_F(CnnSectionTest, NormalisationSectionAndBinding) {
+  ObservationNormalisation n = identity_normalisation(arch_);
+  EXPECT_EQ(validate_norm(export_observation_normalisation_section(n)), CnnStatus::kOk);
+  ObservationNormalisationView nv;
+  EXPECT_EQ(validate_observation_normalisation_section(nullptr, 0, &nv), CnnStatus::kNullArgument);
+  std::vector<uint8_t> b = export_observation_normalisation_section(n);
+  EXPECT_EQ(validate_observation_normalisation_section(AlignedPayload(b).data(), 8, &nv),
+            CnnStatus::kTruncated);
+  put_u32(&b, 8, 1);
+  EXPECT_EQ(validate_norm(b), CnnStatus::kReservedNotZero);
+  b = export_observation_normalisation_section(n);
+  put_u32(&b, 0, 0);
+  EXPECT_EQ(validate_norm(b), CnnStatus::kDimensionZero);
+  put_u32(&b, 0, kCnnMaxJointDim + 1);
+  EXPECT_EQ(validate_norm(b), CnnStatus::kDimensionTooLarge);
+  b = export_observation_normalisation_section(n);
+  b.resize(b.size() - 16);
+  EXPECT_EQ(validate_norm(b), CnnStatus::kSectionLengthMismatch);
+  n.joint_std[3] = 0.0f;
+  EXPECT_EQ(validate_norm(export_observation_normalisation_section(n)), CnnStatus::kNonPositiveStd);
+  n = identity_normalisation(arch_);
+  n.image_mean[1] = kNaN;
+  EXPECT_EQ(validate_norm(export_observation_normalisation_section(n)), CnnStatus::kNonFiniteValue);
+
+  // Binding: the joint dimension must agree.
+  CnnArchitecture other = arch_;
+  other.joint_dim = 10;
+  AlignedPayload np(export_observation_normalisation_section(identity_normalisation(other)));
+  ASSERT_EQ(validate_observation_normalisation_section(np.data(), np.size(), &nv), CnnStatus::kOk);
+  AlignedPayload cp(float_section_);
+  CnnModelView m;
+  ASSERT_EQ(validate_cnn_section(cp.data(), cp.size(), &m), CnnStatus::kOk);
+  EXPECT_EQ(cnn_attach_normalisation(&m, nv), CnnStatus::kNormalisationMismatch);
+  EXPECT_FALSE(m.has_normalisation);
+}
+
+TEST(CnnArena, TableIBytesMatchTheBufferPlan) {
+  // Table I at 200x200, worked by hand: ping max(200*200*3, 100*100*12) = 120000 elements,
+  // pong max(200*200*12, 100*100*10) = 480000, concat 26 + 12 = 38, fc2 20, lut 3*256; each
+  // rounded up to 16 bytes, plus 15 bytes of alignment slack.
+  CnnModelView m{};
+  m.dims = CnnArchitecture::table_i().dims();
+  m.format = CnnNumericFormat::kFloat32;
+  EXPECT_EQ(cnn_arena_bytes(m), 480000u + 1920000u + 160u + 80u + 3072u + 15u);
+  m.format = CnnNumericFormat::kInt8;
+  EXPECT_EQ(cnn_arena_bytes(m), 120000u + 480000u + 48u + 32u + 768u + 15u);
+  // IV.A.3: pool2 output 50*50*10 fits in ping; concat 15 + 12 = 27.
+  m.dims = CnnArchitecture::section_iv_a3().dims();
+  EXPECT_EQ(cnn_arena_bytes(m), 120000u + 480000u + 32u + 32u + 768u + 15u);
+}
+
+TEST_F(CnnSectionTest, PrepareNeedsNormalisationAndEnoughArena) {
+  for (const std::vector<uint8_t>* section : {&float_section_, &int8_section_}) {
+    AlignedPayload p(*section);
+    CnnModelView m;
+    ASSERT_EQ(validate_cnn_section(p.data(), p.size(), &m), CnnStatus::kOk);
+    const size_t bytes = cnn_arena_bytes(m);
+    std::vector<uint8_t> arena(bytes + 1);
+    CnnWorkspace ws;
+    EXPECT_EQ(cnn_prepare(m, arena.data(), bytes, &ws), CnnStatus::kMissingNormalisation);
+    AlignedPayload np(export_observation_normalisation_section(norm_));
+    ObservationNormalisationView nv;
+    ASSERT_EQ(validate_observation_normalisation_section(np.data(), np.size(), &nv), CnnStatus::kOk);
+    ASSERT_EQ(cnn_attach_normalisation(&m, nv), CnnStatus::kOk);
+    EXPECT_EQ(cnn_prepare(m, nullptr, bytes, &ws), CnnStatus::kNullArgument);
+    // Every base alignment works with exactly cnn_arena_bytes, none with one byte less.
+    for (size_t shift = 0; shift < 16; ++shift) {
+      std::vector<uint8_t> mem(bytes + 16);
+      uint8_t* base = mem.data() + ((16 - reinterpret_cast<uintptr_t>(mem.data()) % 16) % 16) + shift;
+      EXPECT_EQ(cnn_prepare(m, base, bytes, &ws), CnnStatus::kOk) << shift;
+      EXPECT_GE(static_cast<uint8_t*>(ws.ping), base);
+      EXPECT_EQ(reinterpret_cast<uintptr_t>(ws.ping) % 16, 0u);
+      const size_t needed = (16 - shift) % 16 + (bytes - kCnnArenaAlignmentSlack);
+      EXPECT_LE(needed, bytes);
+      EXPECT_EQ(cnn_prepare(m, base, needed, &ws), CnnStatus::kOk) << shift;
+      EXPECT_EQ(cnn_prepare(m, base, needed - 1, &ws), CnnStatus::kArenaTooSmall) << shift;
+    }
+    ASSERT_EQ(cnn_prepare(m, arena.data(), bytes, &ws), CnnStatus::kOk);
+    const std::vector<uint8_t> image(8 * 8 * 3, 100);
+    const std::vector<float> joints(12, 0.1f);
+    float action[6];
+    EXPECT_EQ(cnn_infer(m, ws, CnnImage{image.data(), 8, 8, 3}, joints.data(), action), CnnStatus::kOk);
+    EXPECT_EQ(cnn_infer(m, ws, CnnImage{image.data(), 8, 7, 3}, joints.data(), action),
+              CnnStatus::kImageSizeMismatch);
+    EXPECT_EQ(cnn_infer(m, ws, CnnImage{image.data(), 16, 4, 3}, joints.data(), action),
+              CnnStatus::kImageSizeMismatch);
+    EXPECT_EQ(cnn_infer(m, ws, CnnImage{image.data(), 8, 8, 1}, joints.data(), action),
+              CnnStatus::kImageSizeMismatch);
+    EXPECT_EQ(cnn_infer(m, ws, CnnImage{nullptr, 8, 8, 3}, joints.data(), action),
+              CnnStatus::kNullArgument);
+  }
+}
+
+TEST(CnnStatusNames, EveryCodeHasAUniqueName) {
+  std::vector<std::string> names;
+  for (int s = 0; s < static_cast<int>(CnnStatus::kStatusCount); ++s) {
+    const std::string n = cnn_status_name(static_cast<CnnStatus>(s));
+    EXPECT_NE(n, "kUnknownCnnStatus");
+    for (const std::string& other : names) EXPECT_NE(n, other);
+    names.push_back(n);
+  }
+  EXPECT_STREQ(cnn_status_name(CnnStatus::kStatusCount), "kUnknownCnnStatus");
+}
+
+}  // namespace
+}  // namespace gpsplace::cnn::test

@@ -1,0 +1,184 @@
+// The eq. 11 training step: the loss value, its decrease, determinism, the NaN guard, the
+// policy covariance, and the observation normalisation fit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "cnn/policy_trainer.hpp"
+#include "cnn_test_util.hpp"
+
+namespace gpsplace::cnn::test {
+namespace {
+
+// Targets depend on both the image (mean brightness of channel 0) and the joints, so the
+// network must use both inputs. Precisions are SPD and differ per sample.
+PolicyTrainingSet synthetic_set(const CnnArchitecture& a, size_t count, uint64_t seed) {
+  PolicyTrainingSet s;
+  s.count = count;
+  s.images = random_images(a, count, seed);
+  s.joint_info = random_joints(a, count, seed + 1);
+  const size_t dU = a.action_dim;
+  s.target_action.resize(count * dU);
+  s.precision.assign(count * dU * dU, 0.0f);
+  std::mt19937_64 rng(seed + 2);
+  std::uniform_real_distribution<float> u(0.5f, 2.0f);
+  for (size_t n = 0; n < count; ++n) {
+    double brightness = 0.0;
+    for (size_t p = 0; p < a.image_height * a.image_width; ++p) {
+      brightness += s.images[n * a.image_bytes() + p * a.image_channels];
+    }
+    brightness /= 255.0 * a.image_height * a.image_width;
+    for (size_t i = 0; i < dU; ++i) {
+      s.target_action[n * dU + i] = static_cast<float>(
+          0.3 * s.joint_info[n * a.joint_dim + i] - 0.2 * s.joint_info[n * a.joint_dim + 6 + i] +
+          0.5 * brightness);
+    }
+    for (size_t i = 0; i < dU; ++i) {
+      s.precision[(n * dU + i) * dU + i] = u(rng);
+      if (i + 1 < dU) {  // tridiagonal, diagonally dominant
+        s.precision[(n * dU + i) * dU + i + 1] = 0.2f;
+        s.precision[(n * dU + i + 1) * dU + i] = 0.2f;
+      }
+    }
+  }
+  return s;
+}
+
+CnnArchitecture trainer_arch() { return small_architecture(16, true, 15); }
+
+TEST(PolicyTrainer, LossIsEq11WithWeightDecayOnWeightsOnly) {
+  const CnnArchitecture a = trainer_arch();
+  CnnPolicyNet net(a, 3);
+  const PolicyTrainingSet set = synthetic_set(a, 10, 100);
+  PolicyTrainerConfig config;
+  PolicyTrainer trainer(&net, config);
+  const std::vector<float> mu = net.forward(set.images.data(), set.joint_info.data(), set.count);
+  const size_t dU = a.action_dim;
+  double quad = 0.0;
+  for (size_t n = 0; n < set.count; ++n)
+    for (size_t i = 0; i < dU; ++i)
+      for (size_t j = 0; j < dU; ++j)
+        quad += (set.target_action[n * dU + i] - mu[n * dU + i]) *
+                set.precision[(n * dU + i) * dU + j] *
+                (set.target_action[n * dU + j] - mu[n * dU + j]);
+  double l2 = 0.0;
+  const CnnFloatWeights w = net.weights();
+  for (const std::vector<float>* t :
+       {&w.conv1_weight, &w.conv2_weight, &w.fc1_weight, &w.fc2_weight, &w.fc3_weight}) {
+    for (float v : *t) l2 += double(v) * v;
+  }
+  const double expected = 0.5 * quad / set.count + 0.005 * l2;
+  EXPECT_NEAR(trainer.loss(set), expected, 1e-4 * expected);
+}
+
+TEST(PolicyTrainer, AdamStepsReduceTheLoss) {
+  const CnnArchitecture a = trainer_arch();
+  CnnPolicyNet net(a, 4);
+  const PolicyTrainingSet set = synthetic_set(a, 40, 200);
+  net.set_normalisation(fit_observation_normalisation(a, set.images.data(), set.joint_info.data(),
+                                                      set.count, ImageNormalisation::kGlobal));
+  PolicyTrainerConfig config;
+  config.iterations = 150;
+  config.batch_size = 20;
+  config.learning_rate = 3e-3;
+  PolicyTrainer trainer(&net, config);
+  const double before = trainer.loss(set);
+  const PolicyTrainReport r = trainer.train(set);
+  ASSERT_EQ(r.status, PolicyTrainStatus::kOk);
+  EXPECT_EQ(r.iterations, 150u);
+  const double after = trainer.loss(set);
+  EXPECT_LT(after, 0.5 * before) << "before " << before << " after " << after;
+}
+
+TEST(PolicyTrainer, SameSeedsGiveBitIdenticalWeights) {
+  const CnnArchitecture a = trainer_arch();
+  const PolicyTrainingSet set = synthetic_set(a, 12, 300);
+  PolicyTrainerConfig config;
+  config.iterations = 10;
+  config.batch_size = 5;
+  std::vector<CnnFloatWeights> results;
+  for (int run = 0; run < 2; ++run) {
+    CnnPolicyNet net(a, 5);
+    PolicyTrainer trainer(&net, config);
+    ASSERT_EQ(trainer.train(set).status, PolicyTrainStatus::kOk);
+    results.push_back(net.weights());
+  }
+  EXPECT_EQ(results[0].conv1_weight, results[1].conv1_weight);
+  EXPECT_EQ(results[0].fc1_weight, results[1].fc1_weight);
+  EXPECT_EQ(results[0].fc3_bias, results[1].fc3_bias);
+}
+
+TEST(PolicyTrainer, NonFiniteLossKeepsThePreviousWeights) {
+  const CnnArchitecture a = trainer_arch();
+  CnnPolicyNet net(a, 6);
+  PolicyTrainingSet set = synthetic_set(a, 8, 400);
+  PolicyTrainerConfig config;
+  config.iterations = 3;
+  config.batch_size = 8;  // every step sees the bad sample
+  PolicyTrainer trainer(&net, config);
+  ASSERT_EQ(trainer.train(set).status, PolicyTrainStatus::kOk);  // some Adam history first
+  const CnnFloatWeights before = net.weights();
+  set.target_action[5] = std::numeric_limits<float>::quiet_NaN();
+  const PolicyTrainReport r = trainer.train(set);
+  EXPECT_EQ(r.status, PolicyTrainStatus::kNonFiniteLoss);
+  EXPECT_EQ(r.iterations, 0u);
+  const CnnFloatWeights after = net.weights();
+  EXPECT_EQ(before.conv1_weight, after.conv1_weight);
+  EXPECT_EQ(before.fc2_weight, after.fc2_weight);
+  EXPECT_EQ(before.fc3_bias, after.fc3_bias);
+  // Training resumes normally on clean data.
+  set.target_action[5] = 0.0f;
+  EXPECT_EQ(trainer.train(set).status, PolicyTrainStatus::kOk);
+
+  PolicyTrainingSet bad = set;
+  bad.precision.pop_back();
+  EXPECT_EQ(trainer.train(bad).status, PolicyTrainStatus::kSizeMismatch);
+  EXPECT_EQ(trainer.train(PolicyTrainingSet{}).status, PolicyTrainStatus::kEmptySet);
+}
+
+TEST(PolicyCovariance, IsTheInverseOfTheMeanPrecision) {
+  const size_t dU = 3;
+  const std::vector<float> precision = {2, 0, 0, 0, 4, 1, 0, 1, 3,   // sample 0
+                                        4, 0, 0, 0, 2, 1, 0, 1, 5};  // sample 1
+  Eigen::MatrixXd cov;
+  ASSERT_TRUE(policy_covariance_from_precisions(precision.data(), 2, dU, &cov));
+  Eigen::MatrixXd mean(3, 3);
+  mean << 3, 0, 0, 0, 3, 1, 0, 1, 4;
+  EXPECT_TRUE((cov * mean).isApprox(Eigen::MatrixXd::Identity(3, 3), 1e-12));
+  const std::vector<float> singular = {1, 1, 1, 1};
+  EXPECT_FALSE(policy_covariance_from_precisions(singular.data(), 1, 2, &cov));
+  EXPECT_FALSE(policy_covariance_from_precisions(precision.data(), 0, dU, &cov));
+}
+
+TEST(ObservationNormalisationFit, MeanAndStdPerChannelAndGlobal) {
+  CnnArchitecture a = small_architecture(2, false, 26);
+  a.joint_dim = 2;
+  // Two 2x2 images: channel 0 all 0 or all 255; channel 1 constant 51; channel 2 = 102.
+  std::vector<uint8_t> images(2 * 4 * 3);
+  for (size_t s = 0; s < 2; ++s)
+    for (size_t p = 0; p < 4; ++p) {
+      images[(s * 4 + p) * 3 + 0] = s == 0 ? 0 : 255;
+      images[(s * 4 + p) * 3 + 1] = 51;
+      images[(s * 4 + p) * 3 + 2] = 102;
+    }
+  const std::vector<float> joints = {1.0f, 5.0f, 3.0f, 5.0f};
+  const ObservationNormalisation n =
+      fit_observation_normalisation(a, images.data(), joints.data(), 2, ImageNormalisation::kPerChannel);
+  EXPECT_FLOAT_EQ(n.joint_mean[0], 2.0f);
+  EXPECT_FLOAT_EQ(n.joint_std[0], 1.0f);
+  EXPECT_FLOAT_EQ(n.joint_mean[1], 5.0f);
+  EXPECT_FLOAT_EQ(n.joint_std[1], 1e-3f);  // constant joint: floored
+  EXPECT_FLOAT_EQ(n.image_mean[0], 0.5f);
+  EXPECT_FLOAT_EQ(n.image_std[0], 0.5f);
+  EXPECT_FLOAT_EQ(n.image_mean[1], 0.2f);
+  EXPECT_FLOAT_EQ(n.image_std[1], 1e-3f);
+  const ObservationNormalisation g =
+      fit_observation_normalisation(a, images.data(), joints.data(), 2, ImageNormalisation::kGlobal);
+  const double mean = (0.5 + 0.2 + 0.4) / 3.0;
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(g.image_mean[c], mean, 1e-6);
+  EXPECT_EQ(g.image_std[0], g.image_std[2]);
+}
+
+}  // namespace
+}  // namespace gpsplace::cnn::test
