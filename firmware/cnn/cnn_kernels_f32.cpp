@@ -40,10 +40,102 @@ inline void conv_pixel(const float* in, uint32_t width, uint32_t in_channels,
   }
 }
 
+#if defined(__x86_64__) || defined(__i386__)
+// Host SIMD path (GCC vector extensions; an AVX2 clone is selected at load time where the CPU
+// has it). Each lane is one output channel and computes exactly the scalar sequence
+// acc = bias; acc = acc + v * w for the taps in (ky, kx, i) order, so the result is bit-identical
+// to conv_pixel (and to targets that run the scalar code). kOut >= 8 channels are covered by
+// 8-lane vectors at offsets 0, 8, ..., the last one moved back to kOut - 8: overlapping lanes
+// are computed twice with identical results.
+#define GPSPLACE_CNN_SIMD 1
+typedef float F32x8 __attribute__((vector_size(32)));
+
+// Unaligned 8-float loads and stores are written as memcpy at each use: a helper taking or
+// returning F32x8 by value would change the ABI between the AVX2 and default clones.
+
+constexpr uint32_t vector_offset(uint32_t j, uint32_t n_out) {
+  return 8 * j + 8 <= n_out ? 8 * j : n_out - 8;
+}
+
+// Two horizontally adjacent interior output pixels (all 9 taps inside), sharing weight loads.
+template <uint32_t kIn, uint32_t kOut>
+inline void conv_pixel_pair_interior(const float* in, uint32_t width, const float* weights_hwio,
+                                     const float* bias, bool relu, uint32_t y, uint32_t x,
+                                     float* out) {
+  constexpr uint32_t kVectors = (kOut + 7) / 8;
+  F32x8 acc0[kVectors], acc1[kVectors];
+  for (uint32_t j = 0; j < kVectors; ++j) {
+    __builtin_memcpy(&acc0[j], bias + vector_offset(j, kOut), sizeof(F32x8));
+    acc1[j] = acc0[j];
+  }
+  for (uint32_t ky = 0; ky < 3; ++ky) {
+    const float* row = in + ((y + ky - 1) * width + (x - 1)) * kIn;
+    for (uint32_t kx = 0; kx < 3; ++kx) {
+      const float* p0 = row + kx * kIn;
+      const float* p1 = p0 + kIn;
+      const float* wt = weights_hwio + (ky * 3 + kx) * kIn * kOut;
+      for (uint32_t i = 0; i < kIn; ++i) {
+        const F32x8 v0 = F32x8{} + p0[i];
+        const F32x8 v1 = F32x8{} + p1[i];
+        for (uint32_t j = 0; j < kVectors; ++j) {
+          F32x8 w;
+          __builtin_memcpy(&w, wt + i * kOut + vector_offset(j, kOut), sizeof(w));
+          acc0[j] = acc0[j] + v0 * w;
+          acc1[j] = acc1[j] + v1 * w;
+        }
+      }
+    }
+  }
+  const F32x8 zero = F32x8{};
+  float* d0 = out + (y * width + x) * kOut;
+  for (uint32_t j = 0; j < kVectors; ++j) {
+    if (relu) {
+      acc0[j] = acc0[j] > zero ? acc0[j] : zero;
+      acc1[j] = acc1[j] > zero ? acc1[j] : zero;
+    }
+    __builtin_memcpy(d0 + vector_offset(j, kOut), &acc0[j], sizeof(F32x8));
+    __builtin_memcpy(d0 + kOut + vector_offset(j, kOut), &acc1[j], sizeof(F32x8));
+  }
+}
+
+template <uint32_t kIn, uint32_t kOut>
+__attribute__((target_clones("avx2", "default"))) void conv3x3_simd(
+    const float* in, uint32_t height, uint32_t width, const float* weights_hwio,
+    const float* bias, bool relu, float* out) {
+  for (uint32_t y = 0; y < height; ++y) {
+    const bool interior_row = y > 0 && y + 1 < height;
+    uint32_t x = 0;
+    while (x < width) {
+      if (interior_row && x > 0 && x + 2 < width) {
+        conv_pixel_pair_interior<kIn, kOut>(in, width, weights_hwio, bias, relu, y, x, out);
+        x += 2;
+      } else {
+        const uint32_t ky0 = y == 0 ? 1 : 0, ky1 = y + 1 == height ? 2 : 3;
+        const uint32_t kx0 = x == 0 ? 1 : 0, kx1 = x + 1 == width ? 2 : 3;
+        conv_pixel<kOut>(in, width, kIn, weights_hwio, bias, kOut, relu, y, x, ky0, ky1, kx0,
+                         kx1, out);
+        x += 1;
+      }
+    }
+  }
+}
+#endif
+
 template <uint32_t kOut>
 void conv3x3(const float* in, uint32_t height, uint32_t width, uint32_t in_channels,
              const float* weights_hwio, const float* bias, uint32_t out_channels, bool relu,
              float* out) {
+#ifdef GPSPLACE_CNN_SIMD
+  // Table I's layers: Conv1 3 -> 12 and Conv2 12 -> 10.
+  if (kOut == 12 && in_channels == 3) {
+    conv3x3_simd<3, 12>(in, height, width, weights_hwio, bias, relu, out);
+    return;
+  }
+  if (kOut == 10 && in_channels == 12) {
+    conv3x3_simd<12, 10>(in, height, width, weights_hwio, bias, relu, out);
+    return;
+  }
+#endif
   for (uint32_t y = 0; y < height; ++y) {
     const uint32_t ky0 = y == 0 ? 1 : 0;
     const uint32_t ky1 = y + 1 == height ? 2 : 3;
