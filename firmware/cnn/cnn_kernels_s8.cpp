@@ -30,32 +30,71 @@ inline int32_t dot_s8(const int8_t* x, const int8_t* w, uint32_t n) {
   return sum;
 }
 
-}  // namespace
+// One output pixel of the int8 conv over the taps [ky0, ky1) x [kx0, kx1). kIn > 0 fixes the
+// input channel count at compile time (interior pixels of Table I's layers: every kernel row is
+// then a fixed-length dot product the compiler unrolls and vectorises).
+template <uint32_t kIn>
+inline void conv_pixel_s8(const int8_t* in, uint32_t width, uint32_t in_channels,
+                          int32_t input_zero_point, const int8_t* weights_ohwi,
+                          const int32_t* bias, uint32_t out_channels,
+                          const CnnRequantisation& requant, uint32_t y, uint32_t x, uint32_t ky0,
+                          uint32_t ky1, uint32_t kx0, uint32_t kx1, int8_t* out) {
+  const uint32_t n_in = kIn > 0 ? kIn : in_channels;
+  const uint32_t kernel_row = 3 * n_in;   // weights of one ky row, per output channel
+  const uint32_t kernel = 3 * kernel_row;  // weights per output channel
+  const uint32_t run = (kx1 - kx0) * n_in;  // contiguous bytes per kernel row
+  int8_t* dst = out + (y * width + x) * out_channels;
+  for (uint32_t o = 0; o < out_channels; ++o) {
+    const int8_t* wo = weights_ohwi + o * kernel;
+    int32_t acc = bias[o];
+    for (uint32_t ky = ky0; ky < ky1; ++ky) {
+      const int8_t* px = in + ((y + ky - 1) * width + (x + kx0 - 1)) * n_in;
+      const int8_t* w = wo + ky * kernel_row + kx0 * n_in;
+      if (kIn > 0 && kx0 == 0 && kx1 == 3) {
+        acc += dot_offset_s8(px, w, 3 * kIn, input_zero_point);  // constant trip count
+      } else {
+        acc += dot_offset_s8(px, w, run, input_zero_point);
+      }
+    }
+    dst[o] = requantise(acc, o, requant);
+  }
+}
 
-void cnn_conv3x3_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t in_channels,
-                    int32_t input_zero_point, const int8_t* weights_ohwi, const int32_t* bias,
-                    uint32_t out_channels, const CnnRequantisation& requant, int8_t* out) {
-  const uint32_t kernel_row = 3 * in_channels;   // weights of one ky row, per output channel
-  const uint32_t kernel = 3 * kernel_row;        // weights per output channel
+template <uint32_t kIn>
+void conv3x3_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t in_channels,
+                int32_t input_zero_point, const int8_t* weights_ohwi, const int32_t* bias,
+                uint32_t out_channels, const CnnRequantisation& requant, int8_t* out) {
   for (uint32_t y = 0; y < height; ++y) {
     const uint32_t ky0 = y == 0 ? 1 : 0;
     const uint32_t ky1 = y + 1 == height ? 2 : 3;
     for (uint32_t x = 0; x < width; ++x) {
       const uint32_t kx0 = x == 0 ? 1 : 0;
       const uint32_t kx1 = x + 1 == width ? 2 : 3;
-      const uint32_t run = (kx1 - kx0) * in_channels;  // contiguous bytes per kernel row
-      int8_t* dst = out + (y * width + x) * out_channels;
-      for (uint32_t o = 0; o < out_channels; ++o) {
-        const int8_t* wo = weights_ohwi + o * kernel;
-        int32_t acc = bias[o];
-        for (uint32_t ky = ky0; ky < ky1; ++ky) {
-          const int8_t* px = in + ((y + ky - 1) * width + (x + kx0 - 1)) * in_channels;
-          acc += dot_offset_s8(px, wo + ky * kernel_row + kx0 * in_channels, run,
-                               input_zero_point);
-        }
-        dst[o] = requantise(acc, o, requant);
-      }
+      conv_pixel_s8<kIn>(in, width, in_channels, input_zero_point, weights_ohwi, bias,
+                         out_channels, requant, y, x, ky0, ky1, kx0, kx1, out);
     }
+  }
+}
+
+}  // namespace
+
+void cnn_conv3x3_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t in_channels,
+                    int32_t input_zero_point, const int8_t* weights_ohwi, const int32_t* bias,
+                    uint32_t out_channels, const CnnRequantisation& requant, int8_t* out) {
+  // Specialisations for Table I's input channel counts (3: RGB, 12: Conv1's output).
+  switch (in_channels) {
+    case 3:
+      conv3x3_s8<3>(in, height, width, 3, input_zero_point, weights_ohwi, bias, out_channels,
+                    requant, out);
+      break;
+    case 12:
+      conv3x3_s8<12>(in, height, width, 12, input_zero_point, weights_ohwi, bias, out_channels,
+                     requant, out);
+      break;
+    default:
+      conv3x3_s8<0>(in, height, width, in_channels, input_zero_point, weights_ohwi, bias,
+                    out_channels, requant, out);
+      break;
   }
 }
 
