@@ -21,6 +21,11 @@ struct GeomTag {
   int segment;  // arm: segment index (0 = static base)
 };
 
+std::mutex& ode_step_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 void ensure_ode_initialised() {
   static std::once_flag once;
   std::call_once(once, [] { dInitODE2(0); });
@@ -66,6 +71,7 @@ struct ArmWorld::Impl {
   dWorldID world = nullptr;
   dSpaceID space = nullptr;
   dJointGroupID contacts = nullptr;
+  unsigned long rng_seed = 0;  // this world's dRand state, swapped in around each step
   std::vector<dBodyID> bodies;      // index s-1 for segment s
   std::vector<dJointID> hinges;
   std::vector<Eigen::Vector3d> coms;  // segment frame -> body frame offsets (body at the com)
@@ -139,8 +145,8 @@ struct ArmWorld::Impl {
 ArmWorld::ArmWorld(const PlantConfig& config, const WorldSpec& spec, uint64_t seed)
     : impl_(std::make_unique<Impl>()) {
   ensure_ode_initialised();
-  dRandSetSeed(static_cast<unsigned long>(seed));
   Impl& w = *impl_;
+  w.rng_seed = static_cast<unsigned long>(seed);
   w.cfg = config;
   w.model = spec.model;
   const ChainModel& model = *spec.model;
@@ -238,10 +244,19 @@ void ArmWorld::step(const Eigen::VectorXd& q_cmd) {
   w.object_contacts = 0;
   w.max_depth_step = 0.0;
   dSpaceCollide(w.space, &w, &Impl::near_callback);
-  if (w.cfg.step_method == StepMethod::kQuickStep) {
-    dWorldQuickStep(w.world, w.cfg.physics_dt);
-  } else {
-    dWorldStep(w.world, w.cfg.physics_dt);
+  {
+    // ODE's solver shares process-wide state between worlds: QuickStep reorders constraints
+    // with the global dRand generator, and worlds without their own threading implementation
+    // share one built-in (single-threaded) one. Stepping under one lock with this world's own
+    // generator state swapped in keeps every world deterministic whatever other threads do.
+    std::lock_guard<std::mutex> lock(ode_step_mutex());
+    dRandSetSeed(w.rng_seed);
+    if (w.cfg.step_method == StepMethod::kQuickStep) {
+      dWorldQuickStep(w.world, w.cfg.physics_dt);
+    } else {
+      dWorldStep(w.world, w.cfg.physics_dt);
+    }
+    w.rng_seed = dRandGetSeed();
   }
   dJointGroupEmpty(w.contacts);
   for (int j = 0; j < n; ++j) {

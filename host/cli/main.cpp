@@ -6,6 +6,12 @@
 
 namespace gpsplace::cli {
 // Subcommands are declared here and defined in cmd_<name>.cpp.
+int run_train(int argc, char** argv);
+int run_eval(int argc, char** argv);
+int run_inspect(int argc, char** argv);
+int run_demo(int argc, char** argv);
+int run_sim(int argc, char** argv);
+int run_render(int argc, char** argv);
 }  // namespace gpsplace::cli
 
 namespace {
@@ -15,6 +21,12 @@ using gpsplace::cli::Command;
 // Add a subcommand: declare its run function above and list it here.
 constexpr Command kCommands[] = {
     {"version", "print the program and blob-format versions", nullptr},
+    {"train", "train controllers by guided policy search from a config", gpsplace::cli::run_train},
+    {"eval", "evaluate a blob's controllers on the simulated arm", gpsplace::cli::run_eval},
+    {"inspect", "print and validate a parameter blob", gpsplace::cli::run_inspect},
+    {"demo", "run a demo blob on the host and in QEMU, compare bit for bit", gpsplace::cli::run_demo},
+    {"sim", "simulator: forward kinematics (sim fk), real-time factor (sim bench)", gpsplace::cli::run_sim},
+    {"render", "render a task scene's camera image to a PNG file", gpsplace::cli::run_render},
 };
 
 void print_usage(std::FILE* out) {

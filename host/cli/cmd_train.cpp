@@ -1,0 +1,123 @@
+// `gpsplace train --config FILE --out DIR [--seed S] [--iterations N] [--dump DIR2]`
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "config/yaml_section.hpp"
+#include "sim/errors.hpp"
+#include "train/iteration_dump.hpp"
+#include "train/lg_trainer.hpp"
+#include "train/run_directory.hpp"
+#include "train/train_config.hpp"
+
+namespace gpsplace::cli {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+
+void on_sigint(int) { g_interrupted.store(true); }
+
+void print_progress(int done, int total, double last_distance_cm) {
+  constexpr int kWidth = 30;
+  const int filled = total > 0 ? done * kWidth / total : kWidth;
+  std::fprintf(stderr, "\r[%.*s%*s] %d/%d iterations, eval distance %.2f cm ", filled,
+               "##############################", kWidth - filled, "", done, total, last_distance_cm);
+  if (done == total) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+int run_train(int argc, char** argv) {
+  CLI::App app{"Train linear-Gaussian controllers by guided policy search"};
+  std::string config_path, out_dir, dump_dir;
+  uint64_t seed = 0;
+  int iterations = 0;
+  app.add_option("--config", config_path, "training config (YAML), e.g. host/configs/peg.yaml")->required();
+  app.add_option("--out", out_dir, "output directory: controller.blob, log.csv, summary.json")->required();
+  auto* seed_opt = app.add_option("--seed", seed, "override the config's seed");
+  auto* itr_opt = app.add_option("--iterations", iterations, "override the number of iterations")
+                      ->check(CLI::Range(1, 10000));
+  app.add_option("--dump", dump_dir, "write per-iteration .npy dumps under this directory");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  host::TrainConfig config;
+  try {
+    config = host::load_train_config(config_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gpsplace train: %s\n", e.what());
+    return 2;
+  }
+  if (*seed_opt) config.seed = seed;
+  if (*itr_opt) config.iterations = iterations;
+
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const host::DeploymentInfo info = host::deployment_info(config);
+    host::RunDirectory run(out_dir, "controller.blob", static_cast<int>(info.condition_targets.size()));
+    const bool tty = isatty(STDERR_FILENO) != 0;
+    std::signal(SIGINT, on_sigint);
+
+    host::TrainCallbacks callbacks;
+    callbacks.should_stop = [] { return g_interrupted.load(); };
+    callbacks.on_iteration = [&](const host::IterationStats& s, const std::vector<uint8_t>& blob) {
+      run.record_iteration(s, blob);
+      double mean_eval = 0.0;
+      for (const auto& c : s.conditions) mean_eval += c.noiseless_final_distance_cm / s.conditions.size();
+      if (tty) print_progress(s.iteration + 1, config.iterations, mean_eval);
+    };
+    if (!dump_dir.empty()) {
+      callbacks.on_dump = [&](int itr, int m, const host::ConditionIterationData& d) {
+        host::write_iteration_dump(dump_dir, itr, m, d);
+      };
+    }
+    const host::TrainResult result = host::train_lg(config, callbacks);
+    std::signal(SIGINT, SIG_DFL);
+    if (result.history.empty()) run.record_iteration({}, result.blob);  // the initial controllers
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    run.write_summary(config, result, wall);
+
+    for (const auto& s : result.history) {
+      std::printf("iteration %2d  samples %3d  cost %10.4f ", s.iteration, s.samples_so_far, s.mean_cost);
+      for (const auto& c : s.conditions) std::printf(" %7.3f", c.noiseless_final_distance_cm);
+      std::printf("  (eval cm per condition)\n");
+    }
+    std::printf("wrote %s (%.1f s)\n", run.blob_path().c_str(), wall);
+    if (!result.error.empty()) {
+      std::fprintf(stderr, "gpsplace train: %s\n", result.error.c_str());
+      return 1;
+    }
+    if (result.stopped_early) {
+      std::fprintf(stderr, "gpsplace train: interrupted after %zu iterations; the run directory holds "
+                           "the last completed one\n", result.history.size());
+      return 130;
+    }
+    return 0;
+  } catch (const sim::ModelError& e) {
+    std::fprintf(stderr, "gpsplace train: %s\n", e.what());
+    return 2;
+  } catch (const sim::ConfigError& e) {
+    std::fprintf(stderr, "gpsplace train: %s\n", e.what());
+    return 2;
+  } catch (const host::ConfigError& e) {
+    std::fprintf(stderr, "gpsplace train: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gpsplace train: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace gpsplace::cli

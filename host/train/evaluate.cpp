@@ -1,0 +1,136 @@
+#include "train/evaluate.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/plant.hpp"
+#include "train/rollout.hpp"
+
+namespace gpsplace::host {
+
+namespace {
+
+constexpr double kTargetMatchTolerance = 1e-5;  // m: float32 round-off of the blob's targets
+
+void check_blob_matches_plant(const BlobView& blob, sim::Plant& plant) {
+  if (blob.tvlg.conditions == 0) throw std::runtime_error("the blob has no TVLG controller section");
+  if (static_cast<int>(blob.tvlg.action_dim) != plant.dofs()) {
+    throw std::runtime_error("the blob's controllers have dU=" + std::to_string(blob.tvlg.action_dim) +
+                             " but the arm has " + std::to_string(plant.dofs()) + " joints");
+  }
+  if (static_cast<int>(blob.tvlg.horizon) < plant.horizon()) {
+    throw std::runtime_error("the blob's controllers have T=" + std::to_string(blob.tvlg.horizon) +
+                             " steps, the task needs " + std::to_string(plant.horizon()));
+  }
+  if (blob.metadata.conditions != blob.tvlg.conditions) {
+    throw std::runtime_error("the blob has no condition metadata for its controllers");
+  }
+  if (static_cast<int>(blob.tvlg.conditions) != plant.num_conditions()) {
+    throw std::runtime_error("the blob has " + std::to_string(blob.tvlg.conditions) +
+                             " conditions, the task config has " + std::to_string(plant.num_conditions()));
+  }
+  const uint32_t P = blob.metadata.points;
+  for (int m = 0; m < plant.num_conditions(); ++m) {
+    plant.reset(m, 0);
+    const auto targets = plant.target_points();
+    if (targets.size() != P) throw std::runtime_error("the blob's object has a different number of points");
+    const float* rec = blob.metadata.records + static_cast<size_t>(m) * (3 * P + 1);
+    for (uint32_t i = 0; i < P; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        if (std::fabs(rec[3 * i + c] - targets[i][c]) > kTargetMatchTolerance) {
+          throw std::runtime_error("condition " + std::to_string(m) +
+                                   ": the blob's target differs from the task config's — was it "
+                                   "trained for another task or config?");
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+EvalReport evaluate_tvlg(const BlobView& blob, const sim::PlantConfig& plant_config,
+                         const sim::TaskConfig& task_config, const EvalOptions& options) {
+  sim::Plant plant(plant_config, task_config);
+  check_blob_matches_plant(blob, plant);
+  EvalReport report;
+  report.task = sim::task_name(task_config.kind);
+  std::vector<int> conditions = options.conditions;
+  if (conditions.empty()) {
+    for (int m = 0; m < plant.num_conditions(); ++m) conditions.push_back(m);
+  }
+  for (int m : conditions) {
+    if (m < 0 || m >= plant.num_conditions()) {
+      throw std::runtime_error("condition " + std::to_string(m) + " is out of range [0, " +
+                               std::to_string(plant.num_conditions() - 1) + "]");
+    }
+  }
+  int successes = 0;
+  for (int m : conditions) {
+    for (int r = 0; r < options.runs; ++r) {
+      EpisodeStart start;
+      start.condition = m;
+      const Rollout ro = run_tvlg_episode(plant, blob, start, static_cast<uint32_t>(m), options.noise,
+                                          episode_seed(options.seed, 0, m, r));
+      EvalRun run;
+      run.condition = m;
+      run.target = plant.condition(m).target;
+      run.placement_error_cm = 100.0 * ro.final_metrics.placement_error_m;
+      run.has_attitude = ro.final_metrics.attitude_error_rad.has_value();
+      if (run.has_attitude) run.attitude_error_deg = std::fabs(*ro.final_metrics.attitude_error_rad) * 180.0 / M_PI;
+      run.success = ro.final_metrics.success && ro.finite;
+      run.constraint_ok = ro.final_metrics.constraint_ok;
+      run.setpoints = ro.setpoints;
+      successes += run.success ? 1 : 0;
+      report.mean_placement_error_cm += run.placement_error_cm;
+      report.runs.push_back(std::move(run));
+    }
+  }
+  const double count = static_cast<double>(report.runs.size());
+  report.mean_placement_error_cm /= count;
+  report.success_rate = successes / count;
+  return report;
+}
+
+std::string eval_report_json(const EvalReport& report) {
+  nlohmann::json runs = nlohmann::json::array();
+  for (const EvalRun& r : report.runs) {
+    nlohmann::json j;
+    j["condition"] = r.condition;
+    j["target"] = {r.target[0], r.target[1], r.target[2]};
+    j["placement_error_cm"] = r.placement_error_cm;
+    j["attitude_error_deg"] = r.has_attitude ? nlohmann::json(r.attitude_error_deg) : nlohmann::json(nullptr);
+    j["success"] = r.success;
+    runs.push_back(j);
+  }
+  nlohmann::json out;
+  out["task"] = report.task;
+  out["policy"] = report.policy;
+  out["runs"] = runs;
+  out["mean_placement_error_cm"] = report.mean_placement_error_cm;
+  out["success_rate"] = report.success_rate;
+  return out.dump();
+}
+
+std::string setpoint_trace_csv(const std::vector<Eigen::MatrixXd>& setpoints_per_run) {
+  std::string out;
+  char buf[64];
+  for (size_t run = 0; run < setpoints_per_run.size(); ++run) {
+    const Eigen::MatrixXd& s = setpoints_per_run[run];
+    for (Eigen::Index t = 0; t < s.rows(); ++t) {
+      std::snprintf(buf, sizeof buf, "%zu,%ld", run, static_cast<long>(t));
+      out += buf;
+      for (Eigen::Index j = 0; j < s.cols(); ++j) {
+        std::snprintf(buf, sizeof buf, ",%.9g", s(t, j));
+        out += buf;
+      }
+      out += "\n";
+    }
+  }
+  return out;
+}
+
+}  // namespace gpsplace::host

@@ -1,0 +1,53 @@
+#pragma once
+// `gpsplace eval`: runs a blob's controllers on the plant, noise-free by default, and reports
+// the paper's metrics per run (placement error in cm, book attitude error in degrees, success
+// by the task's constraint and tolerance).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gpsplace/blob_view.hpp"
+#include "sim/scene_config.hpp"
+
+namespace gpsplace::host {
+
+struct EvalRun {
+  int condition = 0;
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();  // anchor target, base frame, m
+  double placement_error_cm = 0.0;
+  bool has_attitude = false;
+  double attitude_error_deg = 0.0;
+  bool success = false;
+  bool constraint_ok = false;
+  Eigen::MatrixXd setpoints;  // T×n, as commanded
+};
+
+struct EvalReport {
+  std::string task;
+  std::string policy = "lg";
+  std::vector<EvalRun> runs;
+  double mean_placement_error_cm = 0.0;
+  double success_rate = 0.0;
+};
+
+struct EvalOptions {
+  std::vector<int> conditions;  // empty = every condition of the blob
+  int runs = 1;
+  bool noise = false;
+  uint64_t seed = 1;
+};
+
+// Throws std::runtime_error when the blob does not fit the plant (dims, horizon, or condition
+// targets that differ from the plant's: a blob trained for another task or config).
+EvalReport evaluate_tvlg(const BlobView& blob, const sim::PlantConfig& plant_config,
+                         const sim::TaskConfig& task_config, const EvalOptions& options);
+
+// The JSON object of the report (schema in the README).
+std::string eval_report_json(const EvalReport& report);
+
+// One row per control step: "run,t,q1,...,qn" with %.9g (the HIL harness writes the same rows).
+std::string setpoint_trace_csv(const std::vector<Eigen::MatrixXd>& setpoints_per_run);
+
+}  // namespace gpsplace::host
