@@ -21,7 +21,10 @@ add_library(gpsplace_runtime STATIC ${GPSPLACE_RUNTIME_SOURCES})
 target_include_directories(gpsplace_runtime PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_compile_features(gpsplace_runtime PUBLIC cxx_std_17)
 # Float views over blob bytes: keep the compiler from reasoning about types of that memory.
-target_compile_options(gpsplace_runtime PRIVATE ${GPSPLACE_RUNTIME_FLAGS} -fno-strict-aliasing)
+# Short loops stay loops: newlib-nano's memset/memcpy copy byte by byte, which costs more than
+# the 6-float copies of the executor's hot path.
+target_compile_options(gpsplace_runtime PRIVATE ${GPSPLACE_RUNTIME_FLAGS} -fno-strict-aliasing
+  -fno-tree-loop-distribute-patterns)
 
 if(CMAKE_CROSSCOMPILING)
   add_subdirectory(targets/mps2-an386)

@@ -82,6 +82,105 @@ void affine6(const float* gain, const float* offset, const float* x, uint32_t dx
       : "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13",
         "s14", "s15", "s16", "s17", "s18", "s19", "cc", "memory");
 }
+
+// u += L eps for dU = 6, L lower triangular row-major: row i is loaded with one VLDM of its
+// i+1 entries and accumulated left to right, as in the generic loop.
+void add_noise6(const float* chol, const float* eps, float* u) {
+  __asm__ volatile(
+      "vldmia %[u], {s0-s5}\n\t"
+      "vldmia %[e], {s6-s11}\n\t"
+      "vldmia %[L], {s12}\n\t"
+      "vmla.f32 s0, s12, s6\n\t"
+      "add r12, %[L], #24\n\t"
+      "vldmia r12, {s12-s13}\n\t"
+      "vmla.f32 s1, s12, s6\n\t"
+      "vmla.f32 s1, s13, s7\n\t"
+      "add r12, %[L], #48\n\t"
+      "vldmia r12, {s12-s14}\n\t"
+      "vmla.f32 s2, s12, s6\n\t"
+      "vmla.f32 s2, s13, s7\n\t"
+      "vmla.f32 s2, s14, s8\n\t"
+      "add r12, %[L], #72\n\t"
+      "vldmia r12, {s12-s15}\n\t"
+      "vmla.f32 s3, s12, s6\n\t"
+      "vmla.f32 s3, s13, s7\n\t"
+      "vmla.f32 s3, s14, s8\n\t"
+      "vmla.f32 s3, s15, s9\n\t"
+      "add r12, %[L], #96\n\t"
+      "vldmia r12, {s12-s16}\n\t"
+      "vmla.f32 s4, s12, s6\n\t"
+      "vmla.f32 s4, s13, s7\n\t"
+      "vmla.f32 s4, s14, s8\n\t"
+      "vmla.f32 s4, s15, s9\n\t"
+      "vmla.f32 s4, s16, s10\n\t"
+      "add r12, %[L], #120\n\t"
+      "vldmia r12, {s12-s17}\n\t"
+      "vmla.f32 s5, s12, s6\n\t"
+      "vmla.f32 s5, s13, s7\n\t"
+      "vmla.f32 s5, s14, s8\n\t"
+      "vmla.f32 s5, s15, s9\n\t"
+      "vmla.f32 s5, s16, s10\n\t"
+      "vmla.f32 s5, s17, s11\n\t"
+      "vstmia %[u], {s0-s5}\n\t"
+      :
+      : [L] "r"(chol), [e] "r"(eps), [u] "r"(u)
+      : "r12", "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12",
+        "s13", "s14", "s15", "s16", "s17", "memory");
+}
+
+// The safety clamp of tvlg_step for six joints, unrolled: per joint two compares against
+// +-m, the add of theta, two compares against the limits (same comparisons and selections as
+// the C loop), then increment = setpoint - theta.
+#define GPSPLACE_CLAMP_JOINT(U, M, T, LO, HI)        \
+  "vcmp.f32 " U ", " M "\n\t"                        \
+  "vmrs APSR_nzcv, fpscr\n\t"                        \
+  "it gt\n\t"                                        \
+  "vmovgt.f32 " U ", " M "\n\t"                      \
+  "vneg.f32 s30, " M "\n\t"                          \
+  "vcmp.f32 " U ", s30\n\t"                          \
+  "vmrs APSR_nzcv, fpscr\n\t"                        \
+  "it lt\n\t"                                        \
+  "vmovlt.f32 " U ", s30\n\t"                        \
+  "vadd.f32 " U ", " T ", " U "\n\t"                 \
+  "vcmp.f32 " U ", " HI "\n\t"                       \
+  "vmrs APSR_nzcv, fpscr\n\t"                        \
+  "it gt\n\t"                                        \
+  "vmovgt.f32 " U ", " HI "\n\t"                     \
+  "vcmp.f32 " U ", " LO "\n\t"                       \
+  "vmrs APSR_nzcv, fpscr\n\t"                        \
+  "it lt\n\t"                                        \
+  "vmovlt.f32 " U ", " LO "\n\t"
+
+void clamp6(const float* u, const float* theta, const SafetyView& safety, float* increment,
+            float* setpoint) {
+  __asm__ volatile(
+      "vldmia %[u], {s0-s5}\n\t"
+      "vldmia %[m], {s6-s11}\n\t"
+      "vldmia %[t], {s12-s17}\n\t"
+      "vldmia %[lo], {s18-s23}\n\t"
+      "vldmia %[hi], {s24-s29}\n\t"
+      GPSPLACE_CLAMP_JOINT("s0", "s6", "s12", "s18", "s24")
+      GPSPLACE_CLAMP_JOINT("s1", "s7", "s13", "s19", "s25")
+      GPSPLACE_CLAMP_JOINT("s2", "s8", "s14", "s20", "s26")
+      GPSPLACE_CLAMP_JOINT("s3", "s9", "s15", "s21", "s27")
+      GPSPLACE_CLAMP_JOINT("s4", "s10", "s16", "s22", "s28")
+      GPSPLACE_CLAMP_JOINT("s5", "s11", "s17", "s23", "s29")
+      "vstmia %[sp], {s0-s5}\n\t"
+      "vsub.f32 s0, s0, s12\n\t"
+      "vsub.f32 s1, s1, s13\n\t"
+      "vsub.f32 s2, s2, s14\n\t"
+      "vsub.f32 s3, s3, s15\n\t"
+      "vsub.f32 s4, s4, s16\n\t"
+      "vsub.f32 s5, s5, s17\n\t"
+      "vstmia %[inc], {s0-s5}\n\t"
+      :
+      : [u] "r"(u), [m] "r"(safety.max_increment), [t] "r"(theta), [lo] "r"(safety.lower),
+        [hi] "r"(safety.upper), [sp] "r"(setpoint), [inc] "r"(increment)
+      : "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13",
+        "s14", "s15", "s16", "s17", "s18", "s19", "s20", "s21", "s22", "s23", "s24", "s25", "s26",
+        "s27", "s28", "s29", "s30", "cc", "memory");
+}
+#undef GPSPLACE_CLAMP_JOINT
 #endif
 
 }  // namespace
@@ -123,18 +222,22 @@ Status tvlg_step(const BlobView& blob, TvlgWorkspace* workspace, uint32_t condit
   float* u = workspace->u;
   float* eps = workspace->eps;
 
+  if (noise != nullptr) {
+    rng_gaussian_fill(noise, eps, du);
+  } else {
+    for (uint32_t i = 0; i < du; ++i) eps[i] = 0.0f;
+  }
+
 #ifdef GPSPLACE_ARM_VFP
   if (du == 6) {
     affine6(gain, offset, x, dx, u);
-  } else {
-    affine_generic(gain, offset, x, dx, du, u);
+    if (noise != nullptr) add_noise6(chol, eps, u);
+    clamp6(u, theta, blob.safety, increment, setpoint);
+    return Status::kOk;
   }
-#else
-  affine_generic(gain, offset, x, dx, du, u);
 #endif
-
+  affine_generic(gain, offset, x, dx, du, u);
   if (noise != nullptr) {
-    for (uint32_t i = 0; i < du; ++i) eps[i] = rng_gaussian(noise);
     // u += L eps, L lower triangular (row i has entries 0..i).
     for (uint32_t i = 0; i < du; ++i) {
       const float* row = chol + i * du;
@@ -142,8 +245,6 @@ Status tvlg_step(const BlobView& blob, TvlgWorkspace* workspace, uint32_t condit
       for (uint32_t l = 0; l <= i; ++l) acc = mac(acc, row[l], eps[l]);
       u[i] = acc;
     }
-  } else {
-    memset(eps, 0, du * sizeof(float));
   }
 
   // Safety: the increment first, then the absolute position (eq. 6 plus the safety section).

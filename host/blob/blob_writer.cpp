@@ -170,7 +170,7 @@ void write_blob_file_atomic(const std::string& path, const std::vector<uint8_t>&
   }
 }
 
-void load_blob_bytes(const std::vector<uint8_t>& bytes, LoadedBlob* out) {
+void load_blob_bytes(const std::vector<uint8_t>& bytes, ValidatedBlob* out) {
   out->bytes = bytes;
   out->error = BlobError{Status::kOk, 0, ""};
   // An empty file has no buffer: validate an empty, aligned one so that it reports kTruncated.
@@ -179,7 +179,7 @@ void load_blob_bytes(const std::vector<uint8_t>& bytes, LoadedBlob* out) {
   out->status = blob_load(data, out->bytes.size(), &out->view, &out->error);
 }
 
-bool read_blob_file(const std::string& path, LoadedBlob* out, std::string* message) {
+bool read_blob_file(const std::string& path, ValidatedBlob* out, std::string* message) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     *message = "cannot open " + path + ": " + errno_text();

@@ -65,25 +65,25 @@ void write_blob_file_atomic(const std::string& path, const std::vector<uint8_t>&
 
 // A blob file read into memory and validated. The view points into `bytes` (16-byte aligned
 // heap memory); the object is movable but not copyable so that the view stays valid.
-struct LoadedBlob {
+struct ValidatedBlob {
   std::vector<uint8_t> bytes;
   BlobView view{};
   BlobError error{};
   Status status = Status::kNullArgument;
 
-  LoadedBlob() = default;
-  LoadedBlob(const LoadedBlob&) = delete;
-  LoadedBlob& operator=(const LoadedBlob&) = delete;
-  LoadedBlob(LoadedBlob&&) = default;
-  LoadedBlob& operator=(LoadedBlob&&) = default;
+  ValidatedBlob() = default;
+  ValidatedBlob(const ValidatedBlob&) = delete;
+  ValidatedBlob& operator=(const ValidatedBlob&) = delete;
+  ValidatedBlob(ValidatedBlob&&) = default;
+  ValidatedBlob& operator=(ValidatedBlob&&) = default;
 };
 
 // Reads and validates `path`. Returns false with `*message` set when the file cannot be read;
 // otherwise true, with out->status saying whether the blob is valid.
-bool read_blob_file(const std::string& path, LoadedBlob* out, std::string* message);
+bool read_blob_file(const std::string& path, ValidatedBlob* out, std::string* message);
 
 // Validates bytes already in memory (copied into out->bytes).
-void load_blob_bytes(const std::vector<uint8_t>& bytes, LoadedBlob* out);
+void load_blob_bytes(const std::vector<uint8_t>& bytes, ValidatedBlob* out);
 
 // "kBadCrc at byte 4 (header.crc32)".
 std::string describe_blob_error(const BlobError& error);

@@ -42,17 +42,23 @@ bool field(const std::string& text, const std::string& key, std::string* value) 
 
 std::string default_firmware_image_dir() { return GPSPLACE_FIRMWARE_IMAGE_DIR; }
 
-std::string find_qemu_system_arm() {
+namespace {
+
+std::string find_in_path(const std::string& program) {
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path != nullptr ? path : "");
   std::string dir;
   while (std::getline(dirs, dir, ':')) {
     if (dir.empty()) continue;
-    const std::string candidate = dir + "/qemu-system-arm";
+    const std::string candidate = dir + "/" + program;
     if (::access(candidate.c_str(), X_OK) == 0) return candidate;
   }
   return "";
 }
+
+}  // namespace
+
+std::string find_qemu_system_arm() { return find_in_path("qemu-system-arm"); }
 
 QemuRun run_qemu_image(const std::string& image, const std::vector<QemuFile>& files,
                        int timeout_seconds, bool icount) {
@@ -66,7 +72,9 @@ QemuRun run_qemu_image(const std::string& image, const std::vector<QemuFile>& fi
     run.error = "firmware image not found: " + image + " (build the host tree with arm-none-eabi-gcc installed)";
     return run;
   }
-  std::string cmd = "timeout " + std::to_string(timeout_seconds) + " " + quote(qemu) +
+  std::string timeout = find_in_path("timeout");
+  if (timeout.empty()) timeout = "/usr/bin/timeout";
+  std::string cmd = quote(timeout) + " " + std::to_string(timeout_seconds) + " " + quote(qemu) +
                     " -machine mps2-an386 -nographic -monitor none -serial none"
                     " -semihosting-config enable=on,target=native";
   if (icount) cmd += " -icount shift=0";

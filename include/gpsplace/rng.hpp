@@ -66,6 +66,39 @@ inline float rng_gaussian(Rng* rng) {
   return detail::rng_gaussian_slow(rng, j, layer);
 }
 
+// n standard normal draws into out[0..n): the same values as n calls of rng_gaussian, with the
+// generator state kept in registers on the fast path (the executor's noise vector).
+inline void rng_gaussian_fill(Rng* rng, float* out, uint32_t n) {
+  uint32_t s0 = rng->s[0], s1 = rng->s[1], s2 = rng->s[2], s3 = rng->s[3];
+  for (uint32_t i = 0; i < n; ++i) {
+    const uint32_t bits = rng_rotl(s1 * 5u, 7) * 9u;
+    const uint32_t t = s1 << 9;
+    s2 ^= s0;
+    s3 ^= s1;
+    s1 ^= s2;
+    s0 ^= s3;
+    s2 ^= t;
+    s3 = rng_rotl(s3, 11);
+    const uint32_t layer = bits & 127u;
+    const int32_t j = static_cast<int32_t>(bits) >> 7;
+    const uint32_t magnitude = static_cast<uint32_t>(j < 0 ? -j : j);
+    if (magnitude < detail::kZiggurat.k[layer]) {
+      out[i] = static_cast<float>(j) * detail::kZiggurat.w[layer];
+    } else {
+      Rng spilled{{s0, s1, s2, s3}};
+      out[i] = detail::rng_gaussian_slow(&spilled, j, layer);
+      s0 = spilled.s[0];
+      s1 = spilled.s[1];
+      s2 = spilled.s[2];
+      s3 = spilled.s[3];
+    }
+  }
+  rng->s[0] = s0;
+  rng->s[1] = s1;
+  rng->s[2] = s2;
+  rng->s[3] = s3;
+}
+
 // Reproducible exp and log in float from basic operations only (rel. error < 4e-7 on the
 // ranges the ziggurat uses: exp on [-87, 0], log on (0, 1]). Exposed for tests.
 float repro_exp(float x);

@@ -23,7 +23,7 @@ std::string temp_dir() {
 TEST(BlobWriter, RoundTripConvertsLayoutAndPrecision) {
   const BlobSpec spec = demo_blob_spec(11);
   const std::vector<uint8_t> bytes = write_blob(spec);
-  LoadedBlob blob;
+  ValidatedBlob blob;
   load_blob_bytes(bytes, &blob);
   ASSERT_EQ(blob.status, Status::kOk) << describe_blob_error(blob.error);
   const TvlgView& tv = blob.view.tvlg;
@@ -93,7 +93,7 @@ TEST(BlobWriter, AtomicFileRoundTripAndReadErrors) {
   const std::vector<uint8_t> bytes = write_blob(demo_blob_spec(5));
   write_blob_file_atomic(path, bytes);
   write_blob_file_atomic(path, bytes);  // replacing an existing file
-  LoadedBlob blob;
+  ValidatedBlob blob;
   std::string message;
   ASSERT_TRUE(read_blob_file(path, &blob, &message)) << message;
   EXPECT_EQ(blob.status, Status::kOk);
@@ -105,16 +105,16 @@ TEST(BlobWriter, AtomicFileRoundTripAndReadErrors) {
   std::vector<uint8_t> bad = bytes;
   bad[100] ^= 0xff;
   write_blob_file_atomic(path, bad);
-  LoadedBlob corrupt;
+  ValidatedBlob corrupt;
   ASSERT_TRUE(read_blob_file(path, &corrupt, &message));
   EXPECT_EQ(corrupt.status, Status::kBadCrc);
   EXPECT_EQ(describe_blob_error(corrupt.error), "kBadCrc at byte 4 (header.crc32)");
   // An empty file is truncated, a missing one is an I/O error.
   write_blob_file_atomic(path, {});
-  LoadedBlob empty;
+  ValidatedBlob empty;
   ASSERT_TRUE(read_blob_file(path, &empty, &message));
   EXPECT_EQ(empty.status, Status::kTruncated);
-  LoadedBlob missing;
+  ValidatedBlob missing;
   EXPECT_FALSE(read_blob_file(dir + "/absent.blob", &missing, &message));
   EXPECT_NE(message.find("absent.blob"), std::string::npos);
   EXPECT_THROW(write_blob_file_atomic("/nonexistent-dir/x.blob", bytes), std::runtime_error);

@@ -33,7 +33,7 @@ void check_bit_identical(const BlobSpec& spec, uint64_t seed) {
   write_blob_file_atomic(files.blob, blob_bytes);
   write_blob_file_atomic(files.replay, replay);
 
-  LoadedBlob blob;
+  ValidatedBlob blob;
   load_blob_bytes(blob_bytes, &blob);
   ASSERT_EQ(blob.status, Status::kOk);
   alignas(16) uint8_t arena_memory[1024];

@@ -40,6 +40,19 @@ void rng_same_seed_same_stream() {
     differ += memcmp(&ga, &gc, sizeof ga) != 0 ? 1u : 0u;
   }
   GP_CHECK(differ > 990);
+  // The block form gives exactly the sequential draws, slow paths included.
+  Rng d, e;
+  rng_seed(&d, 99);
+  rng_seed(&e, 99);
+  for (int block = 0; block < 500; ++block) {
+    float filled[7];
+    rng_gaussian_fill(&d, filled, 7);
+    for (int i = 0; i < 7; ++i) {
+      const float single = rng_gaussian(&e);
+      GP_CHECK(memcmp(&filled[i], &single, sizeof single) == 0);
+    }
+  }
+  GP_CHECK(memcmp(d.s, e.s, sizeof d.s) == 0);
   for (int i = 0; i < 1000; ++i) {
     const float u = rng_uniform(&a);
     GP_CHECK(u >= 0.0f && u < 1.0f);
