@@ -47,7 +47,7 @@ Status update_dynamics_prior(const SampleBatch& batch, std::uint64_t seed, Dynam
   }
   const int K = prior_cluster_count(prior->config, static_cast<int>(rows));
   Gmm fitted;
-  const Status s = fit_gmm(points, K, prior->config.gmm, seed, &fitted, nullptr,
+  const Status s = fit_gmm(points, K, prior->config.gmm, seed, &fitted, &prior->last_fit,
                            prior->fitted ? &prior->gmm : nullptr);
   if (s != Status::kOk) return s;
   prior->gmm = std::move(fitted);

@@ -30,6 +30,7 @@ struct DynamicsPriorGmm {
   std::vector<Eigen::MatrixXd> buffered_tuples;
   Gmm gmm;
   bool fitted = false;
+  GmmFitReport last_fit;  // iterations and objective trace of the latest refit, for logs
 };
 
 // NIW prior over the joint Gaussian N(μ, Σ) of D-vectors, in the convention of

@@ -13,29 +13,16 @@ namespace {
 constexpr double kLog2Pi = 1.8378770664093454836;  // log(2π)
 // A cluster with mass below this fraction of N keeps its previous parameters.
 constexpr double kEmptyClusterFraction = 1e-10;
+// Responsibilities below this fraction of a cluster's largest are left out of its M-step.
+constexpr double kNegligibleResponsibility = 1e-12;
 
 // Factorises every covariance; false if one is not positive definite.
-bool refresh_cholesky(Gmm* gmm) {
-  const int K = cluster_count(*gmm);
-  gmm->cholesky_lower.resize(K);
-  for (int k = 0; k < K; ++k) {
-    Eigen::MatrixXd& S = gmm->covariances[k];
-    S = 0.5 * (S + S.transpose());
-    Eigen::LLT<Eigen::MatrixXd> llt(S);
-    if (llt.info() != Eigen::Success) return false;
-    gmm->cholesky_lower[k] = llt.matrixL();
-  }
-  return true;
-}
+bool refresh_cholesky(Gmm* gmm) { return refresh_gmm_factors(gmm) == Status::kOk; }
 
 // −½ ψ Σ_k tr(Σ_k⁻¹), with tr(Σ⁻¹) = ‖L⁻¹‖²_F.
 double covariance_penalty(const Gmm& gmm, double psi) {
   double trace_sum = 0.0;
-  for (const Eigen::MatrixXd& L : gmm.cholesky_lower) {
-    const Eigen::MatrixXd Linv =
-        L.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(L.rows(), L.cols()));
-    trace_sum += Linv.squaredNorm();
-  }
+  for (const Eigen::MatrixXd& L_inv : gmm.inverse_cholesky_lower) trace_sum += L_inv.squaredNorm();
   return -0.5 * psi * trace_sum;
 }
 
@@ -60,22 +47,40 @@ void maximisation_step(const Eigen::MatrixXd& points, const Eigen::MatrixXd& r, 
   const Eigen::Index D = points.cols();
   const int K = static_cast<int>(r.cols());
   const double min_mass = kEmptyClusterFraction * static_cast<double>(N);
+  Eigen::MatrixXd used(N, D);  // rows of the points a cluster keeps, then √r-scaled deviations
+  Eigen::VectorXd w(N);
   for (int k = 0; k < K; ++k) {
     const double mass = r.col(k).sum();
     gmm->log_weights(k) = std::log(std::max(mass, std::numeric_limits<double>::min()) /
                                    static_cast<double>(N));
     if (mass < min_mass) continue;
-    const Eigen::VectorXd mu = points.transpose() * r.col(k) / mass;
-    const Eigen::MatrixXd diff = points.rowwise() - mu.transpose();
-    Eigen::MatrixXd scatter = (diff.array().colwise() * r.col(k).array()).matrix().transpose() * diff;
+    // Only points with responsibility above kNegligibleResponsibility·max enter the weighted
+    // scatter (responsibilities are usually near 0 or 1, so this cuts the cost by ~K); a
+    // dropped point changes S_k by less than that fraction of its own outer product.
+    const double cutoff = kNegligibleResponsibility * r.col(k).maxCoeff();
+    Eigen::Index n_used = 0;
+    for (Eigen::Index i = 0; i < N; ++i) {
+      if (r(i, k) > cutoff) {
+        used.row(n_used) = points.row(i);
+        w(n_used) = r(i, k);
+        ++n_used;
+      }
+    }
+    const double used_mass = w.head(n_used).sum();
+    const Eigen::VectorXd mu = used.topRows(n_used).transpose() * w.head(n_used) / used_mass;
+    // S_k = Σ_i r_ik d_i d_iᵀ as a symmetric rank-n update with rows √r_ik d_i.
+    used.topRows(n_used).rowwise() -= mu.transpose();
+    used.topRows(n_used).array().colwise() *= w.head(n_used).array().sqrt();
+    Eigen::MatrixXd scatter = Eigen::MatrixXd::Zero(D, D);
+    scatter.selfadjointView<Eigen::Lower>().rankUpdate(used.topRows(n_used).transpose());
+    scatter = scatter.selfadjointView<Eigen::Lower>();
     scatter.diagonal().array() += psi;
     gmm->means[k] = mu;
-    gmm->covariances[k] = scatter / mass;
+    gmm->covariances[k] = scatter / used_mass;
   }
   // Renormalise weights so they sum to one exactly.
   const double m = gmm->log_weights.maxCoeff();
   gmm->log_weights.array() -= m + std::log((gmm->log_weights.array() - m).exp().sum());
-  (void)D;
 }
 
 // Greedy k-means++ seeding and Lloyd refinement on standardised points, then one
@@ -98,7 +103,14 @@ void initialise_kmeanspp(const Eigen::MatrixXd& points, int K, double psi, std::
   const int candidates = 2 + static_cast<int>(std::log(static_cast<double>(K)));
   std::vector<Eigen::Index> centres;
   centres.push_back(std::uniform_int_distribution<Eigen::Index>(0, N - 1)(rng));
-  Eigen::VectorXd nearest = (z.rowwise() - z.row(centres[0])).rowwise().squaredNorm();
+  // ‖z_i − z_c‖² = ‖z_i‖² − 2 z_i·z_c + ‖z_c‖², as a matrix-vector product (no N×D temporary).
+  const Eigen::VectorXd z_sq = z.rowwise().squaredNorm();
+  auto squared_distances_to = [&z, &z_sq](Eigen::Index c) -> Eigen::VectorXd {
+    Eigen::VectorXd d = z_sq.array() + z_sq(c);
+    d.noalias() -= 2.0 * (z * z.row(c).transpose());
+    return d.cwiseMax(0.0);
+  };
+  Eigen::VectorXd nearest = squared_distances_to(centres[0]);
   while (static_cast<int>(centres.size()) < K) {
     const double total = nearest.sum();
     Eigen::Index best_pick = 0;
@@ -115,8 +127,7 @@ void initialise_kmeanspp(const Eigen::MatrixXd& points, int K, double psi, std::
       } else {
         pick = std::uniform_int_distribution<Eigen::Index>(0, N - 1)(rng);
       }
-      Eigen::VectorXd candidate_nearest =
-          nearest.cwiseMin((z.rowwise() - z.row(pick)).rowwise().squaredNorm());
+      Eigen::VectorXd candidate_nearest = nearest.cwiseMin(squared_distances_to(pick));
       const double potential = candidate_nearest.sum();
       if (potential < best_potential) {
         best_potential = potential;
@@ -172,23 +183,48 @@ void initialise_kmeanspp(const Eigen::MatrixXd& points, int K, double psi, std::
 
 }  // namespace
 
+Status refresh_gmm_factors(Gmm* gmm) {
+  if (gmm == nullptr) return Status::kInvalidInput;
+  const int K = cluster_count(*gmm);
+  if (static_cast<int>(gmm->covariances.size()) != K) return Status::kInvalidInput;
+  gmm->cholesky_lower.resize(K);
+  gmm->inverse_cholesky_lower.resize(K);
+  for (int k = 0; k < K; ++k) {
+    Eigen::MatrixXd& S = gmm->covariances[k];
+    S = 0.5 * (S + S.transpose());
+    Eigen::LLT<Eigen::MatrixXd> llt(S);
+    if (llt.info() != Eigen::Success) return Status::kNotPositiveDefinite;
+    gmm->cholesky_lower[k] = llt.matrixL();
+    Eigen::MatrixXd L_inv = Eigen::MatrixXd::Identity(S.rows(), S.cols());
+    gmm->cholesky_lower[k].triangularView<Eigen::Lower>().solveInPlace(L_inv);
+    gmm->inverse_cholesky_lower[k] = std::move(L_inv);
+  }
+  return Status::kOk;
+}
+
 Status gmm_log_joint(const Gmm& gmm, const Eigen::MatrixXd& points, Eigen::MatrixXd* log_joint) {
   const int K = cluster_count(gmm);
   const int D = point_dim(gmm);
   if (K < 1 || points.cols() != D || static_cast<int>(gmm.cholesky_lower.size()) != K ||
+      static_cast<int>(gmm.inverse_cholesky_lower.size()) != K ||
       gmm.log_weights.size() != K || log_joint == nullptr) {
     return Status::kInvalidInput;
   }
   log_joint->resize(points.rows(), K);
+  // N×D work buffers allocated once: fresh large temporaries per cluster cost more in page
+  // faults than the arithmetic.
+  Eigen::MatrixXd centred(points.rows(), D);
+  Eigen::MatrixXd z(points.rows(), D);
   for (int k = 0; k < K; ++k) {
+    // Mahalanobis terms ‖L⁻¹(x_i − μ_k)‖² as one matrix product over all points, which runs
+    // faster than a triangular solve with N right-hand sides.
     const Eigen::MatrixXd& L = gmm.cholesky_lower[k];
-    const Eigen::MatrixXd diff_t = (points.rowwise() - gmm.means[k].transpose()).transpose();
-    const Eigen::MatrixXd z = L.triangularView<Eigen::Lower>().solve(diff_t);
+    const Eigen::MatrixXd& L_inv = gmm.inverse_cholesky_lower[k];
+    centred = points.rowwise() - gmm.means[k].transpose();
+    z.noalias() = centred * L_inv.transpose();
     const double log_det = 2.0 * L.diagonal().array().log().sum();
-    log_joint->col(k) = (-0.5 * (z.colwise().squaredNorm().array() + D * kLog2Pi + log_det) +
-                         gmm.log_weights(k))
-                            .matrix()
-                            .transpose();
+    log_joint->col(k) =
+        -0.5 * (z.rowwise().squaredNorm().array() + D * kLog2Pi + log_det) + gmm.log_weights(k);
   }
   return Status::kOk;
 }

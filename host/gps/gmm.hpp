@@ -13,7 +13,9 @@
 //     J(θ) = Σ_i log Σ_k π_k N(x_i | μ_k, Σ_k) − ½ ψ Σ_k tr(Σ_k⁻¹),
 // which the fit records per iteration (see GmmFitReport). A cluster whose mass n_k falls
 // below 1e-10·N keeps its previous mean and covariance (a generalised-EM step that cannot
-// decrease J) and its weight goes to that tiny mass.
+// decrease J) and its weight goes to that tiny mass. For speed the M-step of cluster k skips
+// points whose responsibility is below 1e-12 of the cluster's largest (a deliberate
+// approximation whose effect on μ_k, Σ_k is below that relative size).
 #include <cstdint>
 #include <vector>
 
@@ -28,7 +30,13 @@ struct Gmm {
   std::vector<Eigen::VectorXd> means;         // K entries of D
   std::vector<Eigen::MatrixXd> covariances;   // K entries of D×D, symmetric positive definite
   std::vector<Eigen::MatrixXd> cholesky_lower;  // K entries: L_k with Σ_k = L_k L_kᵀ
+  std::vector<Eigen::MatrixXd> inverse_cholesky_lower;  // K entries: L_k⁻¹ (lower triangular)
 };
+
+// Recomputes cholesky_lower and inverse_cholesky_lower from the covariances (symmetrising
+// them); needed after building or editing a Gmm by hand. kNotPositiveDefinite if a
+// covariance cannot be factorised.
+Status refresh_gmm_factors(Gmm* gmm);
 
 inline int cluster_count(const Gmm& gmm) { return static_cast<int>(gmm.means.size()); }
 inline int point_dim(const Gmm& gmm) {

@@ -43,11 +43,14 @@ DynamicsPriorGmm filled_prior(int max_samples) {
 void BM_DynamicsPriorUpdate(benchmark::State& state) {
   const DynamicsPriorGmm base = filled_prior(static_cast<int>(state.range(0)));
   const SampleBatch batch = plant_rollouts(kN, 999);
+  int iterations = 0;
   for (auto _ : state) {
     DynamicsPriorGmm prior = base;
     benchmark::DoNotOptimize(update_dynamics_prior(batch, 1, &prior));
+    iterations = prior.last_fit.iterations;
   }
   state.counters["clusters"] = cluster_count(base.gmm);
+  state.counters["em_iterations"] = iterations;
 }
 BENCHMARK(BM_DynamicsPriorUpdate)->Arg(20)->Arg(100)->Unit(benchmark::kMillisecond);
 
@@ -56,10 +59,13 @@ void BM_DynamicsPriorColdFit(benchmark::State& state) {
   DynamicsPriorGmm base = filled_prior(static_cast<int>(state.range(0)));
   base.fitted = false;  // forces seeding instead of a warm start
   const SampleBatch batch = plant_rollouts(kN, 999);
+  int iterations = 0;
   for (auto _ : state) {
     DynamicsPriorGmm prior = base;
     benchmark::DoNotOptimize(update_dynamics_prior(batch, 1, &prior));
+    iterations = prior.last_fit.iterations;
   }
+  state.counters["em_iterations"] = iterations;
 }
 BENCHMARK(BM_DynamicsPriorColdFit)->Arg(20)->Arg(100)->Unit(benchmark::kMillisecond);
 
