@@ -7,6 +7,7 @@ add_executable(gps_tests
   test_traj_opt_kl.cpp
   test_init_controller.cpp
   test_npy.cpp
+  test_gps_iteration.cpp
 )
 target_compile_options(gps_tests PRIVATE -Wall -Wextra)
 target_link_libraries(gps_tests PRIVATE gpsplace_gps gpsplace_io GTest::gtest_main)
