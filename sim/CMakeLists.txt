@@ -8,6 +8,7 @@ add_library(gpsplace_sim STATIC
   kinematics.cpp
   config_yaml.cpp
   penetration.cpp
+  point_ik.cpp
   task.cpp
   task_peg.cpp
   task_book.cpp

@@ -224,10 +224,6 @@ ChainModel build_chain(const urdf::ModelInterface& urdf_model, const std::string
                        "' have no <inertial> mass");
     }
   }
-  if (model.dofs() == 0) {
-    throw ModelError(where(source, "link '" + tip_link + "'") + ": no movable joint between '" +
-                     base_link + "' and '" + tip_link + "'");
-  }
   return model;
 }
 

@@ -179,6 +179,10 @@ Plant::Plant(const PlantConfig& pc, const TaskConfig& tc) : s_(std::make_unique<
   s.task = make_task(tc);
   s.conditions = s.task->conditions();
   const int n = s.n();
+  if (n == 0) {
+    throw ModelError(pc.urdf_path + ": link '" + pc.tip_link + "': no movable joint between '" +
+                     pc.base_link + "' and it");
+  }
   const std::string task_key = std::string("task '") + task_name(tc.kind) + "'";
   if (static_cast<int>(tc.start_q.size()) != n) {
     throw ConfigError(task_key + ": start_q has " + std::to_string(tc.start_q.size()) +

@@ -61,16 +61,16 @@ class BookTask final : public Task {
   bool reports_attitude() const override { return true; }
 
   bool corridor_ok(const Eigen::Isometry3d& target_from_object, double tol) const override {
-    // Below the partitions' top and along the slot, the whole bottom edge of the book must lie
-    // between the partitions (width constraint).
+    // Once the book's bottom is below the partitions' top (along the partitions), its whole
+    // footprint must be inside the slot: every bottom corner within ±(thickness/2 + clearance)
+    // across it (width constraint).
     const double ht = 0.5 * g_.thickness, hl = 0.5 * g_.length;
     const double half_slot = ht + g_.clearance;
     for (double sx : {-1.0, 1.0}) {
       for (double sy : {-1.0, 1.0}) {
         const Eigen::Vector3d p = target_from_object * Eigen::Vector3d(sx * ht, sy * hl, 0.0);
         if (p.z() < g_.partition_height - tol && std::abs(p.y()) < 0.5 * g_.partition_length &&
-            std::abs(p.x()) > half_slot + tol &&
-            std::abs(p.x()) < half_slot + g_.partition_thickness) {
+            std::abs(p.x()) > half_slot + tol) {
           return false;
         }
       }

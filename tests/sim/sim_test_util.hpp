@@ -7,6 +7,7 @@
 
 #include "sim/kinematics.hpp"
 #include "sim/plant.hpp"
+#include "sim/point_ik.hpp"
 
 namespace gpsplace::sim::testing {
 
@@ -15,27 +16,10 @@ namespace gpsplace::sim::testing {
 inline Eigen::VectorXd solve_ik(const Plant& plant, const Eigen::VectorXd& q0,
                                 const std::vector<Eigen::Vector3d>& targets, double* residual) {
   const ChainModel& model = plant.model();
-  const int tip = find_link(model, model.tip_link);
-  const std::vector<Eigen::Vector3d>& pts = plant.object_points_in_flange();
-  const int p = static_cast<int>(pts.size());
-  Eigen::VectorXd q = q0;
-  for (int iter = 0; iter < 100; ++iter) {
-    Eigen::VectorXd err(3 * p);
-    Eigen::MatrixXd jac(3 * p, model.dofs());
-    const Eigen::Isometry3d flange = link_pose(model, q, tip);
-    for (int i = 0; i < p; ++i) {
-      err.segment<3>(3 * i) = targets[static_cast<size_t>(i)] - flange * pts[static_cast<size_t>(i)];
-      jac.block(3 * i, 0, 3, model.dofs()) = point_jacobian(model, q, tip, pts[static_cast<size_t>(i)]);
-    }
-    if (err.norm() < 1e-12) break;
-    const Eigen::MatrixXd jtj = jac.transpose() * jac + 1e-9 * Eigen::MatrixXd::Identity(model.dofs(), model.dofs());
-    q += jtj.ldlt().solve(jac.transpose() * err);
-  }
-  double sum = 0.0;
-  const Eigen::Isometry3d flange = link_pose(model, q, tip);
-  for (int i = 0; i < p; ++i) sum += (targets[static_cast<size_t>(i)] - flange * pts[static_cast<size_t>(i)]).norm();
-  if (residual) *residual = sum / p;
-  return q;
+  const PointIkResult r = solve_point_ik(model, find_link(model, model.tip_link), q0,
+                                         plant.object_points_in_flange(), targets);
+  if (residual) *residual = r.mean_residual_m;
+  return r.q;
 }
 
 // Target points of the plant's current condition shifted by `offset` (base frame).

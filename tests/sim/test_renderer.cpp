@@ -1,0 +1,126 @@
+// The camera: deterministic images (hash), the object and the fixture are visible, PNG output.
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "sim/plant.hpp"
+#include "sim/png_writer.hpp"
+#include "sim/renderer.hpp"
+#include "sim/triangle_mesh.hpp"
+
+namespace gpsplace::sim {
+namespace {
+
+uint64_t fnv1a(const std::vector<uint8_t>& bytes) {
+  uint64_t h = 1469598103934665603ull;
+  for (uint8_t b : bytes) {
+    h ^= b;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+// Pixels whose colour is exactly one of the shades a flat-shaded colour can take (any shade
+// factor in [0.35, 1]), i.e. that show a surface of that colour.
+int count_pixels_of(const Image& image, const Colour& c) {
+  int count = 0;
+  for (size_t i = 0; i + 2 < image.rgb.size(); i += 3) {
+    const double r = image.rgb[i], g = image.rgb[i + 1], b = image.rgb[i + 2];
+    const double s = (r + g + b) / (255.0 * (c.r + c.g + c.b));
+    if (s < 0.3 || s > 1.05) continue;
+    if (std::abs(r - 255.0 * c.r * s) < 3.0 && std::abs(g - 255.0 * c.g * s) < 3.0 &&
+        std::abs(b - 255.0 * c.b * s) < 3.0) {
+      ++count;
+    }
+  }
+  return count;
+}
+
+TEST(Renderer, ImagesAreDeterministic) {
+  Plant a(PlantConfig{}, make_default_task_config(TaskKind::kPeg));
+  Plant b(PlantConfig{}, make_default_task_config(TaskKind::kPeg));
+  a.reset(1, 3);
+  b.reset(1, 3);
+  Image ia, ib, ia2;
+  a.render(ia);
+  b.render(ib);
+  a.render(ia2);
+  ASSERT_EQ(ia.width, 200);
+  ASSERT_EQ(ia.height, 200);
+  ASSERT_EQ(ia.rgb.size(), 200u * 200u * 3u);
+  EXPECT_EQ(fnv1a(ia.rgb), fnv1a(ib.rgb));
+  EXPECT_EQ(fnv1a(ia.rgb), fnv1a(ia2.rgb));
+  a.reset(2, 3);
+  Image other;
+  a.render(other);
+  EXPECT_NE(fnv1a(ia.rgb), fnv1a(other.rgb));  // the block moved
+}
+
+TEST(Renderer, ObjectAndFixtureAreVisibleInEveryTask) {
+  for (TaskKind kind : {TaskKind::kPeg, TaskKind::kBook, TaskKind::kHanger}) {
+    Plant plant(PlantConfig{}, make_default_task_config(kind));
+    for (int c = 0; c < plant.num_conditions(); ++c) {
+      plant.reset(c, 0);
+      Image image;
+      plant.render(image);
+      const Colour object = plant.task().object_parts()[0].colour;
+      const Colour fixture = plant.task().fixture(plant.condition(c))[0].colour;
+      EXPECT_GT(count_pixels_of(image, object), 30) << task_name(kind) << " condition " << c;
+      EXPECT_GT(count_pixels_of(image, fixture), 100) << task_name(kind) << " condition " << c;
+    }
+  }
+}
+
+TEST(Renderer, ProjectsTheTargetsInsideTheImage) {
+  TaskConfig cnn = make_default_task_config(TaskKind::kPeg);
+  cnn.layout = TargetLayout::kCnnSquare;
+  Plant square(PlantConfig{}, cnn);
+  EXPECT_EQ(square.num_conditions(), 4);
+  // Render with a known camera and check a bright test sphere at the target lands where
+  // project() says.
+  CameraConfig cc;
+  cc.look_at = Eigen::Vector3d(-0.7, -0.16, 0.2);
+  const Camera cam = make_camera(cc, Eigen::Vector3d::Zero());
+  Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
+  at.translation() = Eigen::Vector3d(-0.65, -0.10, 0.25);
+  Image image;
+  render_scene(cam, {{make_sphere(0.02, at), Colour{1.0, 1.0, 0.0}}}, &image);
+  double u = 0, v = 0;
+  ASSERT_TRUE(project(cam, at.translation(), &u, &v));
+  ASSERT_GT(u, 0); ASSERT_LT(u, 200); ASSERT_GT(v, 0); ASSERT_LT(v, 200);
+  const size_t i = 3 * (static_cast<size_t>(v) * 200 + static_cast<size_t>(u));
+  EXPECT_GT(image.rgb[i], 80);    // yellow-ish: red and green high, blue zero
+  EXPECT_GT(image.rgb[i + 1], 80);
+  EXPECT_EQ(image.rgb[i + 2], 0);
+  EXPECT_GT(count_pixels_of(image, Colour{1.0, 1.0, 0.0}), 20);
+}
+
+TEST(Renderer, CircleDirectionsAreUnitAndEvenlySpaced) {
+  double c[kCircleSegments], s[kCircleSegments];
+  circle_directions(c, s);
+  for (int k = 0; k < kCircleSegments; ++k) {
+    EXPECT_NEAR(c[k] * c[k] + s[k] * s[k], 1.0, 1e-15);
+    EXPECT_NEAR(c[k], std::cos(k * 3.14159265358979323846 / 8.0), 1e-15);
+    EXPECT_NEAR(s[k], std::sin(k * 3.14159265358979323846 / 8.0), 1e-15);
+  }
+}
+
+TEST(Renderer, WritesAPng) {
+  Plant plant(PlantConfig{}, make_default_task_config(TaskKind::kBook));
+  Image image;
+  plant.render(image);
+  const std::string path = ::testing::TempDir() + "/book.png";
+  std::string error;
+  ASSERT_TRUE(write_png(image, path, &error)) << error;
+  std::ifstream in(path, std::ios::binary);
+  char magic[8] = {};
+  in.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  EXPECT_FALSE(write_png(image, "/nonexistent/dir/x.png", &error));
+  EXPECT_NE(error.find("/nonexistent/dir/x.png"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace gpsplace::sim
