@@ -98,8 +98,15 @@ inline void conv_pixel_pair_interior(const float* in, uint32_t width, const floa
   }
 }
 
+// Clang cannot multiversion function templates: there the SIMD path uses the baseline ISA.
+#if defined(__clang__)
+#define GPSPLACE_CNN_CLONES
+#else
+#define GPSPLACE_CNN_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+
 template <uint32_t kIn, uint32_t kOut>
-__attribute__((target_clones("avx2", "default"))) void conv3x3_simd(
+GPSPLACE_CNN_CLONES void conv3x3_simd(
     const float* in, uint32_t height, uint32_t width, const float* weights_hwio,
     const float* bias, bool relu, float* out) {
   for (uint32_t y = 0; y < height; ++y) {

@@ -151,6 +151,13 @@ Status loop_step(const LoopModel& model, Loop* loop, const SensorFrame& frame, u
   }
   TvlgWorkspace& ws = loop->workspace;
   build_state(blob.layout, frame, ws.x);
+  // Finite but absurd flange values (a rotation entry of 1e30) overflow in build_state: a
+  // state that is not finite is a bad frame too, and never reaches the controller.
+  if (!all_finite(ws.x, blob.layout.state_dim)) {
+    enter_fault(loop, Status::kSensorNonFinite);
+    fill_held(*loop, n, Status::kSensorNonFinite, out);
+    return Status::kSensorNonFinite;
+  }
   st = tvlg_step(blob, &ws, loop->condition, loop->t, ws.x, frame.q, loop->noise ? &loop->rng : nullptr,
                  out->increment, out->setpoint);
   if (st != Status::kOk) {

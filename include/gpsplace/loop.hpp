@@ -7,7 +7,8 @@
 //                        +----loop_stop----+   +-- loop_arm again from idle, done or fault
 //
 // Sensor validation (running): any NaN/Inf, a joint more than `joint_limit_margin` outside the
-// safety limits, or |qd| above `max_joint_speed` faults the loop. In fault the loop holds the
+// safety limits, |qd| above `max_joint_speed`, or finite flange values so large that the state
+// x_t built from them is not finite (kSensorNonFinite) faults the loop. In fault the loop holds the
 // last safe setpoint and never emits a new one until it is re-armed; a bad frame never reaches
 // a setpoint.
 #include <stdint.h>
