@@ -1,0 +1,206 @@
+// `gpsplace reproduce --out DIR [--quick] [--only table2,fig4,...] [--jobs N]`: the paper's
+// experiments, our numbers beside the paper's, in DIR/report.md with CSVs and figures.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "reproduce/job_pool.hpp"
+#include "reproduce/lg_experiments.hpp"
+#include "reproduce/paper_values.hpp"
+#include "reproduce/report_writer.hpp"
+
+namespace gpsplace::cli {
+
+namespace {
+
+using host::Curve;
+using host::fmt;
+using host::LgRun;
+using host::MeanStd;
+
+std::vector<const LgRun*> select(const std::vector<LgRun>& runs, const std::string& task, const std::string& weights) {
+  std::vector<const LgRun*> out;
+  for (const LgRun& r : runs) {
+    if (r.ok && r.task == task && r.weights == weights) out.push_back(&r);
+  }
+  return out;
+}
+
+// Mean ± std over runs of the final error at condition m.
+MeanStd final_error(const std::vector<const LgRun*>& runs, size_t m) {
+  std::vector<double> v;
+  for (const LgRun* r : runs) {
+    if (m < r->final_error_cm.size()) v.push_back(r->final_error_cm[m]);
+  }
+  return host::mean_std(v);
+}
+
+std::string cell(const MeanStd& s) { return s.count == 0 ? "n/a" : fmt(s.mean) + " ± " + fmt(s.std); }
+
+// Learning curve of a task: at each iteration the noise-free final distance, averaged over
+// conditions and runs (mean ± std over all run×condition values).
+Curve learning_curve(const std::vector<const LgRun*>& runs, const std::string& label) {
+  Curve c;
+  c.label = label;
+  if (runs.empty()) return c;
+  const size_t points = runs[0]->eval_curve_cm.size();
+  for (size_t i = 0; i < points; ++i) {
+    std::vector<double> v;
+    for (const LgRun* r : runs) {
+      if (i < r->eval_curve_cm.size()) v.insert(v.end(), r->eval_curve_cm[i].begin(), r->eval_curve_cm[i].end());
+    }
+    c.x.push_back(runs[0]->samples_per_iteration[i]);
+    c.y.push_back(host::mean_std(v));
+  }
+  return c;
+}
+
+std::string list_errors(const std::vector<LgRun>& runs) {
+  std::string s;
+  for (const LgRun& r : runs) {
+    if (!r.ok) s += "- " + r.dir + ": " + r.error + "\n";
+  }
+  return s;
+}
+
+}  // namespace
+
+int run_reproduce(int argc, char** argv) {
+  CLI::App app{"Reproduce the paper's tables and figures beside the paper's numbers"};
+  host::ReproduceOptions o;
+  std::string only;
+  o.config_dir = GPSPLACE_CONFIG_DIR;
+  app.add_option("--out", o.out_dir, "output directory: report.md, <table>.csv, <figure>.png/.svg")->required();
+  app.add_flag("--quick", o.quick, "reduced protocol (1 seed, 3 iterations) for CI");
+  app.add_option("--only", only, "comma-separated subset: table2,table5,table6,fig4");
+  app.add_option("--jobs", o.jobs, "training runs in parallel (processes)")->check(CLI::Range(1, 64));
+  app.add_option("--configs", o.config_dir, "folder of the task configs (default: the source tree's host/configs)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  const std::vector<std::string> known{"table2", "table5", "table6", "fig4"};
+  std::stringstream ss(only);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (item.empty()) continue;
+    if (std::find(known.begin(), known.end(), item) == known.end()) {
+      std::fprintf(stderr, "gpsplace reproduce: --only: unknown experiment '%s' (known: table2, table5, table6, fig4)\n",
+                   item.c_str());
+      return 2;
+    }
+    o.only.push_back(item);
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(o.out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "gpsplace reproduce: %s: cannot create: %s\n", o.out_dir.c_str(), ec.message().c_str());
+    return 2;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<LgRun> runs = host::plan_lg_runs(o);
+  std::fprintf(stderr, "gpsplace reproduce: %zu training runs, %d at a time\n", runs.size(), o.jobs);
+  try {
+    host::execute_lg_runs(o, host::self_executable(), runs);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gpsplace reproduce: %s\n", e.what());
+    return 1;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  host::ReportWriter report(o.out_dir);
+  report.paragraph(std::string("# Reproduction of the paper's experiments\n\nProtocol: ") +
+                   (o.quick ? "**quick** (1 seed per experiment, 3 GPS iterations; for CI, not for conclusions)"
+                            : "full (5 training runs with seeds 1–5 per experiment, the configs' iteration counts)") +
+                   ". Every run trains one linear-Gaussian controller per target position with `gpsplace train` "
+                   "(N = 5 samples per condition and iteration, executed through the runtime from the blob), then "
+                   "`gpsplace eval` runs the final controllers once without noise (noise-free runs are "
+                   "deterministic, so repeating them gives the same number); the table entries are the mean ± one "
+                   "standard deviation over the training runs. Our plant is an ODE simulation of a UR10 from URDF "
+                   "with our own fixtures (`host/configs/*.yaml`), not the paper's MuJoCo peg model (Tables II–IV) "
+                   "or its Gazebo scenes (Tables V–VII, Fig. 4), so positions are numbered as in our configs and "
+                   "absolute errors are comparable in kind, not in detail. Wall time: " + fmt(wall, 0) + " s with " +
+                   std::to_string(o.jobs) + " parallel runs.");
+  const std::string failures = list_errors(runs);
+  if (!failures.empty()) report.paragraph("Runs that failed:\n\n" + failures);
+
+  if (host::experiment_selected(o, "table2")) {
+    report.heading("Table II — placement error under different weights (cm), peg insertion");
+    const char* names[3] = {"constant", "linear", "paper"};
+    const char* labels[3] = {"Default (constant)", "Linear", "This paper (eqs. 8–9)"};
+    const double* paper[3] = {host::paper::kTable2Default, host::paper::kTable2Linear, host::paper::kTable2Paper};
+    std::vector<std::vector<std::string>> rows;
+    for (int w = 0; w < 3; ++w) {
+      const auto sel = select(runs, "peg", names[w]);
+      std::vector<std::string> row{labels[w]};
+      for (size_t m = 0; m < 4; ++m) row.push_back(cell(final_error(sel, m)) + " (paper " + fmt(paper[w][m]) + ")");
+      rows.push_back(row);
+    }
+    report.table("table2", {"weights", "position 1", "position 2", "position 3", "position 4"}, rows);
+  }
+  if (host::experiment_selected(o, "table5")) {
+    report.heading("Table V — placement error at three positions (cm)");
+    std::vector<std::vector<std::string>> rows;
+    const auto peg = select(runs, "peg", "paper");
+    const auto book = select(runs, "book", "paper");
+    for (size_t m = 0; m < 3; ++m)
+      rows.push_back({"peg insertion", std::to_string(m + 1), cell(final_error(peg, m)), fmt(host::paper::kTable5Peg[m])});
+    for (size_t m = 0; m < 3; ++m)
+      rows.push_back({"book placement", std::to_string(m + 1), cell(final_error(book, m)), fmt(host::paper::kTable5Book[m])});
+    report.table("table5", {"task", "position", "ours", "paper"}, rows);
+  }
+  if (host::experiment_selected(o, "table6")) {
+    report.heading("Table VI — book attitude error (degrees)");
+    std::vector<std::vector<std::string>> rows;
+    const auto book = select(runs, "book", "paper");
+    const char* attitudes[3] = {"30°", "60°", "90°"};
+    for (size_t m = 0; m < 3; ++m) {
+      std::vector<double> v;
+      for (const LgRun* r : book) {
+        if (m < r->final_attitude_deg.size()) v.push_back(r->final_attitude_deg[m]);
+      }
+      rows.push_back({attitudes[m], cell(host::mean_std(v)), fmt(host::paper::kTable6AttitudeDeg[m])});
+    }
+    report.table("table6", {"target attitude", "ours (deg)", "paper (deg)"}, rows);
+  }
+  if (host::experiment_selected(o, "fig4")) {
+    report.heading("Fig. 4 — learning curves of the hanger, book and peg tasks");
+    std::vector<Curve> curves;
+    std::vector<std::vector<std::string>> rows;
+    for (const char* task : {"hanger", "book", "peg"}) {
+      const auto sel = select(runs, task, "paper");
+      curves.push_back(learning_curve(sel, task));
+      std::vector<double> first;
+      int never = 0;
+      for (const LgRun* r : sel) {
+        for (int s : r->samples_until_success) {
+          if (s >= 0) first.push_back(s);
+          else ++never;
+        }
+      }
+      const MeanStd f = host::mean_std(first);
+      rows.push_back({task, f.count ? fmt(f.mean, 1) + " ± " + fmt(f.std, 1) : "none succeeded", std::to_string(never),
+                      std::to_string(host::paper::kFig4SamplesToConstraint)});
+    }
+    report.figure("fig4", "Learning curves (noise-free final distance, mean ± 1 std)", "distance to target (cm)",
+                  curves, 0.0, true);
+    report.paragraph("Samples per condition until the noise-free controller first met the task's constraint and "
+                     "tolerance (success), over all runs and positions:");
+    report.table("fig4_samples_to_success", {"task", "samples (mean ± std)", "positions never successful", "paper"}, rows);
+    std::vector<std::vector<std::string>> curve_rows;
+    for (const Curve& c : curves) {
+      for (size_t i = 0; i < c.x.size(); ++i)
+        curve_rows.push_back({c.label, fmt(c.x[i], 0), fmt(c.y[i].mean, 4), fmt(c.y[i].std, 4)});
+    }
+    report.table("fig4_curves", {"task", "samples", "mean_cm", "std_cm"}, curve_rows);
+  }
+  const std::string path = report.finish();
+  std::printf("wrote %s (%.0f s)\n", path.c_str(), wall);
+  return failures.empty() ? 0 : 1;
+}
+
+}  // namespace gpsplace::cli
