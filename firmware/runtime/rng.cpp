@@ -68,6 +68,9 @@ constexpr detail::ZigguratTables make_ziggurat_tables() {
     t.f[i] = static_cast<float>(const_exp(-0.5 * dn * dn));
     t.w[i] = static_cast<float>(dn / kScale);
   }
+  for (int i = 0; i < detail::kZigguratLayers; ++i) {
+    t.bias[i] = t.k[i] == 0 ? 0x80000000u : t.k[i] - 1;
+  }
   return t;
 }
 
@@ -175,8 +178,7 @@ float rng_gaussian_slow(Rng* rng, int32_t j, uint32_t layer) {
     const uint32_t bits = rng_next_u32(rng);
     layer = bits & 127u;
     j = static_cast<int32_t>(bits) >> 7;
-    const uint32_t magnitude = static_cast<uint32_t>(j < 0 ? -j : j);
-    if (magnitude < kZiggurat.k[layer]) return static_cast<float>(j) * kZiggurat.w[layer];
+    if (ziggurat_accepts(kZiggurat, j, layer)) return static_cast<float>(j) * kZiggurat.w[layer];
   }
 }
 

@@ -3,10 +3,11 @@
 // Bit identity: every multiply-accumulate is acc = acc + a*b with the product rounded first.
 // On the Cortex-M4F that is exactly what VMLA.F32 computes (a chained, not fused, multiply-
 // accumulate), so the target uses it: GCC does not emit VMLA for cortex-m4 by itself, and
-// without it K x costs ~21 instructions per column of K instead of ~8. The host uses the
+// without it K x costs ~21 instructions per column of K instead of ~7. The host uses the
 // plain C expression, compiled with -ffp-contract=off.
 #include "gpsplace/tvlg.hpp"
 
+#include <stddef.h>
 #include <string.h>
 
 namespace gpsplace {
@@ -37,128 +38,213 @@ void affine_generic(const float* gain, const float* offset, const float* x, uint
 }
 
 #ifdef GPSPLACE_ARM_VFP
-// u = k + K x for dU = 6 (the UR10): six accumulators stay in s0-s5 while x is swept two
-// columns at a time (VLDM of 2 x entries and 12 gains, 12 VMLA). Same operation order as
-// affine_generic, hence the same bits.
-void affine6(const float* gain, const float* offset, const float* x, uint32_t dx, float* u) {
-  uint32_t pairs = dx >> 1;
-  const uint32_t odd = dx & 1u;
+// ---- dU = 6 (the UR10) on the Cortex-M4F: hand-scheduled VFP and integer blocks. Instruction
+// counts below are per executed instruction (the target's cost model, bench_main.cpp).
+
+// Six standard normal draws into eps[0..6): exactly rng_gaussian called six times. The fast path
+// of all six draws is one block with the xoshiro128** state in core registers and the draws in
+// s8-s13 (one VSTM at the end), 18 instructions per draw:
+//   8 for the generator step (the rotl(s3, 11) of each step is folded into the next step's
+//     s3 ^= s1 as a shifted operand; s1 alternates between two registers instead of a move),
+//   5 for the layer, the table entry and the bias test (ZigguratTables::bias),
+//   5 for x = j * w[layer] (VMOV of j and the w bits into s14/s15, VCVT, VMUL).
+// The first draw that fails the test leaves the block with the state advanced past its bits;
+// that draw takes rng_gaussian_slow and the rest of the six come from rng_gaussian_fill.
+#define GPSPLACE_DRAW(EXIT, S1, S1_NEXT, EPS)                                      \
+  "add %[r], " S1 ", " S1 ", lsl #2\n\t"     /* bits = rotl(s1 * 5, 7) * 9 */     \
+  "ror %[r], %[r], #25\n\t"                                                      \
+  "add %[r], %[r], %[r], lsl #3\n\t"                                             \
+  "eor %[s2], %[s2], %[s0]\n\t"              /* s2 ^= s0 */                       \
+  "eor %[s3], " S1 ", %[s3], ror #21\n\t"    /* s3 = rotl(s3, 11) ^ s1 */         \
+  "eor " S1_NEXT ", " S1 ", %[s2]\n\t"       /* s1 ^= s2 */                       \
+  "eor %[s2], %[s2], " S1 ", lsl #9\n\t"     /* s2 ^= s1 << 9 (s1 before) */      \
+  "eor %[s0], %[s0], %[s3]\n\t"              /* s0 ^= s3 (rotation pending) */    \
+  "and %[layer], %[r], #127\n\t"                                                 \
+  "ldr %[c], [%[bias], %[layer], lsl #2]\n\t"                                    \
+  "add %[slow], %[c], %[r], asr #7\n\t"      /* j + bias */                       \
+  "cmp %[slow], %[c], lsl #1\n\t"                                                \
+  "bhi " EXIT "\n\t"                                                             \
+  "sub %[slow], %[slow], %[c]\n\t"           /* j */                              \
+  "ldr %[c], [%[w], %[layer], lsl #2]\n\t"                                       \
+  "vmov s14, s15, %[slow], %[c]\n\t"                                             \
+  "vcvt.f32.s32 s14, s14\n\t"                                                    \
+  "vmul.f32 " EPS ", s14, s15\n\t"
+
+void gaussian_fill6(Rng* rng, float* eps) {
+  uint32_t s0, s1, s1_next, s2, s3, r, layer, c, slow;
   __asm__ volatile(
-      "vldmia %[k], {s0-s5}\n\t"
-      "cmp %[pairs], #0\n\t"
+      "ldrd %[s0], %[s1], [%[rng]]\n\t"
+      "ldrd %[s2], %[s3], [%[rng], #8]\n\t"
+      "ror %[s3], %[s3], #11\n\t"  // rotl(s3, 11) is applied at the start of each step
+      GPSPLACE_DRAW("10f", "%[s1]", "%[s1n]", "s8")
+      GPSPLACE_DRAW("11f", "%[s1n]", "%[s1]", "s9")
+      GPSPLACE_DRAW("12f", "%[s1]", "%[s1n]", "s10")
+      GPSPLACE_DRAW("13f", "%[s1n]", "%[s1]", "s11")
+      GPSPLACE_DRAW("14f", "%[s1]", "%[s1n]", "s12")
+      GPSPLACE_DRAW("15f", "%[s1n]", "%[s1]", "s13")
+      "mov %[slow], #0\n\t"  // all six on the fast path
+      "b 19f\n"
+      "10:\n\t" "mov %[s1], %[s1n]\n\t" "mov %[slow], #1\n\t" "b 19f\n"
+      "11:\n\t" "mov %[slow], #2\n\t" "b 19f\n"
+      "12:\n\t" "mov %[s1], %[s1n]\n\t" "mov %[slow], #3\n\t" "b 19f\n"
+      "13:\n\t" "mov %[slow], #4\n\t" "b 19f\n"
+      "14:\n\t" "mov %[s1], %[s1n]\n\t" "mov %[slow], #5\n\t" "b 19f\n"
+      "15:\n\t" "mov %[slow], #6\n"
+      "19:\n\t"
+      "ror %[s3], %[s3], #21\n\t"
+      "strd %[s0], %[s1], [%[rng]]\n\t"
+      "strd %[s2], %[s3], [%[rng], #8]\n\t"
+      "vstmia %[eps], {s8-s13}\n\t"
+      : [s0] "=&r"(s0), [s1] "=&r"(s1), [s1n] "=&r"(s1_next), [s2] "=&r"(s2), [s3] "=&r"(s3),
+        [r] "=&r"(r), [layer] "=&r"(layer), [c] "=&r"(c), [slow] "=&r"(slow)
+      : [rng] "r"(rng->s), [bias] "r"(detail::kZiggurat.bias), [w] "r"(detail::kZiggurat.w),
+        [eps] "r"(eps)
+      : "s8", "s9", "s10", "s11", "s12", "s13", "s14", "s15", "cc", "memory");
+  if (slow != 0) {  // draw slow - 1 failed the fast test; the state is past its bits
+    const uint32_t i = slow - 1;
+    eps[i] = detail::rng_gaussian_slow(rng, static_cast<int32_t>(r) >> 7, layer);
+    rng_gaussian_fill(rng, eps + slow, 5 - i);
+  }
+}
+#undef GPSPLACE_DRAW
+
+// The safety clamp of one joint (the comparisons and selections of the generic loop):
+// U = u_i in, setpoint_i out; M = max increment, T = theta_i, LO/HI = joint limits; s30 holds -m.
+#define GPSPLACE_CLAMP_JOINT(U, M, T, LO, HI) \
+  "vcmp.f32 " U ", " M "\n\t"                 \
+  "vmrs APSR_nzcv, fpscr\n\t"                 \
+  "it gt\n\t"                                 \
+  "vmovgt.f32 " U ", " M "\n\t"               \
+  "vneg.f32 s30, " M "\n\t"                   \
+  "vcmp.f32 " U ", s30\n\t"                   \
+  "vmrs APSR_nzcv, fpscr\n\t"                 \
+  "it lt\n\t"                                 \
+  "vmovlt.f32 " U ", s30\n\t"                 \
+  "vadd.f32 " U ", " T ", " U "\n\t"          \
+  "vcmp.f32 " U ", " HI "\n\t"                \
+  "vmrs APSR_nzcv, fpscr\n\t"                 \
+  "it gt\n\t"                                 \
+  "vmovgt.f32 " U ", " HI "\n\t"              \
+  "vcmp.f32 " U ", " LO "\n\t"                \
+  "vmrs APSR_nzcv, fpscr\n\t"                 \
+  "it lt\n\t"                                 \
+  "vmovlt.f32 " U ", " LO "\n\t"
+
+// Everything after the noise draws for dU = 6, in one block with the six accumulators in s0-s5:
+//   u = k + K x (+ L eps when `noise` is not null), stored to u; then the safety clamp, stored
+//   to setpoint and increment = setpoint - theta.
+// Each u_i is accumulated as the generic loops do (acc = k_i, then columns j = 0..dX-1, then
+// row i of L left to right), hence the same bits. The step block is K (dU x dX column-major),
+// k, L (dU x dU row-major), contiguous, so the gain pointer ends at k and k + 6 is L.
+//   K x: six columns per iteration (one VLDM of six x entries, two of 18 gains = 3 columns
+//     each, 36 VMLA), then single columns; dX = 30: 5 x 41 instructions.
+//   L eps: rows i, i+1 are 12 consecutive floats, so three VLDMs of 12 bring all of L (the
+//     upper-triangle entries are loaded but unused); 21 VMLA.
+//   clamp: per joint 4 compare-and-select pairs (VCMP, VMRS, IT, VMOV), a VNEG and the VADD.
+void step6(const float* gain, const float* x, uint32_t dx, const void* noise, const float* eps,
+           float* u, const float* theta, const SafetyView* safety, float* increment,
+           float* setpoint) {
+  uint32_t blocks, rest;
+  __asm__ volatile(
+      "add %[rest], %[dx], %[dx], lsl #1\n\t"
+      "add %[rest], %[K], %[rest], lsl #3\n\t"  // k = gain + 6 dX floats
+      "vldmia %[rest], {s0-s5}\n\t"
+      "movs %[rest], #6\n\t"
+      "udiv %[blocks], %[dx], %[rest]\n\t"
+      "mls %[rest], %[blocks], %[rest], %[dx]\n\t"
+      "cmp %[blocks], #0\n\t"
       "beq 2f\n"
       "1:\n\t"
-      "vldmia %[x]!, {s6-s7}\n\t"
-      "vldmia %[K]!, {s8-s19}\n\t"
-      "vmla.f32 s0, s8, s6\n\t"
-      "vmla.f32 s1, s9, s6\n\t"
-      "vmla.f32 s2, s10, s6\n\t"
-      "vmla.f32 s3, s11, s6\n\t"
-      "vmla.f32 s4, s12, s6\n\t"
-      "vmla.f32 s5, s13, s6\n\t"
-      "vmla.f32 s0, s14, s7\n\t"
-      "vmla.f32 s1, s15, s7\n\t"
-      "vmla.f32 s2, s16, s7\n\t"
-      "vmla.f32 s3, s17, s7\n\t"
-      "vmla.f32 s4, s18, s7\n\t"
-      "vmla.f32 s5, s19, s7\n\t"
-      "subs %[pairs], %[pairs], #1\n\t"
+      "vldmia %[x]!, {s6-s11}\n\t"
+      "vldmia %[K]!, {s12-s29}\n\t"
+      "vmla.f32 s0, s12, s6\n\t"
+      "vmla.f32 s1, s13, s6\n\t"
+      "vmla.f32 s2, s14, s6\n\t"
+      "vmla.f32 s3, s15, s6\n\t"
+      "vmla.f32 s4, s16, s6\n\t"
+      "vmla.f32 s5, s17, s6\n\t"
+      "vmla.f32 s0, s18, s7\n\t"
+      "vmla.f32 s1, s19, s7\n\t"
+      "vmla.f32 s2, s20, s7\n\t"
+      "vmla.f32 s3, s21, s7\n\t"
+      "vmla.f32 s4, s22, s7\n\t"
+      "vmla.f32 s5, s23, s7\n\t"
+      "vmla.f32 s0, s24, s8\n\t"
+      "vmla.f32 s1, s25, s8\n\t"
+      "vmla.f32 s2, s26, s8\n\t"
+      "vmla.f32 s3, s27, s8\n\t"
+      "vmla.f32 s4, s28, s8\n\t"
+      "vmla.f32 s5, s29, s8\n\t"
+      "vldmia %[K]!, {s12-s29}\n\t"
+      "vmla.f32 s0, s12, s9\n\t"
+      "vmla.f32 s1, s13, s9\n\t"
+      "vmla.f32 s2, s14, s9\n\t"
+      "vmla.f32 s3, s15, s9\n\t"
+      "vmla.f32 s4, s16, s9\n\t"
+      "vmla.f32 s5, s17, s9\n\t"
+      "vmla.f32 s0, s18, s10\n\t"
+      "vmla.f32 s1, s19, s10\n\t"
+      "vmla.f32 s2, s20, s10\n\t"
+      "vmla.f32 s3, s21, s10\n\t"
+      "vmla.f32 s4, s22, s10\n\t"
+      "vmla.f32 s5, s23, s10\n\t"
+      "vmla.f32 s0, s24, s11\n\t"
+      "vmla.f32 s1, s25, s11\n\t"
+      "vmla.f32 s2, s26, s11\n\t"
+      "vmla.f32 s3, s27, s11\n\t"
+      "vmla.f32 s4, s28, s11\n\t"
+      "vmla.f32 s5, s29, s11\n\t"
+      "subs %[blocks], %[blocks], #1\n\t"
       "bne 1b\n"
       "2:\n\t"
-      "cmp %[odd], #0\n\t"
-      "beq 3f\n\t"
-      "vldmia %[x]!, {s6}\n\t"
-      "vldmia %[K]!, {s8-s13}\n\t"
-      "vmla.f32 s0, s8, s6\n\t"
-      "vmla.f32 s1, s9, s6\n\t"
-      "vmla.f32 s2, s10, s6\n\t"
-      "vmla.f32 s3, s11, s6\n\t"
-      "vmla.f32 s4, s12, s6\n\t"
-      "vmla.f32 s5, s13, s6\n"
+      "cbz %[rest], 4f\n"
       "3:\n\t"
-      "vstmia %[u], {s0-s5}\n\t"
-      : [K] "+r"(gain), [x] "+r"(x), [pairs] "+r"(pairs)
-      : [k] "r"(offset), [u] "r"(u), [odd] "r"(odd)
-      : "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13",
-        "s14", "s15", "s16", "s17", "s18", "s19", "cc", "memory");
-}
-
-// u += L eps for dU = 6, L lower triangular row-major: row i is loaded with one VLDM of its
-// i+1 entries and accumulated left to right, as in the generic loop.
-void add_noise6(const float* chol, const float* eps, float* u) {
-  __asm__ volatile(
-      "vldmia %[u], {s0-s5}\n\t"
-      "vldmia %[e], {s6-s11}\n\t"
-      "vldmia %[L], {s12}\n\t"
+      "vldmia %[x]!, {s6}\n\t"
+      "vldmia %[K]!, {s12-s17}\n\t"
       "vmla.f32 s0, s12, s6\n\t"
-      "add r12, %[L], #24\n\t"
-      "vldmia r12, {s12-s13}\n\t"
-      "vmla.f32 s1, s12, s6\n\t"
-      "vmla.f32 s1, s13, s7\n\t"
-      "add r12, %[L], #48\n\t"
-      "vldmia r12, {s12-s14}\n\t"
+      "vmla.f32 s1, s13, s6\n\t"
+      "vmla.f32 s2, s14, s6\n\t"
+      "vmla.f32 s3, s15, s6\n\t"
+      "vmla.f32 s4, s16, s6\n\t"
+      "vmla.f32 s5, s17, s6\n\t"
+      "subs %[rest], %[rest], #1\n\t"
+      "bne 3b\n"
+      "4:\n\t"
+      "cbz %[noise], 5f\n\t"
+      "adds %[K], %[K], #24\n\t"  // L = k + 6
+      "vldmia %[e], {s6-s11}\n\t"
+      "vldmia %[K]!, {s12-s23}\n\t"  // rows 0 and 1
+      "vmla.f32 s0, s12, s6\n\t"
+      "vmla.f32 s1, s18, s6\n\t"
+      "vmla.f32 s1, s19, s7\n\t"
+      "vldmia %[K]!, {s12-s23}\n\t"  // rows 2 and 3
       "vmla.f32 s2, s12, s6\n\t"
       "vmla.f32 s2, s13, s7\n\t"
       "vmla.f32 s2, s14, s8\n\t"
-      "add r12, %[L], #72\n\t"
-      "vldmia r12, {s12-s15}\n\t"
-      "vmla.f32 s3, s12, s6\n\t"
-      "vmla.f32 s3, s13, s7\n\t"
-      "vmla.f32 s3, s14, s8\n\t"
-      "vmla.f32 s3, s15, s9\n\t"
-      "add r12, %[L], #96\n\t"
-      "vldmia r12, {s12-s16}\n\t"
+      "vmla.f32 s3, s18, s6\n\t"
+      "vmla.f32 s3, s19, s7\n\t"
+      "vmla.f32 s3, s20, s8\n\t"
+      "vmla.f32 s3, s21, s9\n\t"
+      "vldmia %[K]!, {s12-s23}\n\t"  // rows 4 and 5
       "vmla.f32 s4, s12, s6\n\t"
       "vmla.f32 s4, s13, s7\n\t"
       "vmla.f32 s4, s14, s8\n\t"
       "vmla.f32 s4, s15, s9\n\t"
       "vmla.f32 s4, s16, s10\n\t"
-      "add r12, %[L], #120\n\t"
-      "vldmia r12, {s12-s17}\n\t"
-      "vmla.f32 s5, s12, s6\n\t"
-      "vmla.f32 s5, s13, s7\n\t"
-      "vmla.f32 s5, s14, s8\n\t"
-      "vmla.f32 s5, s15, s9\n\t"
-      "vmla.f32 s5, s16, s10\n\t"
-      "vmla.f32 s5, s17, s11\n\t"
+      "vmla.f32 s5, s18, s6\n\t"
+      "vmla.f32 s5, s19, s7\n\t"
+      "vmla.f32 s5, s20, s8\n\t"
+      "vmla.f32 s5, s21, s9\n\t"
+      "vmla.f32 s5, s22, s10\n\t"
+      "vmla.f32 s5, s23, s11\n"
+      "5:\n\t"
       "vstmia %[u], {s0-s5}\n\t"
-      :
-      : [L] "r"(chol), [e] "r"(eps), [u] "r"(u)
-      : "r12", "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12",
-        "s13", "s14", "s15", "s16", "s17", "memory");
-}
-
-// The safety clamp of tvlg_step for six joints, unrolled: per joint two compares against
-// +-m, the add of theta, two compares against the limits (same comparisons and selections as
-// the C loop), then increment = setpoint - theta.
-#define GPSPLACE_CLAMP_JOINT(U, M, T, LO, HI)        \
-  "vcmp.f32 " U ", " M "\n\t"                        \
-  "vmrs APSR_nzcv, fpscr\n\t"                        \
-  "it gt\n\t"                                        \
-  "vmovgt.f32 " U ", " M "\n\t"                      \
-  "vneg.f32 s30, " M "\n\t"                          \
-  "vcmp.f32 " U ", s30\n\t"                          \
-  "vmrs APSR_nzcv, fpscr\n\t"                        \
-  "it lt\n\t"                                        \
-  "vmovlt.f32 " U ", s30\n\t"                        \
-  "vadd.f32 " U ", " T ", " U "\n\t"                 \
-  "vcmp.f32 " U ", " HI "\n\t"                       \
-  "vmrs APSR_nzcv, fpscr\n\t"                        \
-  "it gt\n\t"                                        \
-  "vmovgt.f32 " U ", " HI "\n\t"                     \
-  "vcmp.f32 " U ", " LO "\n\t"                       \
-  "vmrs APSR_nzcv, fpscr\n\t"                        \
-  "it lt\n\t"                                        \
-  "vmovlt.f32 " U ", " LO "\n\t"
-
-void clamp6(const float* u, const float* theta, const SafetyView& safety, float* increment,
-            float* setpoint) {
-  __asm__ volatile(
-      "vldmia %[u], {s0-s5}\n\t"
-      "vldmia %[m], {s6-s11}\n\t"
-      "vldmia %[t], {s12-s17}\n\t"
-      "vldmia %[lo], {s18-s23}\n\t"
-      "vldmia %[hi], {s24-s29}\n\t"
+      "ldrd %[K], %[x], [%[safety], %[lower_offset]]\n\t"  // lower, upper
+      "ldr %[blocks], [%[safety], %[increment_offset]]\n\t"
+      "vldmia %[blocks], {s6-s11}\n\t"
+      "vldmia %[theta], {s12-s17}\n\t"
+      "vldmia %[K], {s18-s23}\n\t"
+      "vldmia %[x], {s24-s29}\n\t"
       GPSPLACE_CLAMP_JOINT("s0", "s6", "s12", "s18", "s24")
       GPSPLACE_CLAMP_JOINT("s1", "s7", "s13", "s19", "s25")
       GPSPLACE_CLAMP_JOINT("s2", "s8", "s14", "s20", "s26")
@@ -173,15 +259,17 @@ void clamp6(const float* u, const float* theta, const SafetyView& safety, float*
       "vsub.f32 s4, s4, s16\n\t"
       "vsub.f32 s5, s5, s17\n\t"
       "vstmia %[inc], {s0-s5}\n\t"
-      :
-      : [u] "r"(u), [m] "r"(safety.max_increment), [t] "r"(theta), [lo] "r"(safety.lower),
-        [hi] "r"(safety.upper), [sp] "r"(setpoint), [inc] "r"(increment)
+      : [K] "+&l"(gain), [x] "+&r"(x), [blocks] "=&r"(blocks), [rest] "=&l"(rest)
+      : [dx] "r"(dx), [noise] "l"(noise), [e] "r"(eps), [u] "r"(u), [theta] "r"(theta),
+        [safety] "r"(safety), [inc] "r"(increment), [sp] "r"(setpoint),
+        [lower_offset] "n"(offsetof(SafetyView, lower)),
+        [increment_offset] "n"(offsetof(SafetyView, max_increment))
       : "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13",
         "s14", "s15", "s16", "s17", "s18", "s19", "s20", "s21", "s22", "s23", "s24", "s25", "s26",
         "s27", "s28", "s29", "s30", "cc", "memory");
 }
 #undef GPSPLACE_CLAMP_JOINT
-#endif
+#endif  // GPSPLACE_ARM_VFP
 
 }  // namespace
 
@@ -205,37 +293,27 @@ Status tvlg_workspace_init(const BlobView& blob, Arena* arena, TvlgWorkspace* wo
   return Status::kOk;
 }
 
-Status tvlg_step(const BlobView& blob, TvlgWorkspace* workspace, uint32_t condition, uint32_t t,
-                 const float* x, const float* theta, Rng* noise, float* increment,
-                 float* setpoint) {
-  if (workspace == nullptr || x == nullptr || theta == nullptr || increment == nullptr ||
-      setpoint == nullptr) {
-    return Status::kNullArgument;
-  }
+namespace {
+
+// tvlg_step for any dU after the argument checks (out of line, so that the dU = 6 path of the
+// target keeps its registers).
+__attribute__((noinline)) void step_generic(const BlobView& blob, const TvlgWorkspace& workspace,
+                                            uint32_t condition, uint32_t t, const float* x,
+                                            const float* theta, Rng* noise, float* increment,
+                                            float* setpoint) {
   const TvlgView& tvlg = blob.tvlg;
-  if (condition >= tvlg.conditions) return Status::kConditionOutOfRange;
-  if (t >= tvlg.horizon) return Status::kTimeOutOfRange;
   const uint32_t dx = tvlg.state_dim, du = tvlg.action_dim;
   const float* gain = tvlg_step_block(tvlg, condition, t);
   const float* offset = gain + du * dx;
   const float* chol = offset + du;
-  float* u = workspace->u;
-  float* eps = workspace->eps;
+  float* u = workspace.u;
+  float* eps = workspace.eps;
 
   if (noise != nullptr) {
     rng_gaussian_fill(noise, eps, du);
   } else {
     for (uint32_t i = 0; i < du; ++i) eps[i] = 0.0f;
   }
-
-#ifdef GPSPLACE_ARM_VFP
-  if (du == 6) {
-    affine6(gain, offset, x, dx, u);
-    if (noise != nullptr) add_noise6(chol, eps, u);
-    clamp6(u, theta, blob.safety, increment, setpoint);
-    return Status::kOk;
-  }
-#endif
   affine_generic(gain, offset, x, dx, du, u);
   if (noise != nullptr) {
     // u += L eps, L lower triangular (row i has entries 0..i).
@@ -260,6 +338,35 @@ Status tvlg_step(const BlobView& blob, TvlgWorkspace* workspace, uint32_t condit
     setpoint[i] = target;
     increment[i] = target - theta[i];
   }
+}
+
+}  // namespace
+
+Status tvlg_step(const BlobView& blob, TvlgWorkspace* workspace, uint32_t condition, uint32_t t,
+                 const float* x, const float* theta, Rng* noise, float* increment,
+                 float* setpoint) {
+  if (workspace == nullptr || x == nullptr || theta == nullptr || increment == nullptr ||
+      setpoint == nullptr) {
+    return Status::kNullArgument;
+  }
+  const TvlgView& tvlg = blob.tvlg;
+  if (condition >= tvlg.conditions) return Status::kConditionOutOfRange;
+  if (t >= tvlg.horizon) return Status::kTimeOutOfRange;
+#ifdef GPSPLACE_ARM_VFP
+  if (tvlg.action_dim == 6) {
+    const float* gain = tvlg_step_block(tvlg, condition, t);
+    float* eps = workspace->eps;
+    if (noise != nullptr) {
+      gaussian_fill6(noise, eps);
+    } else {
+      for (uint32_t i = 0; i < 6; ++i) eps[i] = 0.0f;
+    }
+    step6(gain, x, tvlg.state_dim, noise, eps, workspace->u, theta, &blob.safety,
+          increment, setpoint);
+    return Status::kOk;
+  }
+#endif
+  step_generic(blob, *workspace, condition, t, x, theta, noise, increment, setpoint);
   return Status::kOk;
 }
 

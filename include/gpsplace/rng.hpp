@@ -48,7 +48,18 @@ struct ZigguratTables {
   uint32_t k[kZigguratLayers];  // accept |j| < k[i] at once (j the 25-bit signed abscissa)
   float w[kZigguratLayers];     // x = j * w[i]
   float f[kZigguratLayers];     // exp(-x_i^2 / 2) at the layer edges
+  // The same acceptance test without |j|: bias[i] = k[i] - 1 (2^31 where k[i] = 0), and
+  // |j| < k[i]  <=>  j + bias[i] <= 2 bias[i] in unsigned 32-bit arithmetic (for k >= 1 both
+  // say j in [1 - k, k - 1]; for k = 0 the right side wraps to 0 and j + 2^31 > 0 for every
+  // j in [-2^24, 2^24)). One add and one compare instead of abs, add and compare.
+  uint32_t bias[kZigguratLayers];
 };
+
+// The fast-path test of layer `layer` for the signed abscissa j (see ZigguratTables::bias).
+inline bool ziggurat_accepts(const ZigguratTables& t, int32_t j, uint32_t layer) {
+  const uint32_t bias = t.bias[layer];
+  return bias + static_cast<uint32_t>(j) <= (bias << 1);
+}
 extern const ZigguratTables kZiggurat;
 // The rare path: wedge test and tail of layer 0 (needs more draws).
 float rng_gaussian_slow(Rng* rng, int32_t j, uint32_t layer);
@@ -59,8 +70,7 @@ inline float rng_gaussian(Rng* rng) {
   const uint32_t bits = rng_next_u32(rng);
   const uint32_t layer = bits & 127u;
   const int32_t j = static_cast<int32_t>(bits) >> 7;  // arithmetic shift: [-2^24, 2^24)
-  const uint32_t magnitude = static_cast<uint32_t>(j < 0 ? -j : j);
-  if (magnitude < detail::kZiggurat.k[layer]) {
+  if (detail::ziggurat_accepts(detail::kZiggurat, j, layer)) {
     return static_cast<float>(j) * detail::kZiggurat.w[layer];
   }
   return detail::rng_gaussian_slow(rng, j, layer);
@@ -81,8 +91,7 @@ inline void rng_gaussian_fill(Rng* rng, float* out, uint32_t n) {
     s3 = rng_rotl(s3, 11);
     const uint32_t layer = bits & 127u;
     const int32_t j = static_cast<int32_t>(bits) >> 7;
-    const uint32_t magnitude = static_cast<uint32_t>(j < 0 ? -j : j);
-    if (magnitude < detail::kZiggurat.k[layer]) {
+    if (detail::ziggurat_accepts(detail::kZiggurat, j, layer)) {
       out[i] = static_cast<float>(j) * detail::kZiggurat.w[layer];
     } else {
       Rng spilled{{s0, s1, s2, s3}};

@@ -19,6 +19,7 @@
   X(tvlg_generic_action_dim_matches_reference)       \
   X(tvlg_noise_statistics_match_covariance)          \
   X(tvlg_clamps_increment_then_position)             \
+  X(tvlg_step_follows_documented_order_bit_for_bit)  \
   X(tvlg_rejects_out_of_range_indices)               \
   X(arena_too_small_is_reported)                     \
   X(build_state_matches_double_reference)            \

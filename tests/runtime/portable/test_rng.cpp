@@ -77,6 +77,16 @@ void ziggurat_tables_are_consistent() {
   // Acceptance thresholds are ratios of neighbouring edges (< 2^24), and layer 1 never accepts.
   GP_CHECK(t.k[1] == 0);
   for (int i = 2; i < 128; ++i) GP_CHECK(t.k[i] > 0 && t.k[i] < 16777216u);
+  // The bias form of the test is |j| < k exactly, at and around both edges of every layer.
+  for (uint32_t i = 0; i < 128; ++i) {
+    const int32_t k = static_cast<int32_t>(t.k[i]);
+    const int32_t probes[] = {-16777216, -k - 1, -k, -k + 1, -1, 0, 1, k - 1, k, k + 1, 16777215};
+    for (const int32_t j : probes) {
+      if (j < -16777216 || j > 16777215) continue;
+      const bool expected = static_cast<uint32_t>(j < 0 ? -j : j) < t.k[i];
+      GP_CHECK(detail::ziggurat_accepts(t, j, i) == expected);
+    }
+  }
   double accept = 0;
   for (int i = 0; i < 128; ++i) accept += t.k[i] / 16777216.0;
   GP_CHECK(accept / 128 > 0.970 && accept / 128 < 0.975);  // 97.2 % of draws take the fast path

@@ -171,6 +171,85 @@ void tvlg_clamps_increment_then_position() {
   GP_CHECK(inc[5] == -0.53f - -0.5f);
 }
 
+namespace {
+
+// u, setpoint and increment of one step in float, in the order tvlg.hpp documents (acc = k_i,
+// += K_ij x_j for j = 0..dX-1, += L_il eps_l for l = 0..i, each product rounded before the add;
+// this file is compiled with -ffp-contract=off on every build), then the clamp of tvlg_step.
+void documented_order_step(const BlobView& blob, uint32_t c, uint32_t t, const float* x,
+                           const float* theta, const float* eps, bool with_noise, float* u,
+                           float* inc, float* sp) {
+  const TvlgView& tv = blob.tvlg;
+  const uint32_t dx = tv.state_dim, du = tv.action_dim;
+  const float* gain = tvlg_step_block(tv, c, t);
+  const float* offset = gain + du * dx;
+  const float* chol = offset + du;
+  for (uint32_t i = 0; i < du; ++i) {
+    float acc = offset[i];
+    for (uint32_t j = 0; j < dx; ++j) {
+      const float product = gain[j * du + i] * x[j];
+      acc = acc + product;
+    }
+    if (with_noise) {
+      for (uint32_t l = 0; l <= i; ++l) {
+        const float product = chol[i * du + l] * eps[l];
+        acc = acc + product;
+      }
+    }
+    u[i] = acc;
+    const float m = blob.safety.max_increment[i];
+    float step = acc > m ? m : acc;
+    step = step < -m ? -m : step;
+    float target = theta[i] + step;
+    target = target > blob.safety.upper[i] ? blob.safety.upper[i] : target;
+    target = target < blob.safety.lower[i] ? blob.safety.lower[i] : target;
+    sp[i] = target;
+    inc[i] = target - theta[i];
+  }
+}
+
+bool same_bits(const float* a, const float* b, uint32_t n) { return memcmp(a, b, 4 * n) == 0; }
+
+void check_documented_order_and_noise_stream(const FixtureDims& dims) {
+  GP_CHECK(setup(dims, 31, &g_exec));  // the fixture's 0.05 rad max increment: clamps engage
+  const TvlgView& tv = g_exec.blob.tvlg;
+  Rng data, noise, reference;
+  rng_seed(&data, 32);
+  rng_seed(&noise, 33);
+  rng_seed(&reference, 33);
+  float x[kMaxStateDim], theta[kMaxJoints], inc[kMaxJoints], sp[kMaxJoints];
+  float u_ref[kMaxActionDim], inc_ref[kMaxJoints], sp_ref[kMaxJoints], eps_ref[kMaxActionDim];
+  // 1500 noisy steps: at dU = 6, 9000 draws of which about 250 take the slow ziggurat path.
+  for (uint32_t trial = 0; trial < 2000; ++trial) {
+    const uint32_t c = trial % tv.conditions, t = (trial * 3) % tv.horizon;
+    random_state(&data, tv.state_dim, x);
+    for (uint32_t i = 0; i < tv.action_dim; ++i) theta[i] = uniform_in(&data, -1.0f, 1.0f);
+    const bool with_noise = (trial % 4) != 0;
+    GP_CHECK_STATUS(tvlg_step(g_exec.blob, &g_exec.ws, c, t, x, theta,
+                              with_noise ? &noise : nullptr, inc, sp),
+                    Status::kOk);
+    for (uint32_t i = 0; i < tv.action_dim; ++i) {
+      eps_ref[i] = with_noise ? rng_gaussian(&reference) : 0.0f;
+    }
+    // The noise is exactly the generator's sequence of rng_gaussian draws.
+    GP_CHECK(same_bits(g_exec.ws.eps, eps_ref, tv.action_dim));
+    GP_CHECK(memcmp(noise.s, reference.s, sizeof noise.s) == 0);
+    documented_order_step(g_exec.blob, c, t, x, theta, eps_ref, with_noise, u_ref, inc_ref,
+                          sp_ref);
+    GP_CHECK(same_bits(g_exec.ws.u, u_ref, tv.action_dim));
+    GP_CHECK(same_bits(sp, sp_ref, tv.action_dim));
+    GP_CHECK(same_bits(inc, inc_ref, tv.action_dim));
+  }
+}
+
+}  // namespace
+
+void tvlg_step_follows_documented_order_bit_for_bit() {
+  check_documented_order_and_noise_stream(kUr10Dims);        // dU = 6, dX = 30
+  check_documented_order_and_noise_stream(FixtureDims{1, 4, 6, 1});  // dU = 6, dX = 18
+  check_documented_order_and_noise_stream(FixtureDims{2, 5, 3, 2});  // the generic path
+}
+
 void tvlg_rejects_out_of_range_indices() {
   GP_CHECK(setup(kUr10Dims, 1, &g_exec));
   float x[30] = {}, theta[6] = {}, inc[6], sp[6];
