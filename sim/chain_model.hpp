@@ -76,6 +76,8 @@ struct ModelOptions {
 // the element on: missing/unreadable file, malformed XML or URDF, unknown link, tip not below
 // base, branching on the path, unsupported joint type (prismatic, floating, planar), a movable
 // joint without <limit> velocity/effort, a moving segment without mass, unsupported geometry.
+// A chain without movable joints (tip fixed to base) is valid here (dofs() == 0); the Plant
+// rejects it.
 ChainModel load_chain_model_file(const std::string& path, const std::string& base_link,
                                  const std::string& tip_link, const ModelOptions& options = {});
 
