@@ -40,7 +40,16 @@ Status lqg_forward(const LinearGaussianDynamics& dynamics, const LinearGaussianP
 Status expected_trajectory_cost(const LinearGaussianDynamics& dynamics,
                                 const LinearGaussianPolicy& policy, const QuadraticCost& cost,
                                 Eigen::VectorXd* per_step) {
-  if (per_step == nullptr || horizon(cost) != horizon(dynamics)) return Status::kInvalidInput;
+  const int dY = state_dim(dynamics) + action_dim(dynamics);
+  if (per_step == nullptr || horizon(cost) != horizon(dynamics) ||
+      static_cast<int>(cost.cv.size()) != horizon(cost) || cost.cc.size() != horizon(cost)) {
+    return Status::kInvalidInput;
+  }
+  for (int t = 0; t < horizon(cost); ++t) {
+    if (cost.Cm[t].rows() != dY || cost.Cm[t].cols() != dY || cost.cv[t].size() != dY) {
+      return Status::kInvalidInput;
+    }
+  }
   TrajectoryDistribution traj;
   const Status s = lqg_forward(dynamics, policy, &traj);
   if (s != Status::kOk) return s;
