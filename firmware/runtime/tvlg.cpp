@@ -49,7 +49,7 @@ void affine_generic(const float* gain, const float* offset, const float* x, uint
 //   5 for the layer, the table entry and the bias test (ZigguratTables::bias),
 //   5 for x = j * w[layer] (VMOV of j and the w bits into s14/s15, VCVT, VMUL).
 // The first draw that fails the test leaves the block with the state advanced past its bits;
-// that draw takes rng_gaussian_slow and the rest of the six come from rng_gaussian_fill.
+// that draw takes rng_gaussian_slow and the block resumes at the next draw.
 #define GPSPLACE_DRAW(EXIT, S1, S1_NEXT, EPS)                                      \
   "add %[r], " S1 ", " S1 ", lsl #2\n\t"     /* bits = rotl(s1 * 5, 7) * 9 */     \
   "ror %[r], %[r], #25\n\t"                                                      \
@@ -70,42 +70,91 @@ void affine_generic(const float* gain, const float* offset, const float* x, uint
   "vcvt.f32.s32 s14, s14\n\t"                                                    \
   "vmul.f32 " EPS ", s14, s15\n\t"
 
-void gaussian_fill6(Rng* rng, float* eps) {
-  uint32_t s0, s1, s1_next, s2, s3, r, layer, c, slow;
-  __asm__ volatile(
-      "ldrd %[s0], %[s1], [%[rng]]\n\t"
-      "ldrd %[s2], %[s3], [%[rng], #8]\n\t"
-      "ror %[s3], %[s3], #11\n\t"  // rotl(s3, 11) is applied at the start of each step
-      GPSPLACE_DRAW("10f", "%[s1]", "%[s1n]", "s8")
-      GPSPLACE_DRAW("11f", "%[s1n]", "%[s1]", "s9")
-      GPSPLACE_DRAW("12f", "%[s1]", "%[s1n]", "s10")
-      GPSPLACE_DRAW("13f", "%[s1n]", "%[s1]", "s11")
-      GPSPLACE_DRAW("14f", "%[s1]", "%[s1n]", "s12")
-      GPSPLACE_DRAW("15f", "%[s1n]", "%[s1]", "s13")
-      "mov %[slow], #0\n\t"  // all six on the fast path
-      "b 19f\n"
-      "10:\n\t" "mov %[s1], %[s1n]\n\t" "mov %[slow], #1\n\t" "b 19f\n"
-      "11:\n\t" "mov %[slow], #2\n\t" "b 19f\n"
-      "12:\n\t" "mov %[s1], %[s1n]\n\t" "mov %[slow], #3\n\t" "b 19f\n"
-      "13:\n\t" "mov %[slow], #4\n\t" "b 19f\n"
-      "14:\n\t" "mov %[s1], %[s1n]\n\t" "mov %[slow], #5\n\t" "b 19f\n"
-      "15:\n\t" "mov %[slow], #6\n"
-      "19:\n\t"
-      "ror %[s3], %[s3], #21\n\t"
-      "strd %[s0], %[s1], [%[rng]]\n\t"
-      "strd %[s2], %[s3], [%[rng], #8]\n\t"
-      "vstmia %[eps], {s8-s13}\n\t"
-      : [s0] "=&r"(s0), [s1] "=&r"(s1), [s1n] "=&r"(s1_next), [s2] "=&r"(s2), [s3] "=&r"(s3),
-        [r] "=&r"(r), [layer] "=&r"(layer), [c] "=&r"(c), [slow] "=&r"(slow)
-      : [rng] "r"(rng->s), [bias] "r"(detail::kZiggurat.bias), [w] "r"(detail::kZiggurat.w),
-        [eps] "r"(eps)
-      : "s8", "s9", "s10", "s11", "s12", "s13", "s14", "s15", "cc", "memory");
-  if (slow != 0) {  // draw slow - 1 failed the fast test; the state is past its bits
-    const uint32_t i = slow - 1;
-    eps[i] = detail::rng_gaussian_slow(rng, static_cast<int32_t>(r) >> 7, layer);
-    rng_gaussian_fill(rng, eps + slow, 5 - i);
+// The six draws from draw 0 (first line) or from draw `start` (resuming after a slow draw: the
+// earlier draws back into s8-s13, then to draw `start` with s1 in the register it reads).
+#define GPSPLACE_FILL6_ENTRY                                         \
+  "ldrd %[s0], %[s1], [%[rng]]\n\t"                                  \
+  "ldrd %[s2], %[s3], [%[rng], #8]\n\t"                              \
+  "ror %[s3], %[s3], #11\n\t" /* rotl(s3, 11) waits for each step */
+#define GPSPLACE_FILL6_RESUME      \
+  "vldmia %[eps], {s8-s13}\n\t"    \
+  "mov %[s1n], %[s1]\n\t"          \
+  "cmp %[start], #2\n\t"           \
+  "blo 1f\n\t"                     \
+  "beq 2f\n\t"                     \
+  "cmp %[start], #4\n\t"           \
+  "blo 3f\n\t"                     \
+  "beq 4f\n\t"                     \
+  "b 5f\n"
+#define GPSPLACE_FILL6_DRAWS                                                         \
+  "0:\n\t" GPSPLACE_DRAW("10f", "%[s1]", "%[s1n]", "s8")                             \
+  "1:\n\t" GPSPLACE_DRAW("11f", "%[s1n]", "%[s1]", "s9")                             \
+  "2:\n\t" GPSPLACE_DRAW("12f", "%[s1]", "%[s1n]", "s10")                            \
+  "3:\n\t" GPSPLACE_DRAW("13f", "%[s1n]", "%[s1]", "s11")                            \
+  "4:\n\t" GPSPLACE_DRAW("14f", "%[s1]", "%[s1n]", "s12")                            \
+  "5:\n\t" GPSPLACE_DRAW("15f", "%[s1n]", "%[s1]", "s13")                            \
+  "mov %[slow], #0\n\t" /* the remaining draws all on the fast path */              \
+  "b 19f\n"                                                                          \
+  "10:\n\t" "mov %[s1], %[s1n]\n\t" "mov %[slow], #1\n\t" "b 19f\n"                 \
+  "11:\n\t" "mov %[slow], #2\n\t" "b 19f\n"                                          \
+  "12:\n\t" "mov %[s1], %[s1n]\n\t" "mov %[slow], #3\n\t" "b 19f\n"                 \
+  "13:\n\t" "mov %[slow], #4\n\t" "b 19f\n"                                          \
+  "14:\n\t" "mov %[s1], %[s1n]\n\t" "mov %[slow], #5\n\t" "b 19f\n"                 \
+  "15:\n\t" "mov %[slow], #6\n"                                                      \
+  "19:\n\t"                                                                          \
+  "ror %[s3], %[s3], #21\n\t"                                                        \
+  "strd %[s0], %[s1], [%[rng]]\n\t"                                                  \
+  "strd %[s2], %[s3], [%[rng], #8]\n\t"                                              \
+  "vstmia %[eps], {s8-s13}\n\t"
+#define GPSPLACE_FILL6_OUTPUTS                                                             \
+  : [s0] "=&r"(s0), [s1] "=&r"(s1), [s1n] "=&r"(s1_next), [s2] "=&r"(s2), [s3] "=&r"(s3), \
+    [r] "=&r"(*bits), [layer] "=&r"(*layer), [c] "=&r"(c), [slow] "=&r"(slow)
+#define GPSPLACE_FILL6_INPUTS                                                   \
+  : [rng] "r"(rng->s), [bias] "r"(detail::kZiggurat.bias), [w] "r"(detail::kZiggurat.w), \
+    [eps] "r"(eps)
+#define GPSPLACE_FILL6_CLOBBERS \
+  : "s8", "s9", "s10", "s11", "s12", "s13", "s14", "s15", "cc", "memory"
+
+// Draws start..5 on the fast path. Returns 0 when all of them passed, else 1 + the index of
+// the draw that did not (its 32 bits in *bits, its layer in *layer).
+template <bool kResume>
+inline __attribute__((always_inline)) uint32_t fill6_block(Rng* rng, float* eps, uint32_t start,
+                                                           uint32_t* bits, uint32_t* layer) {
+  uint32_t s0, s1, s1_next, s2, s3, c, slow;
+  if constexpr (kResume) {
+    __asm__ volatile(GPSPLACE_FILL6_ENTRY GPSPLACE_FILL6_RESUME GPSPLACE_FILL6_DRAWS
+                     GPSPLACE_FILL6_OUTPUTS GPSPLACE_FILL6_INPUTS, [start] "r"(start)
+                     GPSPLACE_FILL6_CLOBBERS);
+  } else {
+    (void)start;  // the first block of a step starts at draw 0
+    __asm__ volatile(GPSPLACE_FILL6_ENTRY GPSPLACE_FILL6_DRAWS GPSPLACE_FILL6_OUTPUTS
+                     GPSPLACE_FILL6_INPUTS GPSPLACE_FILL6_CLOBBERS);
+  }
+  return slow;
+}
+
+// After draw slow - 1 failed the fast test: its slow path, then the block from the next draw.
+__attribute__((noinline)) void fill6_finish(Rng* rng, float* eps, uint32_t slow, uint32_t bits,
+                                            uint32_t layer) {
+  for (;;) {
+    eps[slow - 1] = detail::rng_gaussian_slow(rng, static_cast<int32_t>(bits) >> 7, layer);
+    if (slow == 6) return;
+    slow = fill6_block<true>(rng, eps, slow, &bits, &layer);
+    if (slow == 0) return;
   }
 }
+
+void gaussian_fill6(Rng* rng, float* eps) {
+  uint32_t bits, layer;
+  const uint32_t slow = fill6_block<false>(rng, eps, 0, &bits, &layer);
+  if (slow != 0) fill6_finish(rng, eps, slow, bits, layer);
+}
+#undef GPSPLACE_FILL6_CLOBBERS
+#undef GPSPLACE_FILL6_INPUTS
+#undef GPSPLACE_FILL6_OUTPUTS
+#undef GPSPLACE_FILL6_DRAWS
+#undef GPSPLACE_FILL6_RESUME
+#undef GPSPLACE_FILL6_ENTRY
 #undef GPSPLACE_DRAW
 
 // The safety clamp of one joint (the comparisons and selections of the generic loop):
@@ -130,14 +179,57 @@ void gaussian_fill6(Rng* rng, float* eps) {
   "it lt\n\t"                                 \
   "vmovlt.f32 " U ", " LO "\n\t"
 
+// Six columns of K x into s0-s5: x_j..x_j+5 in s6-s11, three columns of K at a time in s12-s29.
+#define GPSPLACE_KX_SIX_COLUMNS \
+  "vldmia %[x]!, {s6-s11}\n\t" \
+  "vldmia %[K]!, {s12-s29}\n\t" \
+  "vmla.f32 s0, s12, s6\n\t" \
+  "vmla.f32 s1, s13, s6\n\t" \
+  "vmla.f32 s2, s14, s6\n\t" \
+  "vmla.f32 s3, s15, s6\n\t" \
+  "vmla.f32 s4, s16, s6\n\t" \
+  "vmla.f32 s5, s17, s6\n\t" \
+  "vmla.f32 s0, s18, s7\n\t" \
+  "vmla.f32 s1, s19, s7\n\t" \
+  "vmla.f32 s2, s20, s7\n\t" \
+  "vmla.f32 s3, s21, s7\n\t" \
+  "vmla.f32 s4, s22, s7\n\t" \
+  "vmla.f32 s5, s23, s7\n\t" \
+  "vmla.f32 s0, s24, s8\n\t" \
+  "vmla.f32 s1, s25, s8\n\t" \
+  "vmla.f32 s2, s26, s8\n\t" \
+  "vmla.f32 s3, s27, s8\n\t" \
+  "vmla.f32 s4, s28, s8\n\t" \
+  "vmla.f32 s5, s29, s8\n\t" \
+  "vldmia %[K]!, {s12-s29}\n\t" \
+  "vmla.f32 s0, s12, s9\n\t" \
+  "vmla.f32 s1, s13, s9\n\t" \
+  "vmla.f32 s2, s14, s9\n\t" \
+  "vmla.f32 s3, s15, s9\n\t" \
+  "vmla.f32 s4, s16, s9\n\t" \
+  "vmla.f32 s5, s17, s9\n\t" \
+  "vmla.f32 s0, s18, s10\n\t" \
+  "vmla.f32 s1, s19, s10\n\t" \
+  "vmla.f32 s2, s20, s10\n\t" \
+  "vmla.f32 s3, s21, s10\n\t" \
+  "vmla.f32 s4, s22, s10\n\t" \
+  "vmla.f32 s5, s23, s10\n\t" \
+  "vmla.f32 s0, s24, s11\n\t" \
+  "vmla.f32 s1, s25, s11\n\t" \
+  "vmla.f32 s2, s26, s11\n\t" \
+  "vmla.f32 s3, s27, s11\n\t" \
+  "vmla.f32 s4, s28, s11\n\t" \
+  "vmla.f32 s5, s29, s11\n\t"
+
 // Everything after the noise draws for dU = 6, in one block with the six accumulators in s0-s5:
 //   u = k + K x (+ L eps when `noise` is not null), stored to u; then the safety clamp, stored
 //   to setpoint and increment = setpoint - theta.
 // Each u_i is accumulated as the generic loops do (acc = k_i, then columns j = 0..dX-1, then
 // row i of L left to right), hence the same bits. The step block is K (dU x dX column-major),
 // k, L (dU x dU row-major), contiguous, so the gain pointer ends at k and k + 6 is L.
-//   K x: six columns per iteration (one VLDM of six x entries, two of 18 gains = 3 columns
-//     each, 36 VMLA), then single columns; dX = 30: 5 x 41 instructions.
+//   K x: blocks of six columns (one VLDM of six x entries, two of 18 gains = 3 columns each,
+//     36 VMLA), an odd block first and then pairs per loop iteration, then single columns;
+//     dX = 30: 5 x 39 + 7 = 202 instructions.
 //   L eps: rows i, i+1 are 12 consecutive floats, so three VLDMs of 12 bring all of L (the
 //     upper-triangle entries are loaded but unused); 21 VMLA.
 //   clamp: per joint 4 compare-and-select pairs (VCMP, VMRS, IT, VMOV), a VNEG and the VADD.
@@ -152,50 +244,16 @@ void step6(const float* gain, const float* x, uint32_t dx, const void* noise, co
       "movs %[rest], #6\n\t"
       "udiv %[blocks], %[dx], %[rest]\n\t"
       "mls %[rest], %[blocks], %[rest], %[dx]\n\t"
-      "cmp %[blocks], #0\n\t"
-      "beq 2f\n"
+      "lsrs %[blocks], %[blocks], #1\n\t"  // pairs of blocks; C = an odd block, Z = no pair
+      "bcc 1f\n\t"
+      GPSPLACE_KX_SIX_COLUMNS  // (VLDM and VMLA leave the flags alone)
       "1:\n\t"
-      "vldmia %[x]!, {s6-s11}\n\t"
-      "vldmia %[K]!, {s12-s29}\n\t"
-      "vmla.f32 s0, s12, s6\n\t"
-      "vmla.f32 s1, s13, s6\n\t"
-      "vmla.f32 s2, s14, s6\n\t"
-      "vmla.f32 s3, s15, s6\n\t"
-      "vmla.f32 s4, s16, s6\n\t"
-      "vmla.f32 s5, s17, s6\n\t"
-      "vmla.f32 s0, s18, s7\n\t"
-      "vmla.f32 s1, s19, s7\n\t"
-      "vmla.f32 s2, s20, s7\n\t"
-      "vmla.f32 s3, s21, s7\n\t"
-      "vmla.f32 s4, s22, s7\n\t"
-      "vmla.f32 s5, s23, s7\n\t"
-      "vmla.f32 s0, s24, s8\n\t"
-      "vmla.f32 s1, s25, s8\n\t"
-      "vmla.f32 s2, s26, s8\n\t"
-      "vmla.f32 s3, s27, s8\n\t"
-      "vmla.f32 s4, s28, s8\n\t"
-      "vmla.f32 s5, s29, s8\n\t"
-      "vldmia %[K]!, {s12-s29}\n\t"
-      "vmla.f32 s0, s12, s9\n\t"
-      "vmla.f32 s1, s13, s9\n\t"
-      "vmla.f32 s2, s14, s9\n\t"
-      "vmla.f32 s3, s15, s9\n\t"
-      "vmla.f32 s4, s16, s9\n\t"
-      "vmla.f32 s5, s17, s9\n\t"
-      "vmla.f32 s0, s18, s10\n\t"
-      "vmla.f32 s1, s19, s10\n\t"
-      "vmla.f32 s2, s20, s10\n\t"
-      "vmla.f32 s3, s21, s10\n\t"
-      "vmla.f32 s4, s22, s10\n\t"
-      "vmla.f32 s5, s23, s10\n\t"
-      "vmla.f32 s0, s24, s11\n\t"
-      "vmla.f32 s1, s25, s11\n\t"
-      "vmla.f32 s2, s26, s11\n\t"
-      "vmla.f32 s3, s27, s11\n\t"
-      "vmla.f32 s4, s28, s11\n\t"
-      "vmla.f32 s5, s29, s11\n\t"
+      "beq 2f\n"
+      "6:\n\t"
+      GPSPLACE_KX_SIX_COLUMNS
+      GPSPLACE_KX_SIX_COLUMNS
       "subs %[blocks], %[blocks], #1\n\t"
-      "bne 1b\n"
+      "bne 6b\n"
       "2:\n\t"
       "cbz %[rest], 4f\n"
       "3:\n\t"
