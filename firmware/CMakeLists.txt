@@ -26,10 +26,17 @@ target_compile_features(gpsplace_runtime PUBLIC cxx_std_17)
 target_compile_options(gpsplace_runtime PRIVATE ${GPSPLACE_RUNTIME_FLAGS} -fno-strict-aliasing
   -fno-tree-loop-distribute-patterns)
 
+# The controller link codec and the controller application, for the host and the target.
+add_subdirectory(link)
+add_subdirectory(app)
+
 if(CMAKE_CROSSCOMPILING)
   add_subdirectory(targets/mps2-an386)
   return()
 endif()
+
+# The controller firmware as a host process (HIL with --runtime host).
+add_subdirectory(targets/host)
 
 find_program(GPSPLACE_ARM_GCC arm-none-eabi-gcc)
 set(GPSPLACE_FIRMWARE_BINARY_DIR ${CMAKE_BINARY_DIR}/firmware/arm)
@@ -50,6 +57,7 @@ if(GPSPLACE_ARM_GCC)
       ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_target_tests.elf
       ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_replay.elf
       ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_bench.elf
+      ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_hil.elf
   )
 else()
   set(GPSPLACE_FIRMWARE_FOUND OFF CACHE INTERNAL "arm-none-eabi toolchain found")

@@ -2,6 +2,7 @@
 #   gpsplace_replay.elf        golden replay of a blob + replay input loaded by -device loader
 #   gpsplace_target_tests.elf  the portable runtime test suite (tests/runtime/portable)
 #   gpsplace_bench.elf         instruction counts per TVLG step (run with -icount shift=0)
+#   gpsplace_hil.elf           the controller application on UART0 (HIL, `gpsplace hil`)
 set(board_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(tests_dir ${PROJECT_SOURCE_DIR}/tests/runtime)
 
@@ -30,3 +31,6 @@ target_include_directories(gpsplace_target_tests PRIVATE ${tests_dir})
 
 gpsplace_add_image(gpsplace_bench ${tests_dir}/target/bench_main.cpp ${tests_dir}/portable/fixtures.cpp)
 target_include_directories(gpsplace_bench PRIVATE ${tests_dir})
+
+gpsplace_add_image(gpsplace_hil hil_main.cpp uart_cmsdk.cpp)
+target_link_libraries(gpsplace_hil PRIVATE gpsplace_app)

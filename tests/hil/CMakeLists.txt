@@ -1,0 +1,19 @@
+# HIL tests: the link codec and its fuzz loop, the controller application core, and HIL
+# episodes against the host runtime and the Cortex-M4F image under QEMU.
+add_executable(hil_unit_tests
+  test_link_codec.cpp
+  test_link_fuzz.cpp
+  test_controller_app.cpp
+  ${PROJECT_SOURCE_DIR}/tests/runtime/portable/fixtures.cpp
+)
+target_include_directories(hil_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/runtime)
+target_compile_options(hil_unit_tests PRIVATE -Wall -Wextra -ffp-contract=off)
+target_link_libraries(hil_unit_tests PRIVATE gpsplace_app GTest::gtest_main)
+gtest_discover_tests(hil_unit_tests TEST_PREFIX "hil." DISCOVERY_TIMEOUT 30)
+
+if(GPSPLACE_FIRMWARE_FOUND)
+  find_program(GPSPLACE_ARM_NM arm-none-eabi-nm)
+  add_test(NAME hil.target.no_heap.gpsplace_hil
+    COMMAND ${CMAKE_COMMAND} -DNM=${GPSPLACE_ARM_NM} -DIMAGE=${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_hil.elf
+            -P ${PROJECT_SOURCE_DIR}/tests/runtime/check_no_heap.cmake)
+endif()
