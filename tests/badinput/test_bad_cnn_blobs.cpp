@@ -1,0 +1,190 @@
+// Crafted bad CNN sections in parameter blobs: structure (format, dimensions, reserved words,
+// padding, length), float values (NaN/Inf weights, normalisation std <= 0), int8 quantisation
+// (scales <= 0, zero points, multipliers and shifts out of range, weight -128), and CNN sections
+// inconsistent with the rest of the blob. Each rejected with its own status and CnnStatus name,
+// loaded from an exact-size buffer.
+#include "bad_blob_util.hpp"
+#include "gpsplace/cnn_status.hpp"
+
+namespace gpsplace {
+namespace {
+
+using namespace badinput;
+
+TEST(BadBlobs, MetadataReadAsCnnSection) {
+  expect_rejected("metadata.type+1", with_u32(base_blob(), entry(3, 0), 5), {Status::kCnnSectionInvalid, kMeta, "k"});
+}
+
+// ---- CNN sections ---------------------------------------------------------------------------
+
+struct CnnBlob {
+  std::vector<Section> sections;  // tvlg, safety, layout, metadata, cnn, normalisation
+  uint32_t cnn_offset = 0, norm_offset = 0;
+  Bytes bytes() const { return fuzzinput::assemble_blob(sections); }
+};
+
+CnnBlob cnn_base(bool int8) {
+  const cnn::CnnArchitecture a = fuzzinput::small_cnn_architecture(2, 6, false, 4, 3);
+  CnnBlob c;
+  c.sections = fuzzinput::split_sections(fuzzinput::cnn_blob(2, 1, a, int8, 21));
+  const Bytes b = c.bytes();
+  c.cnn_offset = read_u32_le(b.data() + entry(4, 4));
+  c.norm_offset = read_u32_le(b.data() + entry(5, 4));
+  return c;
+}
+
+Bytes cnn_with(CnnBlob c, uint32_t section, uint32_t at, uint32_t value) {
+  write_u32_le(c.sections[section].second.data() + at, value);
+  return c.bytes();
+}
+uint32_t bits(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, 4);
+  return u;
+}
+
+TEST(BadBlobs, CnnBaseBlobsLoad) {
+  for (bool int8 : {false, true}) {
+    const Bytes b = cnn_base(int8).bytes();
+    BlobError error{};
+    BlobView view;
+    ASSERT_EQ(load(b, b.size(), &error, &view), Status::kOk) << error.field;
+    EXPECT_TRUE(view.has_cnn);
+  }
+}
+
+TEST(BadBlobs, CnnSectionStructure) {
+  for (bool int8 : {false, true}) {
+    const CnnBlob c = cnn_base(int8);
+    const int at = static_cast<int>(c.cnn_offset);
+    const std::string f = int8 ? "int8 " : "float ";
+    auto cnn = [&](uint32_t word, uint32_t v) { return cnn_with(c, 4, word, v); };
+    struct W {
+      const char* name;
+      uint32_t word, value;
+      const char* field;
+    };
+    const W words[] = {
+        {"format 0", 0, 0, "kUnknownNumericFormat"},
+        {"format 3", 0, 3, "kUnknownNumericFormat"},
+        {"height 0", 4, 0, "kDimensionZero"},
+        {"height 1025", 4, kCnnMaxImageSide + 1, "kDimensionTooLarge"},
+        {"width 2^32-1", 8, 0xffffffffu, "kDimensionTooLarge"},
+        {"channels 0", 12, 0, "kDimensionZero"},
+        {"channels 5", 12, kCnnMaxImageChannels + 1, "kDimensionTooLarge"},
+        {"conv1 channels 65", 16, kCnnMaxConvChannels + 1, "kDimensionTooLarge"},
+        {"conv2 channels 0", 20, 0, "kDimensionZero"},
+        {"pool flag 2", 24, 2, "kBadPoolFlag"},
+        {"fc1 1025", 28, kCnnMaxFcOutputs + 1, "kDimensionTooLarge"},
+        {"joint_dim 0", 32, 0, "kDimensionZero"},
+        {"fc2 0", 36, 0, "kDimensionZero"},
+        {"action_dim 17", 40, kCnnMaxActionDim + 1, "kDimensionTooLarge"},
+        {"reserved", 44, 1, "kReservedNotZero"},
+        {"height 1 (image too small)", 4, 1, "kImageTooSmall"},
+        {"height 8 (length no longer matches)", 4, 8, "kSectionLengthMismatch"},
+    };
+    for (const W& w : words) expect_rejected(f + w.name, cnn(w.word, w.value), {Status::kCnnSectionInvalid, at, w.field});
+    CnnBlob shorter = c;
+    shorter.sections[4].second.resize(shorter.sections[4].second.size() - 16);
+    expect_rejected(f + "16 bytes short", shorter.bytes(), {Status::kCnnSectionInvalid, at, "kSectionLengthMismatch"});
+    CnnBlob tiny = c;
+    tiny.sections[4].second.resize(40);
+    expect_rejected(f + "shorter than its header", tiny.bytes(), {Status::kCnnSectionInvalid, at, "kTruncated"});
+    // Alignment padding: after conv1's 108 weight bytes (int8, at 96) or after conv2's bias
+    // (float: 3 floats at 48 + 432 + 16 + 432 = 928).
+    const uint32_t pad = int8 ? 48 + 48 + 108 : 928 + 12;
+    expect_rejected(f + "padding not zero", cnn(pad, 0x01010101u), {Status::kCnnSectionInvalid, at, "kPaddingNotZero"});
+    // Inconsistent with the other sections.
+    std::vector<Section> no_norm = c.sections;
+    no_norm.pop_back();
+    expect_rejected(f + "without normalisation", fuzzinput::assemble_blob(no_norm), {Status::kMissingSection, kAny, "observation_normalisation"});
+    std::vector<Section> no_cnn = c.sections;
+    no_cnn.erase(no_cnn.begin() + 4);
+    expect_rejected(f + "normalisation without policy", fuzzinput::assemble_blob(no_cnn), {Status::kMissingSection, kAny, "cnn_policy"});
+    const cnn::CnnArchitecture a3 = fuzzinput::small_cnn_architecture(3, 6, false, 4, 3);
+    auto p3 = fuzzinput::cnn_payloads(a3, int8, 5);
+    std::vector<Section> wrong_dims = c.sections;
+    wrong_dims[4].second = p3.first;
+    wrong_dims[5].second = p3.second;
+    expect_rejected(f + "action_dim 3 vs n 2", fuzzinput::assemble_blob(wrong_dims), {Status::kActionDimMismatch, kAny, "cnn.action_dim"});
+    cnn::CnnArchitecture a_joint = fuzzinput::small_cnn_architecture(2, 6, false, 4, 3);
+    a_joint.joint_dim = 6;
+    auto pj = fuzzinput::cnn_payloads(a_joint, int8, 6);
+    wrong_dims = c.sections;
+    wrong_dims[4].second = pj.first;
+    wrong_dims[5].second = pj.second;
+    expect_rejected(f + "joint_dim 6 vs 2n 4", fuzzinput::assemble_blob(wrong_dims), {Status::kJointCountMismatch, kAny, "cnn.joint_dim"});
+    wrong_dims = c.sections;
+    wrong_dims[5].second = pj.second;
+    expect_rejected(f + "normalisation joint_dim 6 vs cnn 4", fuzzinput::assemble_blob(wrong_dims), {Status::kCnnSectionInvalid, kAny, "kNormalisationMismatch"});
+  }
+}
+
+TEST(BadBlobs, CnnFloatValues) {
+  const CnnBlob c = cnn_base(false);
+  const int at = static_cast<int>(c.cnn_offset);
+  // conv1 weights start at 48; the fc3 bias is the last array (A = 2 floats, padded to 16).
+  const uint32_t last_bias = static_cast<uint32_t>(c.sections[4].second.size()) - 16;
+  for (uint32_t word : {48u, 48u + 4 * 50, last_bias, last_bias + 4}) {
+    for (float v : {kNaN, kInf, -kInf}) {
+      expect_rejected("float weight " + std::to_string(word) + " non-finite", cnn_with(c, 4, word, bits(v)),
+                      {Status::kCnnSectionInvalid, at, "kNonFiniteValue"});
+    }
+  }
+  // Normalisation: joint_mean[0] at 16, joint_std at 32 (J = 4 floats), image_mean at 48, image_std at 64.
+  const int nat = static_cast<int>(c.norm_offset);
+  expect_rejected("joint_mean NaN", cnn_with(c, 5, 16, bits(kNaN)), {Status::kCnnSectionInvalid, nat, "kNonFiniteValue"});
+  expect_rejected("joint_std 0", cnn_with(c, 5, 32, bits(0.0f)), {Status::kCnnSectionInvalid, nat, "kNonPositiveStd"});
+  expect_rejected("joint_std -1", cnn_with(c, 5, 36, bits(-1.0f)), {Status::kCnnSectionInvalid, nat, "kNonPositiveStd"});
+  expect_rejected("image_mean Inf", cnn_with(c, 5, 48, bits(kInf)), {Status::kCnnSectionInvalid, nat, "kNonFiniteValue"});
+  expect_rejected("image_std 0", cnn_with(c, 5, 64, bits(0.0f)), {Status::kCnnSectionInvalid, nat, "kNonPositiveStd"});
+  expect_rejected("image_std NaN", cnn_with(c, 5, 68, bits(kNaN)), {Status::kCnnSectionInvalid, nat, "k"});
+  expect_rejected("normalisation reserved", cnn_with(c, 5, 8, 1), {Status::kCnnSectionInvalid, nat, "kReservedNotZero"});
+  expect_rejected("normalisation channels 4 vs 3", cnn_with(c, 5, 4, 4), {Status::kCnnSectionInvalid, nat, "k"});
+}
+
+// Int8 layout of the base model (C = 3, C1 = 4, C2 = 3, F1 = 4, J = 4, F2 = 5, A = 2):
+//   48 quant table (5 x {scale, zero point}), padded to 48 bytes
+//   96 conv1 weights (108, padded 112), 208 bias [4], 224 multiplier [4], 240 shift [4]
+//   256 conv2 weights (108 -> 112), 368 bias, 384 multiplier, 400 shift [3, padded 16] ...
+TEST(BadBlobs, CnnInt8Quantisation) {
+  const CnnBlob c = cnn_base(true);
+  const int at = static_cast<int>(c.cnn_offset);
+  auto q = [&](uint32_t word, uint32_t v) { return cnn_with(c, 4, word, v); };
+  for (uint32_t t = 0; t < kCnnQuantTensorCount; ++t) {
+    const uint32_t scale = 48 + 8 * t, zp = scale + 4;
+    const std::string n = "tensor " + std::to_string(t);
+    expect_rejected(n + " scale 0", q(scale, bits(0.0f)), {Status::kCnnSectionInvalid, at, "kNonPositiveScale"});
+    expect_rejected(n + " scale -0", q(scale, bits(-0.0f)), {Status::kCnnSectionInvalid, at, "kNonPositiveScale"});
+    expect_rejected(n + " scale -1", q(scale, bits(-1.0f)), {Status::kCnnSectionInvalid, at, "kNonPositiveScale"});
+    expect_rejected(n + " scale NaN", q(scale, bits(kNaN)), {Status::kCnnSectionInvalid, at, "k"});
+    expect_rejected(n + " scale Inf", q(scale, bits(kInf)), {Status::kCnnSectionInvalid, at, "k"});
+    expect_rejected(n + " zero point 128", q(zp, 128), {Status::kCnnSectionInvalid, at, "kZeroPointOutOfRange"});
+    expect_rejected(n + " zero point -129", q(zp, static_cast<uint32_t>(-129)), {Status::kCnnSectionInvalid, at, "kZeroPointOutOfRange"});
+  }
+  for (uint32_t shift : {240u, 252u, 400u}) {
+    const std::string n = "shift at " + std::to_string(shift);
+    expect_rejected(n + " = 1", q(shift, 1), {Status::kCnnSectionInvalid, at, "kShiftOutOfRange"});
+    expect_rejected(n + " = -32", q(shift, static_cast<uint32_t>(-32)), {Status::kCnnSectionInvalid, at, "kShiftOutOfRange"});
+    expect_rejected(n + " = 2^31-1", q(shift, 0x7fffffffu), {Status::kCnnSectionInvalid, at, "kShiftOutOfRange"});
+    expect_rejected(n + " = -2^31", q(shift, 0x80000000u), {Status::kCnnSectionInvalid, at, "kShiftOutOfRange"});
+  }
+  for (uint32_t mult : {224u, 236u, 384u}) {
+    const std::string n = "multiplier at " + std::to_string(mult);
+    expect_rejected(n + " = 2^30-1", q(mult, (1u << 30) - 1), {Status::kCnnSectionInvalid, at, "kMultiplierOutOfRange"});
+    expect_rejected(n + " = 0", q(mult, 0), {Status::kCnnSectionInvalid, at, "kMultiplierOutOfRange"});
+    expect_rejected(n + " = -2^31", q(mult, 0x80000000u), {Status::kCnnSectionInvalid, at, "kMultiplierOutOfRange"});
+  }
+  // A weight of -128 (weights are symmetric in [-127, 127]).
+  Bytes w = c.bytes();
+  CnnBlob c2 = c;
+  c2.sections[4].second[96 + 5] = 0x80;
+  expect_rejected("conv1 weight -128", c2.bytes(), {Status::kCnnSectionInvalid, at, "kWeightOutOfRange"});
+  // The fc3 output scale is the last array (A = 2 floats, padded to 16 bytes).
+  const uint32_t out_scale = static_cast<uint32_t>(c.sections[4].second.size()) - 16;
+  expect_rejected("fc3 output_scale 0", q(out_scale, bits(0.0f)), {Status::kCnnSectionInvalid, at, "k"});
+  expect_rejected("fc3 output_scale NaN", q(out_scale + 4, bits(kNaN)), {Status::kCnnSectionInvalid, at, "k"});
+}
+
+}  // namespace
+}  // namespace gpsplace
