@@ -71,7 +71,10 @@ struct ArmWorld::Impl {
   dWorldID world = nullptr;
   dSpaceID space = nullptr;
   dJointGroupID contacts = nullptr;
-  unsigned long rng_seed = 0;  // this world's dRand state, swapped in around each step
+  unsigned long rng_seed = 0;  // this world's dRand state, swapped in around QuickStep
+  // This world's own (single-threaded) step threading object: worlds that used ODE's shared
+  // default one could not step on two threads at once.
+  dThreadingImplementationID threading = nullptr;
   std::vector<dBodyID> bodies;      // index s-1 for segment s
   std::vector<dJointID> hinges;
   std::vector<Eigen::Vector3d> coms;  // segment frame -> body frame offsets (body at the com)
@@ -139,6 +142,7 @@ struct ArmWorld::Impl {
     if (contacts) dJointGroupDestroy(contacts);
     if (space) dSpaceDestroy(space);  // destroys its geoms (cleanup mode on)
     if (world) dWorldDestroy(world);  // destroys bodies and joints
+    if (threading) dThreadingFreeImplementation(threading);
   }
 };
 
@@ -153,6 +157,11 @@ ArmWorld::ArmWorld(const PlantConfig& config, const WorldSpec& spec, uint64_t se
   const int n = model.dofs();
 
   w.world = dWorldCreate();
+  w.threading = dThreadingAllocateSelfThreadedImplementation();
+  if (w.world && w.threading) {
+    dWorldSetStepThreadingImplementation(w.world, dThreadingImplementationGetFunctions(w.threading),
+                                         w.threading);
+  }
   w.space = dSimpleSpaceCreate(nullptr);  // all-pairs in creation order: deterministic
   w.contacts = dJointGroupCreate(0);
   if (!w.world || !w.space || !w.contacts) throw std::runtime_error("ODE: cannot create world");
@@ -244,19 +253,16 @@ void ArmWorld::step(const Eigen::VectorXd& q_cmd) {
   w.object_contacts = 0;
   w.max_depth_step = 0.0;
   dSpaceCollide(w.space, &w, &Impl::near_callback);
-  {
-    // ODE's solver shares process-wide state between worlds: QuickStep reorders constraints
-    // with the global dRand generator, and worlds without their own threading implementation
-    // share one built-in (single-threaded) one. Stepping under one lock with this world's own
-    // generator state swapped in keeps every world deterministic whatever other threads do.
+  if (w.cfg.step_method == StepMethod::kQuickStep) {
+    // QuickStep reorders constraints with ODE's process-wide dRand generator: step under one
+    // lock with this world's own generator state swapped in, so every world stays
+    // deterministic whatever other threads do. dWorldStep draws no random numbers.
     std::lock_guard<std::mutex> lock(ode_step_mutex());
     dRandSetSeed(w.rng_seed);
-    if (w.cfg.step_method == StepMethod::kQuickStep) {
-      dWorldQuickStep(w.world, w.cfg.physics_dt);
-    } else {
-      dWorldStep(w.world, w.cfg.physics_dt);
-    }
+    dWorldQuickStep(w.world, w.cfg.physics_dt);
     w.rng_seed = dRandGetSeed();
+  } else {
+    dWorldStep(w.world, w.cfg.physics_dt);
   }
   dJointGroupEmpty(w.contacts);
   for (int j = 0; j < n; ++j) {
