@@ -11,7 +11,7 @@ plant:
   control_period: 0.1            # s per control step
   horizon: 20                    # T (paper)
 train:
-  iterations: 10
+  iterations: 15
   samples_per_condition: 5       # N (paper)
   seed: 1
   threads: 2
@@ -29,4 +29,4 @@ dynamics:
   use_prior: true
   prior: {max_samples: 20, min_samples_per_cluster: 40, max_clusters: 20, strength: 1.0}
 traj_opt:
-  base_kl_step: 0.2
+  base_kl_step: 0.5
