@@ -9,6 +9,7 @@ set(GPSPLACE_RUNTIME_SOURCES
   runtime/arena.cpp
   runtime/blob_encoder.cpp
   runtime/blob_loader.cpp
+  runtime/cnn_step.cpp
   runtime/crc32.cpp
   runtime/loop.cpp
   runtime/replay.cpp
@@ -17,8 +18,11 @@ set(GPSPLACE_RUNTIME_SOURCES
   runtime/status.cpp
   runtime/tvlg.cpp
 )
+# The blob loader validates the CNN sections with the CNN runtime's validators.
+add_subdirectory(cnn)
 add_library(gpsplace_runtime STATIC ${GPSPLACE_RUNTIME_SOURCES})
 target_include_directories(gpsplace_runtime PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(gpsplace_runtime PUBLIC gpsplace_cnn_runtime)
 target_compile_features(gpsplace_runtime PUBLIC cxx_std_17)
 # Float views over blob bytes: keep the compiler from reasoning about types of that memory.
 # Short loops stay loops: newlib-nano's memset/memcpy copy byte by byte, which costs more than

@@ -5,6 +5,7 @@
 
 #include "gpsplace/blob.hpp"
 #include "gpsplace/blob_view.hpp"
+#include "gpsplace/cnn.hpp"
 #include "gpsplace/crc32.hpp"
 
 namespace gpsplace {
@@ -207,9 +208,33 @@ Status validate_metadata(const uint8_t* blob, const SectionInfo& s, BlobView* vi
   return Status::kOk;
 }
 
-// Reserved types (CNN policy, observation normalisation): known, but not executable yet.
-Status validate_unsupported(const uint8_t*, const SectionInfo& s, BlobView*, BlobError* error) {
-  return fail(error, Status::kUnsupportedSection, s.offset, "section.type");
+// A CNN section the CNN runtime rejected: the CnnStatus name is the field of the error.
+Status fail_cnn(BlobError* error, CnnStatus status, uint32_t offset) {
+  return fail(error, Status::kCnnSectionInvalid, offset, cnn_status_name(status));
+}
+
+// kSectionCnnPolicy: validated by the CNN runtime (cnn.hpp). The normalisation, which may come
+// before or after it in the table, is kept in view->cnn.normalisation until it is attached in
+// validate_consistency.
+Status validate_cnn(const uint8_t* blob, const SectionInfo& s, BlobView* view, BlobError* error) {
+  CnnModelView model;
+  memset(&model, 0, sizeof model);
+  const CnnStatus cs = validate_cnn_section(blob + s.offset, s.length, &model);
+  if (cs != CnnStatus::kOk) return fail_cnn(error, cs, s.offset);
+  model.normalisation = view->cnn.normalisation;
+  model.has_normalisation = false;
+  view->cnn = model;
+  view->has_cnn = true;
+  return Status::kOk;
+}
+
+Status validate_normalisation(const uint8_t* blob, const SectionInfo& s, BlobView* view,
+                              BlobError* error) {
+  ObservationNormalisationView norm;
+  const CnnStatus cs = validate_observation_normalisation_section(blob + s.offset, s.length, &norm);
+  if (cs != CnnStatus::kOk) return fail_cnn(error, cs, s.offset);
+  view->cnn.normalisation = norm;
+  return Status::kOk;
 }
 
 struct SectionRule {
@@ -223,8 +248,8 @@ constexpr SectionRule kSectionRules[] = {
     {kSectionSafetyLimits, true, validate_safety},
     {kSectionStateLayout, true, validate_layout},
     {kSectionConditionMetadata, false, validate_metadata},
-    {kSectionCnnPolicy, false, validate_unsupported},
-    {kSectionObservationNormalisation, false, validate_unsupported},
+    {kSectionCnnPolicy, false, validate_cnn},
+    {kSectionObservationNormalisation, false, validate_normalisation},
 };
 constexpr uint32_t kRuleCount = sizeof kSectionRules / sizeof kSectionRules[0];
 
@@ -333,6 +358,22 @@ Status validate_consistency(const BlobView& v, BlobError* error, const uint32_t*
     return fail(error, Status::kStateDimMismatch, tvlg_off + 8, "tvlg.dX");
   }
   (void)safety_off;
+  const uint32_t cnn_off = section_offset[4], norm_off = section_offset[5];
+  if (v.has_cnn) {
+    if (norm_off == 0) {
+      return fail(error, Status::kMissingSection, cnn_off, "observation_normalisation section");
+    }
+    if (v.cnn.dims.action_dim != v.safety.joints) {
+      return fail(error, Status::kActionDimMismatch, cnn_off + cnn_header_offset::kActionDim,
+                  "cnn.action_dim");
+    }
+    if (v.cnn.dims.joint_dim != 2 * v.layout.joints) {
+      return fail(error, Status::kJointCountMismatch, cnn_off + cnn_header_offset::kJointDim,
+                  "cnn.joint_dim");
+    }
+  } else if (norm_off != 0) {
+    return fail(error, Status::kMissingSection, norm_off, "cnn_policy section");
+  }
   if (v.metadata.conditions != 0) {
     if (v.metadata.conditions != v.tvlg.conditions) {
       return fail(error, Status::kConditionCountMismatch, meta_off, "metadata.M");
@@ -380,6 +421,10 @@ Status blob_load(const uint8_t* bytes, size_t capacity, BlobView* view, BlobErro
   }
   st = validate_consistency(v, error, section_offset);
   if (st != Status::kOk) return st;
+  if (v.has_cnn) {
+    const CnnStatus cs = cnn_attach_normalisation(&v.cnn, v.cnn.normalisation);
+    if (cs != CnnStatus::kOk) return fail_cnn(error, cs, section_offset[5]);
+  }
   *view = v;
   return Status::kOk;
 }

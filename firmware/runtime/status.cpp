@@ -47,6 +47,9 @@ const char* status_name(Status status) {
     case Status::kSensorVelocityTooHigh: return "kSensorVelocityTooHigh";
     case Status::kSensorTimeout: return "kSensorTimeout";
     case Status::kFaulted: return "kFaulted";
+    case Status::kCnnSectionInvalid: return "kCnnSectionInvalid";
+    case Status::kNoCnnPolicy: return "kNoCnnPolicy";
+    case Status::kCnnInferenceFailed: return "kCnnInferenceFailed";
     case Status::kStatusCount: break;
   }
   return "kUnknownStatus";

@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "blob_writer.hpp"
+#include "cnn/cnn_describe.hpp"
 #include "gpsplace/blob.hpp"
 
 namespace gpsplace::cli {
@@ -72,6 +74,24 @@ nlohmann::json dimensions(const BlobView& v) {
   }
   j["state_layout"] = {{"joints", v.layout.joints}, {"points", v.layout.points},
                        {"state_dim", v.layout.state_dim}, {"point_offsets_m", offsets}};
+  if (v.has_cnn) {
+    // The CNN and its normalisation, described by the CNN host library (layers, sizes, int8
+    // quantisation tensors).
+    for (uint32_t i = 0; i < v.section_count; ++i) {
+      if (v.sections[i].type == kSectionCnnPolicy) {
+        j["cnn_policy"] = nlohmann::json::parse(
+            cnn::describe_cnn_section(v.bytes + v.sections[i].offset, v.sections[i].length));
+      }
+    }
+    const ObservationNormalisationView& n = v.cnn.normalisation;
+    j["observation_normalisation"] = {
+        {"joint_dim", n.joint_dim},
+        {"image_channels", n.image_channels},
+        {"joint_mean", std::vector<float>(n.joint_mean, n.joint_mean + n.joint_dim)},
+        {"joint_std", std::vector<float>(n.joint_std, n.joint_std + n.joint_dim)},
+        {"image_mean", std::vector<float>(n.image_mean, n.image_mean + n.image_channels)},
+        {"image_std", std::vector<float>(n.image_std, n.image_std + n.image_channels)}};
+  }
   if (v.metadata.conditions != 0) {
     nlohmann::json conds = nlohmann::json::array();
     const uint32_t record = 3 * v.metadata.points + 1;
@@ -111,6 +131,13 @@ void print_text(const nlohmann::json& raw, const host::ValidatedBlob& blob) {
     }
     std::printf("state layout    n=%u P=%u dX=%u\n", v.layout.joints, v.layout.points, v.layout.state_dim);
     std::printf("conditions      %u with metadata\n", v.metadata.conditions);
+    if (v.has_cnn) {
+      const CnnDims& d = v.cnn.dims;
+      std::printf("cnn policy      %s, image %ux%ux%u, conv %u/%u%s, fc1 %u, joints %u, fc2 %u, actions %u\n",
+                  v.cnn.format == CnnNumericFormat::kInt8 ? "int8" : "float32", d.image_height, d.image_width,
+                  d.image_channels, d.conv1_channels, d.conv2_channels, d.pool_after_conv2 ? " +pool2" : "",
+                  d.fc1_outputs, d.joint_dim, d.fc2_outputs, d.action_dim);
+    }
     std::printf("validation      ok\n");
   } else {
     std::printf("validation      %s\n", host::describe_blob_error(blob.error).c_str());

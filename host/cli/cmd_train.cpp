@@ -1,4 +1,6 @@
 // `gpsplace train --config FILE --out DIR [--seed S] [--iterations N] [--dump DIR2]`
+// The config's `policy:` selects the trainer: lg (controller.blob) or cnn (policy.blob and
+// policy_int8.blob).
 #include <unistd.h>
 
 #include <atomic>
@@ -12,6 +14,9 @@
 #include "commands.hpp"
 #include "config/yaml_section.hpp"
 #include "sim/errors.hpp"
+#include "train/badmm_trainer.hpp"
+#include "train/cnn_run_directory.hpp"
+#include "train/cnn_train_config.hpp"
 #include "train/iteration_dump.hpp"
 #include "train/lg_trainer.hpp"
 #include "train/run_directory.hpp"
@@ -34,6 +39,64 @@ void print_progress(int done, int total, double last_distance_cm) {
   std::fflush(stderr);
 }
 
+// `policy: cnn`: the CNN policy by BADMM (train/badmm_trainer.hpp) into policy.blob and
+// policy_int8.blob.
+int run_cnn_train(const std::string& config_path, const std::string& out_dir, const uint64_t* seed,
+                  const int* iterations) {
+  host::CnnTrainConfig config;
+  try {
+    config = host::load_cnn_train_config(config_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gpsplace train: %s\n", e.what());
+    return 2;
+  }
+  if (seed != nullptr) config.base.seed = *seed;
+  if (iterations != nullptr) config.base.iterations = *iterations;
+  const auto start = std::chrono::steady_clock::now();
+  const host::DeploymentInfo info = host::deployment_info(config.base);
+  host::CnnRunDirectory run(out_dir, static_cast<int>(info.condition_targets.size()));
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  std::signal(SIGINT, on_sigint);
+  host::CnnTrainCallbacks callbacks;
+  callbacks.should_stop = [] { return g_interrupted.load(); };
+  callbacks.on_iteration = [&](const host::CnnIterationStats& s, const std::vector<uint8_t>& blob) {
+    run.record_iteration(s, blob);
+    double mean_cnn = 0.0;
+    for (const auto& c : s.conditions) mean_cnn += c.cnn_distance_cm / s.conditions.size();
+    if (tty) print_progress(s.iteration + 1, config.base.iterations, mean_cnn);
+  };
+  const host::CnnTrainResult result = host::train_cnn_badmm(config, callbacks);
+  std::signal(SIGINT, SIG_DFL);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (result.history.empty()) run.record_iteration({}, result.blob);  // the initial policy
+  run.finish(config, result, wall);
+  for (const auto& s : result.history) {
+    std::printf("iteration %2d  trajectories %4d (controller %d, cnn %d)  loss %9.4f  %6.1f s ", s.iteration,
+                s.trajectories_after, s.counts.controller, s.counts.cnn, s.policy_loss_last, s.wall_seconds);
+    for (const auto& c : s.conditions) std::printf(" %7.3f/%7.3f", c.controller_distance_cm, c.cnn_distance_cm);
+    std::printf("  (controller/cnn cm per condition)\n");
+  }
+  std::printf("final CNN distance (cm):");
+  for (double d : result.final_cnn_distance_cm) std::printf(" %.3f", d);
+  std::printf("\ntrajectories: controller %d, cnn %d\n", result.counts.controller, result.counts.cnn);
+  std::printf("wrote %s (%.1f s)\n", run.blob_path().c_str(), wall);
+  if (!result.blob_int8.empty()) {
+    std::printf("wrote %s\n", run.int8_blob_path().c_str());
+  } else {
+    std::fprintf(stderr, "gpsplace train: no int8 blob: %s\n", result.int8_error.c_str());
+  }
+  if (!result.error.empty()) {
+    std::fprintf(stderr, "gpsplace train: %s\n", result.error.c_str());
+    return 1;
+  }
+  if (result.stopped_early) {
+    std::fprintf(stderr, "gpsplace train: interrupted after %zu iterations; the run directory holds the last "
+                         "completed one\n", result.history.size());
+    return 130;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int run_train(int argc, char** argv) {
@@ -42,7 +105,7 @@ int run_train(int argc, char** argv) {
   uint64_t seed = 0;
   int iterations = 0;
   app.add_option("--config", config_path, "training config (YAML), e.g. host/configs/peg.yaml")->required();
-  app.add_option("--out", out_dir, "output directory: controller.blob, log.csv, summary.json")->required();
+  app.add_option("--out", out_dir, "output directory: controller.blob (policy: cnn: policy.blob, policy_int8.blob), log.csv, summary.json")->required();
   auto* seed_opt = app.add_option("--seed", seed, "override the config's seed");
   auto* itr_opt = app.add_option("--iterations", iterations, "override the number of iterations")
                       ->check(CLI::Range(1, 10000));
@@ -64,6 +127,13 @@ int run_train(int argc, char** argv) {
   if (*itr_opt) config.iterations = iterations;
 
   try {
+    if (config.policy == "cnn") {
+      if (!dump_dir.empty()) {
+        std::fprintf(stderr, "gpsplace train: --dump is for policy: lg configs only\n");
+        return 2;
+      }
+      return run_cnn_train(config_path, out_dir, *seed_opt ? &seed : nullptr, *itr_opt ? &iterations : nullptr);
+    }
     const auto start = std::chrono::steady_clock::now();
     const host::DeploymentInfo info = host::deployment_info(config);
     host::RunDirectory run(out_dir, "controller.blob", static_cast<int>(info.condition_targets.size()));

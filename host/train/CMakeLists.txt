@@ -1,9 +1,20 @@
-# The GPS trainer for linear-Gaussian controllers, its evaluator, run outputs and configs.
+# The GPS trainers (linear-Gaussian controllers; the CNN policy by BADMM), evaluators, run outputs
+# and configs.
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 add_library(gpsplace_train STATIC
   ../config/yaml_section.cpp
+  badmm_cost.cpp
+  badmm_dual.cpp
+  badmm_policy_linearisation.cpp
+  badmm_sampling.cpp
+  badmm_trainer.cpp
+  cnn_blob.cpp
+  cnn_evaluate.cpp
+  cnn_rollout.cpp
+  cnn_run_directory.cpp
+  cnn_train_config.cpp
   controller_export.cpp
   evaluate.cpp
   iteration_dump.cpp
@@ -14,5 +25,5 @@ add_library(gpsplace_train STATIC
 )
 target_include_directories(gpsplace_train PUBLIC ${PROJECT_SOURCE_DIR}/host)
 target_compile_options(gpsplace_train PRIVATE -Wall -Wextra)
-target_link_libraries(gpsplace_train PUBLIC gpsplace_gps gpsplace_io gpsplace_sim gpsplace_blob_writer gpsplace_runtime
+target_link_libraries(gpsplace_train PUBLIC gpsplace_gps gpsplace_io gpsplace_sim gpsplace_blob_writer gpsplace_runtime gpsplace_cnn
   yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)

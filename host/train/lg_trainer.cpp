@@ -60,16 +60,102 @@ Eigen::VectorXd state_time_weights(const CostSettings& s, int T) {
   return out;
 }
 
-double total(const Eigen::VectorXd& v) { return v.sum(); }
+}  // namespace
 
-double expected_cost(const gps::LinearGaussianDynamics& dyn, const gps::LinearGaussianPolicy& pol,
-                     const gps::QuadraticCost& cost) {
+double expected_total_cost(const gps::LinearGaussianDynamics& dyn, const gps::LinearGaussianPolicy& pol,
+                           const gps::QuadraticCost& cost) {
   Eigen::VectorXd per_step;
   if (gps::expected_trajectory_cost(dyn, pol, cost, &per_step) != gps::Status::kOk) return NAN;
-  return total(per_step);
+  return per_step.sum();
 }
 
-}  // namespace
+gps::PlacementCostConfig condition_cost_config(const TrainConfig& config, const DeploymentInfo& info,
+                                               int condition, int T) {
+  const int n = static_cast<int>(info.joint_lower.size());
+  const int P = static_cast<int>(info.point_offsets.size());
+  gps::PlacementCostConfig cost;
+  cost.point_offsets.clear();
+  for (int i = 0; i < P; ++i) cost.point_offsets.push_back(2 * n + 3 * i);
+  cost.targets = info.condition_targets[condition];
+  cost.alpha1 = config.cost.alpha1;
+  cost.alpha2 = config.cost.alpha2;
+  cost.rho = config.cost.rho;
+  cost.action_weight = config.cost.action_weight;
+  cost.time_weights = state_time_weights(config.cost, T);
+  return cost;
+}
+
+gps::LinearGaussianPolicy initial_condition_controller(const TrainConfig& config, const DeploymentInfo& info,
+                                                       sim::Plant& plant, int condition) {
+  const int T = plant.horizon();
+  const int n = plant.dofs();
+  const int P = static_cast<int>(info.point_offsets.size());
+  const int dX = 2 * n + 6 * P;
+  const int dU = n;
+  // x0 as the runtime sees it at the start pose.
+  plant.reset(condition, 0);
+  SensorFrame frame;
+  fill_sensor_frame(plant.observe(), &frame);
+  gps::InitControllerConfig ic;
+  ic.T = T + 1;
+  ic.dU = dU;
+  ic.dt = plant.control_period();
+  ic.x0 = Eigen::VectorXd::Zero(dX);
+  {
+    const std::vector<uint8_t> probe = export_controller_blob(
+        {gps::make_policy(T, dX, dU)}, T,
+        DeploymentInfo{info.joint_lower, info.joint_upper, info.max_increment, info.point_offsets,
+                       {info.condition_targets[condition]}, {0.0}});
+    BlobView view;
+    if (blob_load(probe.data(), probe.size(), &view, nullptr) != Status::kOk) {
+      throw std::runtime_error("internal: the probe blob does not load");
+    }
+    std::vector<float> x(dX);
+    build_state(view.layout, frame, x.data());
+    for (int j = 0; j < dX; ++j) ic.x0[j] = x[j];
+  }
+  ic.q_offset = 0;
+  ic.qd_offset = n;
+  ic.init_var = config.init.var;
+  ic.stiffness = config.init.stiffness;
+  ic.stiffness_vel = config.init.stiffness_vel;
+  ic.action_cost = config.init.action_cost;
+  gps::LinearGaussianPolicy policy;
+  if (gps::init_lqr_controller(ic, &policy) != gps::Status::kOk) {
+    throw ConfigError("init: the initial controller cannot be built from these settings");
+  }
+  return policy;
+}
+
+std::string fit_condition_dynamics(const TrainConfig& config, const gps::SampleBatch& batch,
+                                   uint64_t prior_seed, gps::DynamicsPriorGmm* prior,
+                                   gps::LinearGaussianDynamics* dynamics) {
+  gps::Status st = gps::Status::kOk;
+  if (config.use_gmm_prior) {
+    st = gps::update_dynamics_prior(batch, prior_seed, prior);
+    if (st != gps::Status::kOk) return std::string("GMM prior: ") + gps::status_name(st);
+  }
+  st = gps::fit_dynamics(batch, config.use_gmm_prior ? prior : nullptr, config.fit, dynamics);
+  if (st != gps::Status::kOk) return std::string("dynamics fit: ") + gps::status_name(st);
+  return "";
+}
+
+std::string quadratise_condition_cost(const gps::PlacementCostConfig& cost_config,
+                                      const gps::SampleBatch& batch, gps::QuadraticCost* cost,
+                                      double* mean_cost) {
+  const int N = gps::sample_count(batch);
+  std::vector<gps::CostDerivatives> derivs(N);
+  double cost_sum = 0.0;
+  for (int s = 0; s < N; ++s) {
+    const gps::Status st = gps::placement_cost_derivatives(cost_config, batch.X[s], batch.U[s], &derivs[s]);
+    if (st != gps::Status::kOk) return std::string("cost: ") + gps::status_name(st);
+    cost_sum += derivs[s].l.sum();
+  }
+  if (mean_cost != nullptr) *mean_cost = N > 0 ? cost_sum / N : 0.0;
+  const gps::Status st = gps::expand_cost_about_samples(batch, derivs, cost);
+  if (st != gps::Status::kOk) return std::string("cost expansion: ") + gps::status_name(st);
+  return "";
+}
 
 DeploymentInfo deployment_info(const TrainConfig& config) {
   sim::Plant plant(config.plant, config.task);
@@ -104,48 +190,10 @@ TrainResult train_lg(const TrainConfig& config, const TrainCallbacks& callbacks)
   for (int m = 0; m < M; ++m) {
     ConditionLearner& L = learners[m];
     L.index = m;
-    L.cost.point_offsets.clear();
-    for (int i = 0; i < P; ++i) L.cost.point_offsets.push_back(2 * n + 3 * i);
-    L.cost.targets = info.condition_targets[m];
-    L.cost.alpha1 = config.cost.alpha1;
-    L.cost.alpha2 = config.cost.alpha2;
-    L.cost.rho = config.cost.rho;
-    L.cost.action_weight = config.cost.action_weight;
-    L.cost.time_weights = state_time_weights(config.cost, T);
+    L.cost = condition_cost_config(config, info, m, T);
     L.prior = gps::make_dynamics_prior(config.prior, dX, dU);
     L.step_mult = config.initial_step_mult;
-
-    // x0 as the runtime sees it at the start pose.
-    plants[m]->reset(m, 0);
-    SensorFrame frame;
-    fill_sensor_frame(plants[m]->observe(), &frame);
-    gps::InitControllerConfig ic;
-    ic.T = T + 1;
-    ic.dU = dU;
-    ic.dt = plants[m]->control_period();
-    ic.x0 = Eigen::VectorXd::Zero(dX);
-    {
-      const std::vector<uint8_t> probe = export_controller_blob(
-          {gps::make_policy(T, dX, dU)}, T,
-          DeploymentInfo{info.joint_lower, info.joint_upper, info.max_increment, info.point_offsets,
-                         {info.condition_targets[m]}, {0.0}});
-      BlobView view;
-      if (blob_load(probe.data(), probe.size(), &view, nullptr) != Status::kOk) {
-        throw std::runtime_error("internal: the probe blob does not load");
-      }
-      std::vector<float> x(dX);
-      build_state(view.layout, frame, x.data());
-      for (int j = 0; j < dX; ++j) ic.x0[j] = x[j];
-    }
-    ic.q_offset = 0;
-    ic.qd_offset = n;
-    ic.init_var = config.init.var;
-    ic.stiffness = config.init.stiffness;
-    ic.stiffness_vel = config.init.stiffness_vel;
-    ic.action_cost = config.init.action_cost;
-    if (gps::init_lqr_controller(ic, &L.policy) != gps::Status::kOk) {
-      throw ConfigError("init: the initial controller cannot be built from these settings");
-    }
+    L.policy = initial_condition_controller(config, info, *plants[m], m);
   }
 
   TrainResult result;
@@ -180,7 +228,7 @@ TrainResult train_lg(const TrainConfig& config, const TrainCallbacks& callbacks)
 
       auto t0 = Clock::now();
       gps::SampleBatch batch;
-      double cost_sum = 0.0, dist_sum = 0.0;
+      double dist_sum = 0.0;
       for (int s = 0; s < N; ++s) {
         Rollout r = run_tvlg_episode(plant, view, start, static_cast<uint32_t>(m), true,
                                      episode_seed(config.seed, itr, m, s));
@@ -203,45 +251,28 @@ TrainResult train_lg(const TrainConfig& config, const TrainCallbacks& callbacks)
       // Dynamics (eq. 2).
       t0 = Clock::now();
       gps::LinearGaussianDynamics dyn;
-      gps::Status st = gps::Status::kOk;
-      if (config.use_gmm_prior) {
-        st = gps::update_dynamics_prior(batch, config.seed + 7919u * static_cast<uint64_t>(itr) + m, &L.prior);
-        if (st != gps::Status::kOk) {
-          out.error = "condition " + std::to_string(m) + ": GMM prior: " + gps::status_name(st);
-          return;
-        }
-      }
-      st = gps::fit_dynamics(batch, config.use_gmm_prior ? &L.prior : nullptr, config.fit, &dyn);
-      if (st != gps::Status::kOk) {
-        out.error = "condition " + std::to_string(m) + ": dynamics fit: " + gps::status_name(st);
+      std::string failure = fit_condition_dynamics(
+          config, batch, config.seed + 7919u * static_cast<uint64_t>(itr) + m, &L.prior, &dyn);
+      if (!failure.empty()) {
+        out.error = "condition " + std::to_string(m) + ": " + failure;
         return;
       }
       out.seconds_dynamics = seconds_since(t0);
 
       // Cost (eqs. 7–9) quadratised about the samples.
       t0 = Clock::now();
-      std::vector<gps::CostDerivatives> derivs(N);
-      for (int s = 0; s < N; ++s) {
-        st = gps::placement_cost_derivatives(L.cost, batch.X[s], batch.U[s], &derivs[s]);
-        if (st != gps::Status::kOk) {
-          out.error = "condition " + std::to_string(m) + ": cost: " + gps::status_name(st);
-          return;
-        }
-        cost_sum += derivs[s].l.sum();
-      }
-      out.stats.mean_cost = cost_sum / N;
       gps::QuadraticCost cost;
-      st = gps::expand_cost_about_samples(batch, derivs, &cost);
-      if (st != gps::Status::kOk) {
-        out.error = "condition " + std::to_string(m) + ": cost expansion: " + gps::status_name(st);
+      failure = quadratise_condition_cost(L.cost, batch, &cost, &out.stats.mean_cost);
+      if (!failure.empty()) {
+        out.error = "condition " + std::to_string(m) + ": " + failure;
         return;
       }
 
       // Step adjustment from the last step's predicted vs actual improvement.
       if (L.has_previous) {
-        const double previous = expected_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
-        const double predicted = expected_cost(L.previous_dynamics, L.policy, L.previous_cost);
-        const double actual = expected_cost(dyn, L.policy, cost);
+        const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
+        const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
+        const double actual = expected_total_cost(dyn, L.policy, cost);
         if (std::isfinite(previous) && std::isfinite(predicted) && std::isfinite(actual)) {
           L.step_mult = gps::adjust_step_mult(L.step_mult, previous, predicted, actual, config.step)
                             .new_step_mult;
@@ -249,7 +280,7 @@ TrainResult train_lg(const TrainConfig& config, const TrainCallbacks& callbacks)
       }
 
       gps::KlTrajOptResult opt;
-      st = gps::optimize_trajectory_kl(dyn, cost, L.policy, L.step_mult, L.eta, config.traj_opt, &opt);
+      const gps::Status st = gps::optimize_trajectory_kl(dyn, cost, L.policy, L.step_mult, L.eta, config.traj_opt, &opt);
       if (st != gps::Status::kOk) {
         out.error = "condition " + std::to_string(m) + ": trajectory optimisation: " + gps::status_name(st);
         return;

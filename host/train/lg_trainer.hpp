@@ -14,11 +14,13 @@
 #include <string>
 #include <vector>
 
+#include "gps/cost_placement.hpp"
 #include "gps/dynamics_prior_gmm.hpp"
 #include "gps/linear_gaussian_dynamics.hpp"
 #include "gps/linear_gaussian_policy.hpp"
 #include "gps/quadratic_cost.hpp"
 #include "gps/sample_batch.hpp"
+#include "sim/plant.hpp"
 #include "train/controller_export.hpp"
 #include "train/train_config.hpp"
 
@@ -71,6 +73,27 @@ struct TrainResult {
 
 // Deployment facts of the plant (limits, object points, targets) for the blob.
 DeploymentInfo deployment_info(const TrainConfig& config);
+
+// Pieces of one condition's GPS iteration, shared with the BADMM trainer (badmm_trainer.hpp).
+// The paper's placement cost (eqs. 7–9) of condition `condition` over the T + 1 GPS steps.
+gps::PlacementCostConfig condition_cost_config(const TrainConfig& config, const DeploymentInfo& info,
+                                               int condition, int T);
+// The initial LQR controller (T + 1 steps) about the start state as the runtime builds it.
+// Resets `plant` to the condition. Throws ConfigError if the init settings give no controller.
+gps::LinearGaussianPolicy initial_condition_controller(const TrainConfig& config, const DeploymentInfo& info,
+                                                       sim::Plant& plant, int condition);
+// Eq. 2: updates the GMM prior with the batch (when enabled) and fits the dynamics. Returns ""
+// or what failed.
+std::string fit_condition_dynamics(const TrainConfig& config, const gps::SampleBatch& batch,
+                                   uint64_t prior_seed, gps::DynamicsPriorGmm* prior,
+                                   gps::LinearGaussianDynamics* dynamics);
+// The task cost quadratised about the samples; *mean_cost (nullable) = mean Σ_t l_t.
+std::string quadratise_condition_cost(const gps::PlacementCostConfig& cost_config,
+                                      const gps::SampleBatch& batch, gps::QuadraticCost* cost,
+                                      double* mean_cost);
+// Σ_t E[c_t] of a controller under fitted dynamics (NaN if the forward pass fails).
+double expected_total_cost(const gps::LinearGaussianDynamics& dyn, const gps::LinearGaussianPolicy& pol,
+                           const gps::QuadraticCost& cost);
 
 // Runs the whole training. Throws ConfigError/sim errors for a bad config; an iteration that
 // fails (non-finite samples, no PD solution) stops training with `error` set and the last good

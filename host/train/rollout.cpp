@@ -46,15 +46,57 @@ double mean_point_distance(const sim::Observation& obs, const std::vector<Eigen:
 
 }  // namespace
 
-Rollout run_tvlg_episode(sim::Plant& plant, const BlobView& blob, const EpisodeStart& start,
-                         uint32_t controller_condition, bool noise, uint64_t seed) {
+Rollout run_episode(sim::Plant& plant, const BlobView& blob, const EpisodeStart& start, uint64_t seed,
+                    const EpisodeController& controller) {
   if (start.has_target) {
     plant.reset_to_target(start.target, start.attitude_rad, seed);
   } else {
     plant.reset(start.condition, seed);
   }
   const int T = plant.horizon();
-  const int dX = static_cast<int>(blob.tvlg.state_dim);
+  const int dX = static_cast<int>(blob.layout.state_dim);
+  const int n = plant.dofs();
+  if (static_cast<int>(blob.safety.joints) != n) {
+    throw std::runtime_error("the blob's safety section has " + std::to_string(blob.safety.joints) +
+                             " joints, the arm has " + std::to_string(n));
+  }
+
+  Rollout r;
+  r.X.setZero(T + 1, dX);
+  r.U.setZero(T + 1, n);
+  r.setpoints.setZero(T, n);
+  r.distance_m.assign(T + 1, 0.0);
+  const std::vector<Eigen::Vector3d> targets = plant.target_points();
+
+  std::vector<float> x(dX), increment(n), setpoint(n);
+  Eigen::VectorXd q_cmd(n);
+  SensorFrame frame;
+  for (int t = 0; t <= T; ++t) {
+    const sim::Observation obs = plant.observe();
+    fill_sensor_frame(obs, &frame);
+    build_state(blob.layout, frame, x.data());
+    for (int j = 0; j < dX; ++j) {
+      r.X(t, j) = x[j];
+      if (!std::isfinite(x[j])) r.finite = false;
+    }
+    r.distance_m[t] = mean_point_distance(obs, targets);
+    if (t == T) break;
+    controller(t, plant, frame, x.data(), increment.data(), setpoint.data());
+    for (int j = 0; j < n; ++j) {
+      r.U(t, j) = increment[j];
+      r.setpoints(t, j) = setpoint[j];
+      q_cmd[j] = setpoint[j];
+      if (!std::isfinite(setpoint[j])) r.finite = false;
+    }
+    plant.step(q_cmd);
+  }
+  r.final_metrics = plant.metrics();
+  return r;
+}
+
+Rollout run_tvlg_episode(sim::Plant& plant, const BlobView& blob, const EpisodeStart& start,
+                         uint32_t controller_condition, bool noise, uint64_t seed) {
+  const int T = plant.horizon();
   const int dU = static_cast<int>(blob.tvlg.action_dim);
   const int n = plant.dofs();
   if (static_cast<int>(blob.tvlg.horizon) < T || dU != n) {
@@ -73,42 +115,18 @@ Rollout run_tvlg_episode(sim::Plant& plant, const BlobView& blob, const EpisodeS
   }
   Rng rng;
   rng_seed(&rng, seed);
-
-  Rollout r;
-  r.X.setZero(T + 1, dX);
-  r.U.setZero(T + 1, dU);
-  r.setpoints.setZero(T, n);
-  r.distance_m.assign(T + 1, 0.0);
-  const std::vector<Eigen::Vector3d> targets = plant.target_points();
-
-  std::vector<float> x(dX), theta(n), increment(n), setpoint(n);
-  Eigen::VectorXd q_cmd(n);
-  SensorFrame frame;
-  for (int t = 0; t <= T; ++t) {
-    const sim::Observation obs = plant.observe();
-    fill_sensor_frame(obs, &frame);
-    build_state(blob.layout, frame, x.data());
-    for (int j = 0; j < dX; ++j) {
-      r.X(t, j) = x[j];
-      if (!std::isfinite(x[j])) r.finite = false;
-    }
-    r.distance_m[t] = mean_point_distance(obs, targets);
-    if (t == T) break;
-    for (int j = 0; j < n; ++j) theta[j] = frame.q[j];
-    const Status s = tvlg_step(blob, &workspace, controller_condition, static_cast<uint32_t>(t),
-                               x.data(), theta.data(), noise ? &rng : nullptr, increment.data(),
-                               setpoint.data());
-    if (s != Status::kOk) throw std::runtime_error(std::string("runtime step failed: ") + status_name(s));
-    for (int j = 0; j < n; ++j) {
-      r.U(t, j) = increment[j];
-      r.setpoints(t, j) = setpoint[j];
-      q_cmd[j] = setpoint[j];
-      if (!std::isfinite(setpoint[j])) r.finite = false;
-    }
-    plant.step(q_cmd);
-  }
-  r.final_metrics = plant.metrics();
-  return r;
+  std::vector<float> theta(n);
+  return run_episode(plant, blob, start, seed,
+                     [&](int t, const sim::Plant&, const SensorFrame& frame, const float* x,
+                         float* increment, float* setpoint) {
+                       for (int j = 0; j < n; ++j) theta[j] = frame.q[j];
+                       const Status s = tvlg_step(blob, &workspace, controller_condition,
+                                                  static_cast<uint32_t>(t), x, theta.data(),
+                                                  noise ? &rng : nullptr, increment, setpoint);
+                       if (s != Status::kOk) {
+                         throw std::runtime_error(std::string("runtime step failed: ") + status_name(s));
+                       }
+                     });
 }
 
 }  // namespace gpsplace::host

@@ -9,6 +9,7 @@
 // recorded action is 0 and the exported controller has only T steps), but it carries the cost
 // of the final state, so the last real action is optimised for where it leaves the object.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,6 +36,17 @@ struct EpisodeStart {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
   double attitude_rad = 0.0;
 };
+
+// One control step of some policy: from the time t, the plant (for the camera), the sensor
+// frame and the state x_t the runtime built, writes the n-joint increment and setpoint (rad).
+// Throws std::runtime_error when the runtime refuses the step.
+using EpisodeController = std::function<void(int t, const sim::Plant& plant, const SensorFrame& frame,
+                                             const float* x, float* increment, float* setpoint)>;
+
+// Resets the plant (condition or target, seeded with `seed`) and runs T steps of `controller`,
+// recording the states, increments and setpoints as above.
+Rollout run_episode(sim::Plant& plant, const BlobView& blob, const EpisodeStart& start, uint64_t seed,
+                    const EpisodeController& controller);
 
 // Runs one episode with the blob's TVLG controller `controller_condition`. With `noise` the
 // runtime draws exploration noise from its RNG seeded with `seed` (which also seeds the

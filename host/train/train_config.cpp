@@ -98,6 +98,13 @@ TrainConfig load_train_config(const std::string& path) {
   root.section("plant");  // parsed by sim
   root.section("task");
   read_algorithm_sections(root, &c);
+  c.policy = root.text("policy", "lg");
+  if (c.policy != "lg" && c.policy != "cnn") root.fail("policy", "lg or cnn, got '" + c.policy + "'");
+  // The CNN policy's sections are read by load_cnn_train_config (train/cnn_train_config.hpp).
+  for (const char* key : {"cnn", "badmm", "sampling"}) {
+    if (root.has(key) && c.policy != "cnn") root.fail(key, "no such section unless policy: cnn");
+    root.section(key);
+  }
   root.reject_unknown_keys();
   return c;
 }

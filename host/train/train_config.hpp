@@ -32,6 +32,9 @@ struct InitSettings {
 
 struct TrainConfig {
   std::string source_file;       // the YAML file this came from ("" for built-in defaults)
+  // `policy:` lg (linear-Gaussian controllers, lg_trainer.hpp) or cnn (the CNN policy trained by
+  // BADMM, badmm_trainer.hpp; its `cnn:`, `badmm:` and `sampling:` sections: cnn_train_config.hpp).
+  std::string policy = "lg";
   sim::PlantConfig plant;
   sim::TaskConfig task;
   int iterations = 10;

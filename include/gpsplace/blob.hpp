@@ -40,8 +40,10 @@
 // kSectionConditionMetadata: {M, P, T, 0}, then per condition 3P target point coordinates in
 //   the base frame (m) and one target attitude about z (rad). Informational (evaluation
 //   reports); optional.
-// kSectionCnnPolicy, kSectionObservationNormalisation: type ids reserved for the CNN policy;
-//   this runtime rejects them with Status::kUnsupportedSection until their validators exist.
+// kSectionCnnPolicy, kSectionObservationNormalisation: the CNN policy and the normalisation of
+//   its observations, optional but only together; payload layout in cnn_section.hpp. The loader
+//   validates them with the CNN runtime's validators (a rejection is Status::kCnnSectionInvalid
+//   with the CnnStatus name as the error field) and checks action_dim == n, joint_dim == 2n.
 #include <stddef.h>
 #include <stdint.h>
 
@@ -85,8 +87,8 @@ enum SectionType : uint32_t {
   kSectionSafetyLimits = 2,
   kSectionStateLayout = 3,
   kSectionConditionMetadata = 4,
-  kSectionCnnPolicy = 5,                 // reserved
-  kSectionObservationNormalisation = 6,  // reserved
+  kSectionCnnPolicy = 5,                 // cnn_section.hpp
+  kSectionObservationNormalisation = 6,  // cnn_section.hpp
 };
 
 // Floats in one TVLG step block: K (dU*dX), k (dU), L (dU*dU).

@@ -7,6 +7,7 @@
 #include <stdint.h>
 
 #include "gpsplace/blob.hpp"
+#include "gpsplace/cnn.hpp"
 #include "gpsplace/limits.hpp"
 #include "gpsplace/status.hpp"
 
@@ -59,6 +60,10 @@ struct BlobView {
   SafetyView safety;
   StateLayoutView layout;
   ConditionView metadata;
+  // The CNN policy with its observation normalisation attached (validated, ready for
+  // cnn_prepare), when the blob has the two CNN sections; zeroed otherwise.
+  bool has_cnn;
+  CnnModelView cnn;
 };
 
 // Where validation failed: the status, the byte offset in the blob of the offending field and

@@ -26,7 +26,7 @@ enum class Status : uint8_t {
   kSectionMisaligned,     // offset not a multiple of kSectionAlignment
   kSectionOverlap,        // two sections, or a section and the header/table, share bytes
   kUnknownSectionType,
-  kUnsupportedSection,    // a reserved section type this runtime cannot execute yet (CNN)
+  kUnsupportedSection,    // a reserved section type this runtime cannot execute (none in v1)
   kDuplicateSection,
   kMissingSection,
   kSectionLengthMismatch, // the length does not match the dimensions stored in the section
@@ -54,6 +54,11 @@ enum class Status : uint8_t {
   kSensorVelocityTooHigh,
   kSensorTimeout,
   kFaulted,               // the loop is in fault; it holds its last safe setpoint until re-armed
+  // CNN sections (appended so that the codes above keep their values). BlobError::field then
+  // holds the CnnStatus name (cnn_status.hpp), e.g. "kShiftOutOfRange".
+  kCnnSectionInvalid,     // the CNN policy or observation-normalisation section was rejected
+  kNoCnnPolicy,           // a CNN step on a blob without the CNN sections
+  kCnnInferenceFailed,    // cnn_infer refused its input (e.g. the image size; see its CnnStatus)
   kStatusCount            // not a status: the number of codes
 };
 

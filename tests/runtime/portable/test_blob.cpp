@@ -147,7 +147,7 @@ void blob_rejects_section_table_errors() {
   reset_work();
   GP_CHECK_STATUS(load_patched(entry(2, entry_offset::kType), 99), Status::kUnknownSectionType);
   reset_work();
-  GP_CHECK_STATUS(load_patched(entry(3, entry_offset::kType), kSectionCnnPolicy), Status::kUnsupportedSection);
+  GP_CHECK_STATUS(load_patched(entry(3, entry_offset::kType), kSectionCnnPolicy), Status::kCnnSectionInvalid);
   reset_work();
   GP_CHECK_STATUS(load_patched(entry(3, entry_offset::kType), kSectionTvlgController), Status::kDuplicateSection);
   reset_work();

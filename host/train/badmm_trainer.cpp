@@ -1,0 +1,460 @@
+#include "train/badmm_trainer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <thread>
+
+#include "blob/blob_writer.hpp"
+#include "cnn/cnn_export.hpp"
+#include "cnn/cnn_quantise.hpp"
+#include "cnn/observation_normalisation.hpp"
+#include "cnn/policy_net.hpp"
+#include "cnn/policy_trainer.hpp"
+#include "config/yaml_section.hpp"
+#include "gps/cost_placement.hpp"
+#include "gps/lqg_forward.hpp"
+#include "gps/step_adjust.hpp"
+#include "gps/traj_opt_kl.hpp"
+#include "gps/trajectory_kl.hpp"
+#include "train/badmm_cost.hpp"
+#include "train/badmm_dual.hpp"
+#include "train/badmm_policy_linearisation.hpp"
+#include "train/cnn_blob.hpp"
+#include "train/cnn_rollout.hpp"
+#include "train/controller_export.hpp"
+#include "train/lg_trainer.hpp"
+
+namespace gpsplace::host {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// One kept trajectory with its observations.
+struct KeptSample {
+  Rollout rollout;
+  ObservationLog observations;
+  SampleMethod method = SampleMethod::kController;
+};
+
+struct ConditionLearner {
+  gps::PlacementCostConfig cost;
+  gps::LinearGaussianPolicy policy;  // the controller sampled this iteration (T + 1 steps)
+  gps::DynamicsPriorGmm prior;
+  double step_mult = 1.0, eta = 1.0;
+  bool has_previous = false;
+  gps::LinearGaussianDynamics previous_dynamics;
+  gps::QuadraticCost previous_cost;
+  gps::LinearGaussianPolicy previous_policy;
+  BadmmPolicyTerms terms;
+  // This iteration.
+  std::vector<KeptSample> samples;
+  gps::LinearGaussianDynamics dynamics;
+  gps::QuadraticCost cost_now;
+  gps::LinearGaussianPolicy sampled_policy;  // the controller that was sampled (trust region centre)
+  std::vector<Eigen::MatrixXd> precision;    // Quu_t of the new controller
+};
+
+struct ConditionOutcome {
+  CnnConditionIterationStats stats;
+  double seconds_sampling = 0.0, seconds_dynamics = 0.0, seconds_traj_opt = 0.0;
+  std::string error;
+};
+
+double trajectory_cost(const gps::PlacementCostConfig& cost, const Rollout& r) {
+  gps::CostDerivatives d;
+  if (gps::placement_cost_derivatives(cost, r.X, r.U, &d) != gps::Status::kOk) return NAN;
+  return d.l.sum();
+}
+
+std::vector<float> lower_cholesky_rowmajor(const Eigen::MatrixXd& covariance) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
+  if (llt.info() != Eigen::Success) throw std::runtime_error("the policy covariance is not positive definite");
+  const Eigen::MatrixXd L = llt.matrixL();
+  std::vector<float> out(L.size());
+  for (int i = 0; i < L.rows(); ++i)
+    for (int j = 0; j < L.cols(); ++j) out[i * L.cols() + j] = j <= i ? static_cast<float>(L(i, j)) : 0.0f;
+  return out;
+}
+
+std::vector<uint8_t> cnn_blob_of(const std::vector<gps::LinearGaussianPolicy>& controllers, int T,
+                                 const DeploymentInfo& info, const cnn::CnnPolicyNet& net) {
+  const std::vector<uint8_t> section = cnn::export_cnn_section_float32(net.weights());
+  if (section.empty()) throw std::runtime_error("internal: the CNN weights do not match the architecture");
+  return cnn_policy_blob(export_controller_blob(controllers, T, info), section,
+                         cnn::export_observation_normalisation_section(net.normalisation()));
+}
+
+// The trajectory step (a) of one condition on the BADMM cost.
+std::string trajectory_step(const TrainConfig& base, ConditionLearner& L, gps::KlTrajOptResult* opt) {
+  const gps::EtaCostBuilder builder = [&L](double eta, gps::QuadraticCost* out) {
+    return badmm_augmented_cost(L.cost_now, L.sampled_policy, L.terms, eta, out);
+  };
+  const gps::Status st =
+      gps::optimize_trajectory_kl(L.dynamics, L.sampled_policy, builder, L.step_mult, L.eta, base.traj_opt, opt);
+  if (st != gps::Status::kOk) return std::string("trajectory optimisation: ") + gps::status_name(st);
+  L.policy = opt->backward.policy;
+  L.precision = opt->backward.Quu;
+  L.eta = opt->eta;
+  return "";
+}
+
+}  // namespace
+
+CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallbacks& callbacks) {
+  const TrainConfig& base = config.base;
+  const DeploymentInfo info = deployment_info(base);
+  const int M = static_cast<int>(info.condition_targets.size());
+  const int workers = std::max(1, std::min(base.threads, M));
+  std::vector<std::unique_ptr<sim::Plant>> plants;
+  for (int m = 0; m < M; ++m) plants.push_back(std::make_unique<sim::Plant>(base.plant, base.task));
+  const int T = plants[0]->horizon();
+  const int n = plants[0]->dofs();
+  const int P = static_cast<int>(info.point_offsets.size());
+  const int dX = 2 * n + 6 * P;
+  const int dU = n;
+  cnn::CnnArchitecture arch = config.cnn.architecture;
+  if (static_cast<int>(arch.action_dim) != dU || static_cast<int>(arch.joint_dim) != 2 * n) {
+    throw ConfigError(base.source_file + ": the CNN's joint and action sizes must be 2n and n for this arm");
+  }
+  const int J = static_cast<int>(arch.joint_dim);
+  const size_t image_bytes = arch.image_bytes();
+
+  std::vector<ConditionLearner> learners(M);
+  for (int m = 0; m < M; ++m) {
+    ConditionLearner& L = learners[m];
+    L.cost = condition_cost_config(base, info, m, T);
+    L.prior = gps::make_dynamics_prior(base.prior, dX, dU);
+    L.step_mult = base.initial_step_mult;
+    L.policy = initial_condition_controller(base, info, *plants[m], m);
+    L.terms = make_badmm_terms(T + 1, dX, dU, T, config.badmm.dual.initial_weight);
+  }
+
+  cnn::CnnPolicyNet net(arch, config.cnn.seed);
+  net.set_normalisation(cnn::identity_normalisation(arch));
+  cnn::PolicyTrainerConfig trainer_config;
+  trainer_config.learning_rate = config.cnn.learning_rate;
+  trainer_config.weight_decay = config.cnn.weight_decay;
+  trainer_config.batch_size = static_cast<size_t>(config.cnn.batch_size);
+  trainer_config.iterations = static_cast<size_t>(config.cnn.train_steps);
+  trainer_config.seed = config.cnn.seed;
+  cnn::PolicyTrainer trainer(&net, trainer_config);
+  // The CNN's exploration covariance until the first policy step: the initial controllers'.
+  Eigen::MatrixXd policy_covariance = Eigen::MatrixXd::Identity(dU, dU) * base.init.var;
+
+  auto controllers = [&] {
+    std::vector<gps::LinearGaussianPolicy> c(M);
+    for (int m = 0; m < M; ++m) c[m] = learners[m].policy;
+    return c;
+  };
+  CnnTrainResult result;
+  result.blob = cnn_blob_of(controllers(), T, info, net);
+  const int N = base.samples_per_condition;
+  int trajectories = 0;
+  cnn::PolicyTrainingSet last_set;  // for the int8 calibration
+
+  for (int itr = 0; itr < base.iterations; ++itr) {
+    if (callbacks.should_stop && callbacks.should_stop()) {
+      result.stopped_early = true;
+      break;
+    }
+    const auto wall_start = Clock::now();
+    const std::vector<uint8_t> blob_bytes = result.blob;
+    ValidatedBlob loaded;
+    load_blob_bytes(blob_bytes, &loaded);
+    if (loaded.status != Status::kOk) {
+      result.error = "iteration " + std::to_string(itr) + ": exported blob rejected: " +
+                     describe_blob_error(loaded.error);
+      break;
+    }
+    const BlobView& view = loaded.view;
+    const std::vector<float> noise_chol = lower_cholesky_rowmajor(policy_covariance);
+
+    // ---- 1–2: sampling, dynamics, cost, step size, per condition in parallel.
+    std::vector<ConditionOutcome> outcomes(M);
+    auto run_condition = [&](int m) {
+      ConditionLearner& L = learners[m];
+      ConditionOutcome& out = outcomes[m];
+      sim::Plant& plant = *plants[m];
+      const CnnPolicyRuntime cnn_runtime(view);
+      EpisodeStart start;
+      start.condition = m;
+      auto seed_of = [&](int s) { return episode_seed(base.seed, itr, m, s); };
+      auto run_method = [&](SampleMethod method, bool noise, int s, KeptSample* k) {
+        k->method = method;
+        if (method == SampleMethod::kController) {
+          k->rollout = run_tvlg_episode_observed(plant, view, start, static_cast<uint32_t>(m), noise, seed_of(s),
+                                                 &k->observations);
+        } else {
+          k->rollout = run_cnn_episode(plant, view, cnn_runtime, start, noise ? noise_chol : std::vector<float>{},
+                                       seed_of(s), &k->observations);
+        }
+      };
+      auto t0 = Clock::now();
+      L.samples.clear();
+      KeptSample ctrl, cnn_run;
+      run_method(SampleMethod::kController, false, 0, &ctrl);
+      run_method(SampleMethod::kCnn, false, 1, &cnn_run);
+      out.stats.controller_distance_cm = 100.0 * ctrl.rollout.final_metrics.placement_error_m;
+      out.stats.cnn_distance_cm = 100.0 * cnn_run.rollout.final_metrics.placement_error_m;
+      out.stats.cnn_success = cnn_run.rollout.final_metrics.success && cnn_run.rollout.finite;
+      if (config.sampling.scheme == SamplingScheme::kEpsilonGreedy) {
+        const double c_ctrl = trajectory_cost(L.cost, ctrl.rollout);
+        const double c_cnn = cnn_run.rollout.finite ? trajectory_cost(L.cost, cnn_run.rollout) : NAN;
+        const EpsilonGreedyPlan plan =
+            plan_epsilon_greedy(c_ctrl, c_cnn, N, config.sampling.epsilon, seed_of(1 << 18));
+        out.stats.main = plan.main;
+        L.samples.push_back(plan.main == SampleMethod::kController ? std::move(ctrl) : std::move(cnn_run));
+        for (size_t i = 0; i < plan.noisy.size(); ++i) {
+          KeptSample k;
+          run_method(plan.noisy[i], true, 2 + static_cast<int>(i), &k);
+          L.samples.push_back(std::move(k));
+        }
+      } else {
+        for (int s = 0; s < N; ++s) {
+          KeptSample k;
+          run_method(SampleMethod::kController, true, 2 + s, &k);
+          L.samples.push_back(std::move(k));
+        }
+      }
+      gps::SampleBatch batch;
+      for (const KeptSample& k : L.samples) {
+        if (!k.rollout.finite) {
+          out.error = "condition " + std::to_string(m) + ": a non-finite " + sample_method_name(k.method) + " sample";
+          return;
+        }
+        out.stats.counts.add(k.method);
+        batch.X.push_back(k.rollout.X);
+        batch.U.push_back(k.rollout.U);
+      }
+      out.seconds_sampling = seconds_since(t0);
+
+      t0 = Clock::now();
+      std::string failure =
+          fit_condition_dynamics(base, batch, base.seed + 7919u * static_cast<uint64_t>(itr) + m, &L.prior, &L.dynamics);
+      if (failure.empty()) failure = quadratise_condition_cost(L.cost, batch, &L.cost_now, &out.stats.mean_cost);
+      if (!failure.empty()) {
+        out.error = "condition " + std::to_string(m) + ": " + failure;
+        return;
+      }
+      out.seconds_dynamics = seconds_since(t0);
+      if (L.has_previous) {
+        const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
+        const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
+        const double actual = expected_total_cost(L.dynamics, L.policy, L.cost_now);
+        if (std::isfinite(previous) && std::isfinite(predicted) && std::isfinite(actual)) {
+          L.step_mult = gps::adjust_step_mult(L.step_mult, previous, predicted, actual, base.step).new_step_mult;
+        }
+      }
+      L.sampled_policy = L.policy;
+    };
+    auto parallel = [&](const std::function<void(int)>& body) {
+      std::vector<std::thread> pool;
+      for (int w = 0; w < workers; ++w) {
+        pool.emplace_back([&, w] {
+          for (int m = w; m < M; m += workers) {
+            try {
+              body(m);
+            } catch (const std::exception& e) {
+              outcomes[m].error = "condition " + std::to_string(m) + ": " + e.what();
+            }
+          }
+        });
+      }
+      for (auto& th : pool) th.join();
+    };
+    auto first_error = [&]() -> std::string {
+      for (int m = 0; m < M; ++m)
+        if (!outcomes[m].error.empty()) return outcomes[m].error;
+      return "";
+    };
+    parallel(run_condition);
+    std::string error = first_error();
+
+    CnnIterationStats stats;
+    stats.iteration = itr;
+    stats.trajectories_before = trajectories;
+    for (int inner = 0; inner < config.badmm.inner_iterations && error.empty(); ++inner) {
+      // ---- (a) trajectory step.
+      parallel([&](int m) {
+        const auto t0 = Clock::now();
+        gps::KlTrajOptResult opt;
+        const std::string failure = trajectory_step(base, learners[m], &opt);
+        if (!failure.empty()) {
+          outcomes[m].error = "condition " + std::to_string(m) + ": " + failure;
+          return;
+        }
+        outcomes[m].seconds_traj_opt += seconds_since(t0);
+        outcomes[m].stats.kl = opt.kl;
+        outcomes[m].stats.eta = opt.eta;
+        outcomes[m].stats.step_mult = learners[m].step_mult;
+      });
+      error = first_error();
+      if (!error.empty()) break;
+
+      // ---- (b) policy step on every condition's samples.
+      const auto tp = Clock::now();
+      cnn::PolicyTrainingSet set;
+      std::vector<float> all_precisions;
+      for (int m = 0; m < M; ++m) {
+        const ConditionLearner& L = learners[m];
+        for (const KeptSample& k : L.samples) {
+          for (int t = 0; t < T; ++t) {
+            const Eigen::VectorXd x = k.rollout.X.row(t).transpose();
+            const Eigen::VectorXd mu = L.policy.K[t] * x + L.policy.k[t];
+            const Eigen::VectorXd target =
+                badmm_policy_target(mu, L.precision[t], L.terms.lambda_mean[t], L.terms.policy_weight(t));
+            set.images.insert(set.images.end(), k.observations.images.begin() + t * image_bytes,
+                              k.observations.images.begin() + (t + 1) * image_bytes);
+            set.joint_info.insert(set.joint_info.end(), k.observations.joint_info.begin() + t * J,
+                                  k.observations.joint_info.begin() + (t + 1) * J);
+            for (int i = 0; i < dU; ++i) set.target_action.push_back(static_cast<float>(target(i)));
+            for (int i = 0; i < dU; ++i)
+              for (int j = 0; j < dU; ++j) set.precision.push_back(static_cast<float>(L.precision[t](i, j)));
+            ++set.count;
+          }
+        }
+      }
+      if (itr == 0 && inner == 0) {
+        net.set_normalisation(cnn::fit_observation_normalisation(arch, set.images.data(), set.joint_info.data(),
+                                                                 set.count, config.cnn.image_normalisation));
+      }
+      const cnn::PolicyTrainReport report = trainer.train(set);
+      if (report.status != cnn::PolicyTrainStatus::kOk) {
+        error = std::string("CNN training (eq. 11) stopped: ") + cnn::policy_train_status_name(report.status) +
+                (report.status == cnn::PolicyTrainStatus::kNonFiniteLoss
+                     ? " (non-finite loss or weights; the weights before this step were restored)"
+                     : "");
+        break;
+      }
+      if (inner == 0) stats.policy_loss_first = report.first_loss;
+      stats.policy_loss_last = report.last_loss;
+      Eigen::MatrixXd covariance;
+      if (cnn::policy_covariance_from_precisions(set.precision.data(), set.count, dU, &covariance)) {
+        policy_covariance = covariance;
+      }
+      // ---- (c) dual step: the CNN's means on the samples, its linearisation, multipliers, weights.
+      size_t offset = 0;
+      for (int m = 0; m < M; ++m) {
+        ConditionLearner& L = learners[m];
+        const size_t count = L.samples.size() * static_cast<size_t>(T);
+        const std::vector<float> mean = net.forward(set.images.data() + offset * image_bytes,
+                                                    set.joint_info.data() + offset * J, count);
+        std::vector<Eigen::MatrixXd> X, policy_mean;
+        for (size_t s = 0; s < L.samples.size(); ++s) {
+          X.push_back(L.samples[s].rollout.X);
+          Eigen::MatrixXd a(T, dU);
+          for (int t = 0; t < T; ++t)
+            for (int i = 0; i < dU; ++i) a(t, i) = mean[(s * T + t) * dU + i];
+          policy_mean.push_back(a);
+        }
+        offset += count;
+        gps::LinearGaussianPolicy lin;
+        const gps::Status st = fit_policy_linearisation(X, policy_mean, policy_covariance,
+                                                        config.badmm.linearisation, T + 1, &lin);
+        if (st != gps::Status::kOk) {
+          error = "condition " + std::to_string(m) + ": policy linearisation: " + gps::status_name(st);
+          break;
+        }
+        L.terms.policy_linearisation = lin;
+        update_badmm_multipliers(L.policy, L.precision, X, policy_mean, T, config.badmm.dual, &L.terms);
+        gps::TrajectoryDistribution traj;
+        Eigen::VectorXd kl;
+        if (gps::lqg_forward(L.dynamics, L.policy, &traj) == gps::Status::kOk &&
+            gps::trajectory_kl(traj, L.policy, lin, &kl) == gps::Status::kOk) {
+          outcomes[m].stats.policy_kl = kl.head(T).sum();
+          if (inner + 1 == config.badmm.inner_iterations) {
+            update_policy_weights(kl, itr, T, config.badmm.dual, &L.terms);
+          }
+        }
+        outcomes[m].stats.mean_policy_weight = L.terms.policy_weight.head(T).mean();
+      }
+      stats.seconds_policy += seconds_since(tp);
+      last_set = std::move(set);
+    }
+    for (int m = 0; m < M; ++m) {
+      stats.conditions.push_back(outcomes[m].stats);
+      stats.counts.controller += outcomes[m].stats.counts.controller;
+      stats.counts.cnn += outcomes[m].stats.counts.cnn;
+      stats.seconds_sampling += outcomes[m].seconds_sampling;
+      stats.seconds_dynamics += outcomes[m].seconds_dynamics;
+      stats.seconds_traj_opt += outcomes[m].seconds_traj_opt;
+    }
+    if (!error.empty()) {
+      result.error = "iteration " + std::to_string(itr) + ": " + error + "; kept the blob of the last good iteration";
+      break;
+    }
+    for (int m = 0; m < M; ++m) {
+      ConditionLearner& L = learners[m];
+      L.previous_dynamics = L.dynamics;
+      L.previous_cost = L.cost_now;
+      L.previous_policy = L.sampled_policy;
+      L.has_previous = true;
+    }
+    trajectories += stats.counts.total();
+    stats.trajectories_after = trajectories;
+    result.counts.controller += stats.counts.controller;
+    result.counts.cnn += stats.counts.cnn;
+    result.blob = cnn_blob_of(controllers(), T, info, net);
+    stats.wall_seconds = seconds_since(wall_start);
+    result.history.push_back(stats);
+    if (callbacks.on_iteration) callbacks.on_iteration(stats, result.blob);
+  }
+
+  // The final CNN, noiseless, on every training condition (the learning curve's last point).
+  {
+    ValidatedBlob loaded;
+    load_blob_bytes(result.blob, &loaded);
+    if (loaded.status == Status::kOk) {
+      const CnnPolicyRuntime runtime(loaded.view);
+      for (int m = 0; m < M; ++m) {
+        EpisodeStart start;
+        start.condition = m;
+        const Rollout r = run_cnn_episode(*plants[m], loaded.view, runtime, start, {},
+                                          episode_seed(base.seed, base.iterations, m, 0), nullptr);
+        result.final_cnn_distance_cm.push_back(100.0 * r.final_metrics.placement_error_m);
+      }
+    }
+  }
+
+  // Post-training quantisation, calibrated on (a spread of) the last policy step's observations.
+  if (!result.error.empty()) {
+    result.int8_error = "not quantised: training stopped with an error";
+  } else if (last_set.count > 0) {
+    const size_t want = std::min<size_t>(last_set.count, static_cast<size_t>(config.cnn.calibration_samples));
+    std::vector<uint8_t> images;
+    std::vector<float> joints;
+    for (size_t i = 0; i < want; ++i) {
+      const size_t s = i * last_set.count / want;
+      images.insert(images.end(), last_set.images.begin() + s * image_bytes,
+                    last_set.images.begin() + (s + 1) * image_bytes);
+      joints.insert(joints.end(), last_set.joint_info.begin() + s * J, last_set.joint_info.begin() + (s + 1) * J);
+    }
+    cnn::CnnInt8Model model;
+    std::string qerr;
+    if (cnn::quantise_cnn(net.weights(), net.normalisation(), images.data(), joints.data(), want, &model, &qerr)) {
+      const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
+      if (!section.empty()) {
+        try {
+          result.blob_int8 = cnn_policy_blob(export_controller_blob(controllers(), T, info), section,
+                                             cnn::export_observation_normalisation_section(net.normalisation()));
+        } catch (const std::exception& e) {
+          qerr = e.what();
+        }
+      }
+    }
+    result.int8_error = qerr;
+  } else {
+    result.int8_error = "no samples to calibrate the int8 model on";
+  }
+  return result;
+}
+
+}  // namespace gpsplace::host

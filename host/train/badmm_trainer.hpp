@@ -1,0 +1,73 @@
+#pragma once
+// Guided policy search with a CNN policy by BADMM (paper sections II–III; Levine et al.,
+// "End-to-end training of deep visuomotor policies", the paper's ref. [12]). Per iteration:
+//   1. sample every condition through the runtime from one blob holding the current TVLG
+//      controllers and the current CNN: the paper's ε-greedy scheme (section II.C,
+//      badmm_sampling.hpp) or N controller samples; images and joint info are recorded;
+//   2. fit the dynamics (eq. 2) and quadratise the task cost (eqs. 7–9) per condition, adapt
+//      the KL step as the LG trainer does;
+//   then `inner_iterations` times:
+//   (a) trajectory step per condition: the KL-constrained LQG step on the BADMM cost
+//       (badmm_cost.hpp: task cost + multipliers + KL to the CNN's linearisation);
+//   (b) policy step: supervised CNN training on all conditions' samples, targets the new
+//       controllers' means K x + k at the samples' states (shifted by the multipliers,
+//       badmm_dual.hpp), weights their precisions Quu (eq. 11, λ = 0.005), by Adam; the policy
+//       covariance is the inverse mean precision;
+//   (c) dual step per condition: refit the CNN's linearisation on the samples, update the
+//       multipliers and the policy weights (badmm_dual.hpp).
+// The observation normalisation is fitted on the first iteration's observations (and exported).
+// After training the CNN is also quantised to int8, calibrated on the last samples' observations.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "train/badmm_sampling.hpp"
+#include "train/cnn_train_config.hpp"
+
+namespace gpsplace::host {
+
+struct CnnConditionIterationStats {
+  double mean_cost = 0.0;                  // Σ_t l_t of the kept trajectories, averaged
+  double controller_distance_cm = 0.0;     // noiseless controller, final placement error
+  double cnn_distance_cm = 0.0;            // noiseless CNN (the one this iteration sampled)
+  bool cnn_success = false;
+  SampleMethod main = SampleMethod::kController;  // ε-greedy main method
+  MethodCounts counts;                     // kept trajectories by method
+  double kl = 0.0, eta = 0.0, step_mult = 0.0;
+  double mean_policy_weight = 0.0;         // mean_t ν_t after the dual step
+  double policy_kl = 0.0;                  // Σ_t KL(p ‖ π̂) after the policy step
+};
+
+struct CnnIterationStats {
+  int iteration = 0;
+  int trajectories_before = 0;  // kept trajectories of all conditions before this iteration
+  int trajectories_after = 0;
+  MethodCounts counts;          // this iteration, all conditions
+  double policy_loss_first = 0.0, policy_loss_last = 0.0;  // eq. 11 minibatch losses
+  double seconds_sampling = 0.0, seconds_dynamics = 0.0, seconds_traj_opt = 0.0, seconds_policy = 0.0;
+  double wall_seconds = 0.0;
+  std::vector<CnnConditionIterationStats> conditions;
+};
+
+struct CnnTrainResult {
+  std::vector<uint8_t> blob;       // TVLG controllers + float32 CNN of the last good iteration
+  std::vector<uint8_t> blob_int8;  // same with the int8 CNN (empty if quantisation failed)
+  std::string int8_error;
+  std::vector<CnnIterationStats> history;
+  MethodCounts counts;             // every kept trajectory of the run (Table IV)
+  std::vector<double> final_cnn_distance_cm;  // the final float CNN, noiseless, per condition
+  bool stopped_early = false;
+  std::string error;               // non-empty if an iteration was aborted (NaN loss, solver)
+};
+
+struct CnnTrainCallbacks {
+  std::function<void(const CnnIterationStats&, const std::vector<uint8_t>& blob)> on_iteration;
+  std::function<bool()> should_stop;
+};
+
+// Throws ConfigError / sim errors for a bad config; a failing iteration stops training with
+// `error` set and the last good blob kept.
+CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallbacks& callbacks);
+
+}  // namespace gpsplace::host

@@ -1,0 +1,143 @@
+#include "train/cnn_evaluate.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include "sim/plant.hpp"
+#include "train/cnn_rollout.hpp"
+
+namespace gpsplace::host {
+
+namespace {
+
+constexpr double kTargetMatchTolerance = 1e-5;  // m: float32 round-off of the blob's targets
+
+void check_condition_target(const BlobView& blob, sim::Plant& plant, int m) {
+  if (m < 0 || m >= plant.num_conditions()) {
+    throw std::runtime_error("condition " + std::to_string(m) + " is out of range [0, " +
+                             std::to_string(plant.num_conditions() - 1) + "]");
+  }
+  if (blob.metadata.conditions == 0 || static_cast<uint32_t>(m) >= blob.metadata.conditions) return;
+  plant.reset(m, 0);
+  const auto targets = plant.target_points();
+  const uint32_t P = blob.metadata.points;
+  if (targets.size() != P) throw std::runtime_error("the blob's object has a different number of points");
+  const float* rec = blob.metadata.records + static_cast<size_t>(m) * (3 * P + 1);
+  for (uint32_t i = 0; i < P; ++i)
+    for (int c = 0; c < 3; ++c)
+      if (std::fabs(rec[3 * i + c] - targets[i][c]) > kTargetMatchTolerance) {
+        throw std::runtime_error("condition " + std::to_string(m) +
+                                 ": the blob's target differs from the task config's — was it trained for "
+                                 "another task or config?");
+      }
+}
+
+}  // namespace
+
+const char* cnn_format_name(const BlobView& blob) {
+  return blob.cnn.format == CnnNumericFormat::kInt8 ? "int8" : "float";
+}
+
+EvalReport evaluate_cnn(const BlobView& blob, const sim::PlantConfig& plant_config,
+                        const sim::TaskConfig& task_config, const CnnEvalOptions& options) {
+  if (!blob.has_cnn) throw std::runtime_error("the blob has no CNN policy section (train with policy: cnn)");
+  if (!options.quant.empty() && options.quant != cnn_format_name(blob)) {
+    throw std::runtime_error(std::string("--quant ") + options.quant + ": the blob's CNN is " + cnn_format_name(blob) +
+                             " (the int8 model is policy_int8.blob of the run directory)");
+  }
+  sim::Plant plant(plant_config, task_config);
+  check_camera_matches_cnn(blob, plant);
+  const CnnPolicyRuntime runtime(blob);
+
+  std::vector<EpisodeStart> starts;
+  if (!options.targets.empty()) {
+    for (const Eigen::Vector3d& target : options.targets) {
+      EpisodeStart s;
+      s.condition = -1;
+      s.has_target = true;
+      s.target = target;
+      starts.push_back(s);
+    }
+  } else {
+    std::vector<int> conditions = options.conditions;
+    if (conditions.empty())
+      for (int m = 0; m < plant.num_conditions(); ++m) conditions.push_back(m);
+    for (int m : conditions) {
+      check_condition_target(blob, plant, m);
+      EpisodeStart s;
+      s.condition = m;
+      starts.push_back(s);
+    }
+  }
+
+  EvalReport report;
+  report.task = sim::task_name(task_config.kind);
+  report.policy = "cnn";
+  int successes = 0;
+  for (size_t i = 0; i < starts.size(); ++i) {
+    for (int r = 0; r < options.runs; ++r) {
+      const Rollout ro = run_cnn_episode(plant, blob, runtime, starts[i], {},
+                                         episode_seed(options.seed, 0, static_cast<int>(i), r), nullptr);
+      EvalRun run;
+      run.condition = starts[i].condition;
+      run.target = starts[i].has_target ? starts[i].target : plant.condition(starts[i].condition).target;
+      run.placement_error_cm = 100.0 * ro.final_metrics.placement_error_m;
+      run.has_attitude = ro.final_metrics.attitude_error_rad.has_value();
+      if (run.has_attitude) run.attitude_error_deg = std::fabs(*ro.final_metrics.attitude_error_rad) * 180.0 / M_PI;
+      run.success = ro.final_metrics.success && ro.finite;
+      run.constraint_ok = ro.final_metrics.constraint_ok;
+      run.setpoints = ro.setpoints;
+      successes += run.success ? 1 : 0;
+      report.mean_placement_error_cm += run.placement_error_cm;
+      report.runs.push_back(std::move(run));
+    }
+  }
+  const double count = static_cast<double>(report.runs.size());
+  if (count > 0) {
+    report.mean_placement_error_cm /= count;
+    report.success_rate = successes / count;
+  }
+  return report;
+}
+
+std::vector<Eigen::Vector3d> read_targets_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open the targets file " + path);
+  std::vector<Eigen::Vector3d> out;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    for (char& c : line)
+      if (c == ',') c = ' ';
+    std::istringstream fields(line);
+    double v[3];
+    int got = 0;
+    while (got < 3 && fields >> v[got]) ++got;
+    std::string rest;
+    if (got == 0 && !(fields.clear(), fields >> rest)) continue;  // blank
+    if (got != 3 || (fields >> rest) || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
+      throw std::runtime_error(path + ":" + std::to_string(number) + ": expected three numbers x, y, z (m)");
+    }
+    out.emplace_back(v[0], v[1], v[2]);
+  }
+  if (out.empty()) throw std::runtime_error(path + ": no targets");
+  return out;
+}
+
+std::vector<Eigen::Vector3d> random_square_points(const Eigen::Vector3d& center, double side, int count,
+                                                  uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-0.5 * side, 0.5 * side);
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < count; ++i) {
+    const double dx = u(rng), dy = u(rng);
+    out.emplace_back(center.x() + dx, center.y() + dy, center.z());
+  }
+  return out;
+}
+
+}  // namespace gpsplace::host

@@ -1,0 +1,139 @@
+#include "train/cnn_rollout.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "gpsplace/arena.hpp"
+#include "gpsplace/cnn_step.hpp"
+#include "gpsplace/rng.hpp"
+#include "gpsplace/tvlg.hpp"
+#include "sim/image.hpp"
+
+namespace gpsplace::host {
+
+CnnPolicyRuntime::CnnPolicyRuntime(const BlobView& blob) {
+  if (!blob.has_cnn) throw std::runtime_error("the blob has no CNN policy section");
+  arena_.resize(cnn_arena_bytes(blob.cnn));
+  const CnnStatus s = cnn_prepare(blob.cnn, arena_.data(), arena_.size(), &workspace_);
+  if (s != CnnStatus::kOk) throw std::runtime_error(std::string("cnn_prepare: ") + cnn_status_name(s));
+}
+
+void check_camera_matches_cnn(const BlobView& blob, const sim::Plant& plant) {
+  if (!blob.has_cnn) throw std::runtime_error("the blob has no CNN policy section");
+  const CnnDims& d = blob.cnn.dims;
+  const sim::CameraConfig& cam = plant.plant_config().camera;
+  if (static_cast<int>(d.image_width) != cam.width || static_cast<int>(d.image_height) != cam.height ||
+      d.image_channels != 3) {
+    throw std::runtime_error("the blob's CNN expects " + std::to_string(d.image_width) + "x" +
+                             std::to_string(d.image_height) + "x" + std::to_string(d.image_channels) +
+                             " images but the camera renders " + std::to_string(cam.width) + "x" +
+                             std::to_string(cam.height) +
+                             "x3 (plant.camera.width/height of the config must match the network)");
+  }
+  if (static_cast<int>(d.joint_dim) != 2 * plant.dofs()) {
+    throw std::runtime_error("the blob's CNN reads " + std::to_string(d.joint_dim) +
+                             " joint values, the arm has " + std::to_string(plant.dofs()) + " joints");
+  }
+}
+
+namespace {
+
+void start_log(ObservationLog* log, const sim::Plant& plant) {
+  if (log == nullptr) return;
+  const sim::CameraConfig& cam = plant.plant_config().camera;
+  log->height = cam.height;
+  log->width = cam.width;
+  log->channels = 3;
+  log->joint_dim = 2 * plant.dofs();
+  log->images.clear();
+  log->joint_info.clear();
+  log->images.reserve(static_cast<size_t>(plant.horizon()) * cam.width * cam.height * 3);
+  log->joint_info.reserve(static_cast<size_t>(plant.horizon()) * log->joint_dim);
+}
+
+void joint_info_of(const SensorFrame& frame, int n, float* out) {
+  for (int j = 0; j < n; ++j) {
+    out[j] = frame.q[j];
+    out[n + j] = frame.qd[j];
+  }
+}
+
+void append_observation(ObservationLog* log, const sim::Image& image, const float* joint_info) {
+  log->images.insert(log->images.end(), image.rgb.begin(), image.rgb.end());
+  log->joint_info.insert(log->joint_info.end(), joint_info, joint_info + log->joint_dim);
+}
+
+}  // namespace
+
+Rollout run_cnn_episode(sim::Plant& plant, const BlobView& blob, const CnnPolicyRuntime& runtime,
+                        const EpisodeStart& start, const std::vector<float>& noise_chol, uint64_t seed,
+                        ObservationLog* log) {
+  check_camera_matches_cnn(blob, plant);
+  const int n = plant.dofs();
+  const bool noise = !noise_chol.empty();
+  if (noise && noise_chol.size() != static_cast<size_t>(n) * n) {
+    throw std::invalid_argument("CNN noise: the Cholesky factor must be " + std::to_string(n) + "x" +
+                                std::to_string(n));
+  }
+  Rng rng;
+  rng_seed(&rng, seed);
+  start_log(log, plant);
+  sim::Image image;
+  std::vector<float> joint_info(2 * n), theta(n), action(n);
+  return run_episode(plant, blob, start, seed,
+                     [&](int, const sim::Plant& p, const SensorFrame& frame, const float*, float* increment,
+                         float* setpoint) {
+                       p.render(image);
+                       joint_info_of(frame, n, joint_info.data());
+                       for (int j = 0; j < n; ++j) theta[j] = frame.q[j];
+                       const CnnImage cnn_image{image.rgb.data(), static_cast<uint32_t>(image.height),
+                                                static_cast<uint32_t>(image.width), 3};
+                       CnnStatus cs = CnnStatus::kOk;
+                       const Status s = cnn_policy_step(blob, runtime.workspace(), cnn_image, joint_info.data(),
+                                                        theta.data(), noise ? noise_chol.data() : nullptr,
+                                                        noise ? &rng : nullptr, action.data(), increment,
+                                                        setpoint, &cs);
+                       if (s != Status::kOk) {
+                         throw std::runtime_error(std::string("CNN step failed: ") + status_name(s) + " (" +
+                                                  cnn_status_name(cs) + ")");
+                       }
+                       if (log != nullptr) append_observation(log, image, joint_info.data());
+                     });
+}
+
+Rollout run_tvlg_episode_observed(sim::Plant& plant, const BlobView& blob, const EpisodeStart& start,
+                                  uint32_t controller_condition, bool noise, uint64_t seed,
+                                  ObservationLog* log) {
+  if (log == nullptr) return run_tvlg_episode(plant, blob, start, controller_condition, noise, seed);
+  const int n = plant.dofs();
+  std::vector<uint8_t> arena_memory(runtime_arena_bytes(blob));
+  Arena arena;
+  arena_init(&arena, arena_memory.data(), arena_memory.size());
+  TvlgWorkspace workspace;
+  if (tvlg_workspace_init(blob, &arena, &workspace) != Status::kOk) {
+    throw std::runtime_error("runtime arena too small for the blob");
+  }
+  if (static_cast<int>(blob.tvlg.horizon) < plant.horizon() || static_cast<int>(blob.tvlg.action_dim) != n) {
+    throw std::runtime_error("the blob's controllers do not fit the plant");
+  }
+  Rng rng;
+  rng_seed(&rng, seed);
+  start_log(log, plant);
+  sim::Image image;
+  std::vector<float> joint_info(2 * n), theta(n);
+  return run_episode(plant, blob, start, seed,
+                     [&](int t, const sim::Plant& p, const SensorFrame& frame, const float* x, float* increment,
+                         float* setpoint) {
+                       p.render(image);
+                       joint_info_of(frame, n, joint_info.data());
+                       for (int j = 0; j < n; ++j) theta[j] = frame.q[j];
+                       const Status s = tvlg_step(blob, &workspace, controller_condition, static_cast<uint32_t>(t),
+                                                  x, theta.data(), noise ? &rng : nullptr, increment, setpoint);
+                       if (s != Status::kOk) {
+                         throw std::runtime_error(std::string("runtime step failed: ") + status_name(s));
+                       }
+                       append_observation(log, image, joint_info.data());
+                     });
+}
+
+}  // namespace gpsplace::host

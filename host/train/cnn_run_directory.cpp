@@ -1,0 +1,88 @@
+#include "train/cnn_run_directory.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "blob/blob_writer.hpp"
+#include "train/run_directory.hpp"
+
+namespace gpsplace::host {
+
+CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::move(dir)) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) throw std::runtime_error(dir_ + ": cannot create the output directory: " + ec.message());
+  blob_path_ = dir_ + "/policy.blob";
+  log_.open(dir_ + "/log.csv", std::ios::trunc);
+  if (!log_) throw std::runtime_error(dir_ + "/log.csv: cannot write");
+  log_ << "iteration,trajectories_before,trajectories_after,controller_trajectories,cnn_trajectories,"
+          "policy_loss_first,policy_loss_last";
+  for (int m = 0; m < conditions; ++m) {
+    log_ << ",main_" << m << ",controller_dist_cm_" << m << ",cnn_dist_cm_" << m << ",kl_" << m << ",eta_" << m
+         << ",step_mult_" << m << ",policy_weight_" << m << ",policy_kl_" << m;
+  }
+  log_ << ",seconds_sampling,seconds_dynamics,seconds_traj_opt,seconds_policy,wall_seconds\n";
+  log_.flush();
+}
+
+void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::vector<uint8_t>& blob) {
+  write_blob_file_atomic(blob_path_, blob);
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%.9g,%.9g", s.iteration, s.trajectories_before,
+                s.trajectories_after, s.counts.controller, s.counts.cnn, s.policy_loss_first, s.policy_loss_last);
+  log_ << buf;
+  for (const auto& c : s.conditions) {
+    std::snprintf(buf, sizeof buf, ",%s,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g", sample_method_name(c.main),
+                  c.controller_distance_cm, c.cnn_distance_cm, c.kl, c.eta, c.step_mult, c.mean_policy_weight,
+                  c.policy_kl);
+    log_ << buf;
+  }
+  std::snprintf(buf, sizeof buf, ",%.4f,%.4f,%.4f,%.4f,%.4f\n", s.seconds_sampling, s.seconds_dynamics,
+                s.seconds_traj_opt, s.seconds_policy, s.wall_seconds);
+  log_ << buf;
+  log_.flush();
+}
+
+void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult& result, double wall_seconds) {
+  if (!result.blob_int8.empty()) write_blob_file_atomic(int8_blob_path(), result.blob_int8);
+  nlohmann::json j;
+  j["task"] = sim::task_name(config.base.task.kind);
+  j["policy"] = "cnn";
+  j["config"] = config.base.source_file;
+  j["seed"] = config.base.seed;
+  j["sampling"] = sampling_scheme_name(config.sampling.scheme);
+  j["epsilon"] = config.sampling.epsilon;
+  j["iterations_completed"] = result.history.size();
+  j["stopped_early"] = result.stopped_early;
+  j["error"] = result.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(result.error);
+  j["blob"] = blob_path_;
+  j["blob_int8"] = result.blob_int8.empty() ? nlohmann::json(nullptr) : nlohmann::json(int8_blob_path());
+  j["int8_error"] = result.int8_error.empty() ? nlohmann::json(nullptr) : nlohmann::json(result.int8_error);
+  const int total = result.counts.total();
+  j["trajectories"] = {{"controller", result.counts.controller},
+                       {"cnn", result.counts.cnn},
+                       {"total", total},
+                       {"cnn_ratio", total > 0 ? static_cast<double>(result.counts.cnn) / total : 0.0}};
+  j["final_cnn_distance_cm"] = result.final_cnn_distance_cm;
+  const auto& a = config.cnn.architecture;
+  j["architecture"] = {{"image", {a.image_height, a.image_width, a.image_channels}},
+                       {"conv1", a.conv1_channels}, {"conv2", a.conv2_channels},
+                       {"pool_after_conv2", a.pool_after_conv2}, {"fc1", a.fc1_outputs}, {"fc2", a.fc2_outputs}};
+  double sampling = 0, dynamics = 0, traj = 0, policy = 0, iter_wall = 0;
+  for (const auto& it : result.history) {
+    sampling += it.seconds_sampling;
+    dynamics += it.seconds_dynamics;
+    traj += it.seconds_traj_opt;
+    policy += it.seconds_policy;
+    iter_wall += it.wall_seconds;
+  }
+  j["cpu_seconds"] = {{"sampling", sampling}, {"dynamics", dynamics}, {"traj_opt", traj}, {"policy", policy}};
+  j["wall_seconds"] = wall_seconds;
+  j["wall_seconds_per_iteration"] = result.history.empty() ? 0.0 : iter_wall / result.history.size();
+  write_text_file_atomic(dir_ + "/summary.json", j.dump(2) + "\n");
+}
+
+}  // namespace gpsplace::host

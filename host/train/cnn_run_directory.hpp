@@ -1,0 +1,35 @@
+#pragma once
+// The output directory of `gpsplace train` for a `policy: cnn` config:
+//   policy.blob       TVLG controllers + float32 CNN, rewritten atomically after every good
+//                     iteration (a crash or SIGINT never leaves a partial blob);
+//   policy_int8.blob  the same with the post-training-quantised int8 CNN (at the end);
+//   log.csv           one row per iteration: trajectories so far, kept trajectories by method
+//                     (Table IV), eq. 11 losses, per condition the ε-greedy main method, the
+//                     noiseless controller's and CNN's final distances (cm: the learning curve
+//                     of Figs. 3 and 9 against `trajectories_before`), KL, η, step, policy
+//                     weight, KL to the policy, and the seconds of each stage;
+//   summary.json      at the end: Table IV counts and ratio, the final CNN's distances, timing.
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "train/badmm_trainer.hpp"
+
+namespace gpsplace::host {
+
+class CnnRunDirectory {
+ public:
+  CnnRunDirectory(std::string dir, int conditions);
+  void record_iteration(const CnnIterationStats& stats, const std::vector<uint8_t>& blob);
+  // Writes policy_int8.blob (if any) and summary.json.
+  void finish(const CnnTrainConfig& config, const CnnTrainResult& result, double wall_seconds);
+  const std::string& blob_path() const { return blob_path_; }
+  std::string int8_blob_path() const { return dir_ + "/policy_int8.blob"; }
+
+ private:
+  std::string dir_;
+  std::string blob_path_;
+  std::ofstream log_;
+};
+
+}  // namespace gpsplace::host

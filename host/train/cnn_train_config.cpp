@@ -1,0 +1,85 @@
+#include "train/cnn_train_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include "config/yaml_section.hpp"
+
+namespace gpsplace::host {
+
+CnnTrainConfig load_cnn_train_config(const std::string& path) {
+  CnnTrainConfig c;
+  c.base = load_train_config(path);  // every other section, and the file's existence
+  if (c.base.policy != "cnn") {
+    throw ConfigError(path + ": key 'policy': expected cnn for CNN training, got '" + c.base.policy + "'");
+  }
+  const YAML::Node doc = YAML::LoadFile(path);
+  YamlSection root(doc, path, "");
+
+  YamlSection cnn = root.section("cnn");
+  const std::string arch = cnn.text("architecture", "table_i");
+  if (arch == "table_i") {
+    c.cnn.architecture = cnn::CnnArchitecture::table_i();
+  } else if (arch == "section_iv_a3") {
+    c.cnn.architecture = cnn::CnnArchitecture::section_iv_a3();
+  } else {
+    cnn.fail("architecture", "table_i or section_iv_a3, got '" + arch + "'");
+  }
+  cnn::CnnArchitecture& a = c.cnn.architecture;
+  a.conv1_channels = static_cast<uint32_t>(cnn.integer("conv1_channels", static_cast<int>(a.conv1_channels), 1, 64));
+  a.conv2_channels = static_cast<uint32_t>(cnn.integer("conv2_channels", static_cast<int>(a.conv2_channels), 1, 64));
+  a.pool_after_conv2 = cnn.boolean("pool_after_conv2", a.pool_after_conv2);
+  a.fc1_outputs = static_cast<uint32_t>(cnn.integer("fc1_outputs", static_cast<int>(a.fc1_outputs), 0, 1024));
+  a.fc2_outputs = static_cast<uint32_t>(cnn.integer("fc2_outputs", static_cast<int>(a.fc2_outputs), 1, 1024));
+  a.image_width = static_cast<uint32_t>(c.base.plant.camera.width);
+  a.image_height = static_cast<uint32_t>(c.base.plant.camera.height);
+  a.image_channels = 3;
+  c.cnn.learning_rate = cnn.number("learning_rate", c.cnn.learning_rate, 1e-9, 10.0);
+  c.cnn.weight_decay = cnn.number("weight_decay", c.cnn.weight_decay, 0.0, 1e3);
+  c.cnn.batch_size = cnn.integer("batch_size", c.cnn.batch_size, 1, 100000);
+  c.cnn.train_steps = cnn.integer("train_steps", c.cnn.train_steps, 1, 1000000);
+  c.cnn.seed = cnn.seed("seed", c.cnn.seed);
+  const std::string norm = cnn.text("image_normalisation", "per_channel");
+  if (norm == "global") {
+    c.cnn.image_normalisation = cnn::ImageNormalisation::kGlobal;
+  } else if (norm == "per_channel") {
+    c.cnn.image_normalisation = cnn::ImageNormalisation::kPerChannel;
+  } else {
+    cnn.fail("image_normalisation", "global or per_channel, got '" + norm + "'");
+  }
+  c.cnn.calibration_samples = cnn.integer("calibration_samples", c.cnn.calibration_samples, 1, 100000);
+  cnn.reject_unknown_keys();
+  if (a.image_width < 4 || a.image_height < 4 || (a.pool_after_conv2 && (a.image_width < 4 || a.image_height < 4))) {
+    throw ConfigError(path + ": key 'plant.camera': the CNN needs images of at least 4x4 pixels");
+  }
+
+  YamlSection badmm = root.section("badmm");
+  c.badmm.inner_iterations = badmm.integer("inner_iterations", c.badmm.inner_iterations, 1, 100);
+  BadmmDualConfig& d = c.badmm.dual;
+  d.policy_dual_rate = badmm.number("policy_dual_rate", d.policy_dual_rate, 0.0, 1e6);
+  d.policy_dual_rate_gain = badmm.number("policy_dual_rate_gain", d.policy_dual_rate_gain, 0.0, 1e6);
+  d.lg_step_schedule = {badmm.number("lg_step", d.lg_step_schedule.front(), 0.0, 1e9)};
+  d.initial_weight = badmm.number("initial_weight", d.initial_weight, 0.0, 1e9);
+  d.max_weight = badmm.number("max_weight", d.max_weight, 0.0, 1e12);
+  if (d.initial_weight > d.max_weight) badmm.fail("initial_weight", "a value <= max_weight");
+  YamlSection lin = badmm.section("linearisation");
+  PolicyLinearisationConfig& l = c.badmm.linearisation;
+  l.prior_mean_strength = lin.number("prior_mean_strength", l.prior_mean_strength, 0.0, 1e9);
+  l.prior_pseudo_counts = lin.number("prior_pseudo_counts", l.prior_pseudo_counts, 0.0, 1e9);
+  l.regularization = lin.number("regularization", l.regularization, 0.0, 1e3);
+  lin.reject_unknown_keys();
+  badmm.reject_unknown_keys();
+
+  YamlSection sampling = root.section("sampling");
+  const std::string scheme = sampling.text("scheme", "epsilon_greedy");
+  if (!parse_sampling_scheme(scheme, &c.sampling.scheme)) {
+    sampling.fail("scheme", "epsilon_greedy or controller, got '" + scheme + "'");
+  }
+  c.sampling.epsilon = sampling.number("epsilon", c.sampling.epsilon, 0.0, 1.0);
+  sampling.reject_unknown_keys();
+  if (c.sampling.scheme == SamplingScheme::kEpsilonGreedy && c.base.samples_per_condition < 2) {
+    throw ConfigError(path + ": key 'train.samples_per_condition': epsilon_greedy sampling needs N >= 2");
+  }
+  return c;
+}
+
+}  // namespace gpsplace::host

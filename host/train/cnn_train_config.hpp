@@ -1,0 +1,61 @@
+#pragma once
+// The configuration of CNN-policy training (`policy: cnn`): the training config of
+// train_config.hpp plus three sections, every key optional with the default below (the public
+// GPS algorithm_badmm defaults where the paper is silent):
+//
+// cnn:       architecture (table_i | section_iv_a3), then overrides conv1_channels,
+//            conv2_channels, pool_after_conv2, fc1_outputs (0 = no FC1, Fig. 3), fc2_outputs;
+//            the input size is the camera's (plant.camera.width/height). Training (eq. 11):
+//            learning_rate (Adam), weight_decay (λ = 0.005), batch_size, train_steps (Adam
+//            steps per policy step), seed, image_normalisation (global | per_channel),
+//            calibration_samples (observations for the int8 post-training quantisation).
+// badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
+//            initial_weight, max_weight (badmm_dual.hpp), linearisation {prior_mean_strength,
+//            prior_pseudo_counts, regularization} (badmm_policy_linearisation.hpp).
+// sampling:  scheme (epsilon_greedy | controller), epsilon (section II.C).
+#include <cstdint>
+#include <string>
+
+#include "cnn/cnn_architecture.hpp"
+#include "cnn/observation_normalisation.hpp"
+#include "train/badmm_dual.hpp"
+#include "train/badmm_policy_linearisation.hpp"
+#include "train/badmm_sampling.hpp"
+#include "train/train_config.hpp"
+
+namespace gpsplace::host {
+
+struct CnnTrainingSettings {
+  cnn::CnnArchitecture architecture;  // image size set from the camera
+  double learning_rate = 1e-3;
+  double weight_decay = 0.005;        // λ, eq. 11
+  int batch_size = 25;
+  int train_steps = 200;              // Adam steps per BADMM policy step
+  uint64_t seed = 1;
+  cnn::ImageNormalisation image_normalisation = cnn::ImageNormalisation::kPerChannel;
+  int calibration_samples = 200;      // observations for int8 calibration
+};
+
+struct BadmmSettings {
+  int inner_iterations = 1;  // trajectory/policy/dual alternations per sampling round
+  BadmmDualConfig dual;
+  PolicyLinearisationConfig linearisation;
+};
+
+struct SamplingSettings {
+  SamplingScheme scheme = SamplingScheme::kEpsilonGreedy;
+  double epsilon = 0.95;  // section II.C
+};
+
+struct CnnTrainConfig {
+  TrainConfig base;  // base.policy == "cnn"
+  CnnTrainingSettings cnn;
+  BadmmSettings badmm;
+  SamplingSettings sampling;
+};
+
+// Loads a `policy: cnn` config; throws ConfigError naming the file and key for a bad key or
+// value, or when the config is not `policy: cnn`.
+CnnTrainConfig load_cnn_train_config(const std::string& path);
+
+}  // namespace gpsplace::host

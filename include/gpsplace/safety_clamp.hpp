@@ -1,0 +1,32 @@
+#pragma once
+// The safety clamp every policy's action passes before it becomes a setpoint (eq. 6 plus the
+// blob's safety section): the increment first, to +-max_increment, then the absolute position,
+// to the joint limits:
+//   step_i     = clamp(u_i, -m_i, m_i)
+//   setpoint_i = clamp(theta_i + step_i, lower_i, upper_i)
+//   increment_i = setpoint_i - theta_i   (the action the trainer records)
+// The same comparisons and selections as the TVLG executor's loop (tvlg.hpp), so a TVLG and a
+// CNN action of the same value give the same setpoint bits.
+#include <stdint.h>
+
+#include "gpsplace/blob_view.hpp"
+
+namespace gpsplace {
+
+// u, theta: n floats (rad); writes n floats to increment and setpoint (rad).
+inline void safety_clamp(const SafetyView& safety, const float* u, const float* theta, uint32_t n,
+                         float* increment, float* setpoint) {
+  for (uint32_t i = 0; i < n; ++i) {
+    const float m = safety.max_increment[i];
+    float step = u[i];
+    step = step > m ? m : step;
+    step = step < -m ? -m : step;
+    float target = theta[i] + step;
+    target = target > safety.upper[i] ? safety.upper[i] : target;
+    target = target < safety.lower[i] ? safety.lower[i] : target;
+    setpoint[i] = target;
+    increment[i] = target - theta[i];
+  }
+}
+
+}  // namespace gpsplace

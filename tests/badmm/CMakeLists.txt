@@ -1,0 +1,14 @@
+# BADMM guided policy search with the CNN policy: ε-greedy sampling, BADMM terms, a short
+# training run end to end through the CLI, NaN handling, camera/network size checks.
+add_executable(test_badmm
+  test_badmm_sampling.cpp
+  test_badmm_terms.cpp
+  test_cnn_training_run.cpp
+)
+target_link_libraries(test_badmm PRIVATE gpsplace_train GTest::gtest_main)
+target_compile_options(test_badmm PRIVATE -Wall -Wextra)
+target_compile_definitions(test_badmm PRIVATE
+  GPSPLACE_CLI="$<TARGET_FILE:gpsplace>"
+  GPSPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_badmm gpsplace)
+gtest_discover_tests(test_badmm DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

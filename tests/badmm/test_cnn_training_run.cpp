@@ -1,0 +1,195 @@
+// A short CNN training run (16x16 camera, 2 iterations) through `gpsplace train`: the run
+// directory holds a float and an int8 policy blob that load with their CNN sections and evaluate
+// with `gpsplace eval --policy cnn`; Table IV counts add up; a non-finite CNN loss stops
+// training with a message and keeps the last good blob; a CNN whose input size differs from the
+// camera is refused with a message naming both sizes.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "blob/blob_writer.hpp"
+#include "config/yaml_section.hpp"
+#include "train/badmm_trainer.hpp"
+#include "train/cnn_evaluate.hpp"
+#include "train/cnn_train_config.hpp"
+
+namespace gpsplace::host {
+namespace {
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr
+};
+
+CommandResult run(const std::string& command) {
+  CommandResult r;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen((command + " 2>&1").c_str(), "r"), pclose);
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe.get())) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(pipe.release());
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// peg_cnn_fast.yaml with a 16x16 camera, 2 iterations, N = 3 and short policy steps.
+std::string tiny_config(const std::string& dir, int width) {
+  std::string text = read_text(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast.yaml");
+  auto replace_line = [&](const std::string& key_prefix, const std::string& line) {
+    const size_t at = text.find(key_prefix);
+    EXPECT_NE(at, std::string::npos) << key_prefix;
+    text.replace(at, text.find('\n', at) - at, line);
+  };
+  const double f = 260.0 * width / 200.0, c = width / 2.0;
+  replace_line("  camera:", "  camera: {width: " + std::to_string(width) + ", height: 16, fx: " + std::to_string(f) +
+                                ", fy: " + std::to_string(f) + ", cx: " + std::to_string(c) + ", cy: 8.0}");
+  replace_line("  iterations:", "  iterations: 2");
+  replace_line("  samples_per_condition:", "  samples_per_condition: 3");
+  replace_line("  train_steps:", "  train_steps: 20");
+  replace_line("  calibration_samples:", "  calibration_samples: 40");
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/tiny_w" + std::to_string(width) + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+class CnnTrainingRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = ::testing::TempDir() + "gpsplace_cnn_run";
+    std::filesystem::remove_all(dir_);
+    config_ = tiny_config(dir_, 16);
+    train_ = run(std::string(GPSPLACE_CLI) + " train --config " + config_ + " --out " + dir_ + "/run");
+  }
+  static std::string dir_, config_;
+  static CommandResult train_;
+};
+std::string CnnTrainingRun::dir_, CnnTrainingRun::config_;
+CommandResult CnnTrainingRun::train_;
+
+TEST_F(CnnTrainingRun, WritesFloatAndInt8BlobsWithTheCnnSections) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.out;
+  for (const char* name : {"policy.blob", "policy_int8.blob"}) {
+    ValidatedBlob blob;
+    std::string message;
+    ASSERT_TRUE(read_blob_file(dir_ + "/run/" + name, &blob, &message)) << message;
+    ASSERT_EQ(blob.status, Status::kOk) << describe_blob_error(blob.error);
+    ASSERT_TRUE(blob.view.has_cnn);
+    EXPECT_EQ(blob.view.cnn.dims.image_width, 16u);
+    EXPECT_EQ(blob.view.cnn.dims.fc1_outputs, 26u);
+    EXPECT_EQ(blob.view.tvlg.conditions, 4u);  // the TVLG controllers are in the blob too
+    EXPECT_STREQ(cnn_format_name(blob.view), std::string(name) == "policy.blob" ? "float" : "int8");
+  }
+}
+
+TEST_F(CnnTrainingRun, SummaryCountsTrajectoriesByMethod) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.out;
+  const nlohmann::json s = nlohmann::json::parse(read_text(dir_ + "/run/summary.json"));
+  EXPECT_EQ(s["policy"], "cnn");
+  EXPECT_EQ(s["iterations_completed"], 2);
+  // ε-greedy with N = 3: N − 1 = 2 kept per condition per iteration, 4 conditions, 2 iterations.
+  EXPECT_EQ(s["trajectories"]["total"], 16);
+  EXPECT_EQ(s["trajectories"]["controller"].get<int>() + s["trajectories"]["cnn"].get<int>(), 16);
+  EXPECT_EQ(s["final_cnn_distance_cm"].size(), 4u);
+  for (const auto& d : s["final_cnn_distance_cm"]) EXPECT_TRUE(std::isfinite(d.get<double>()));
+  const std::string log = read_text(dir_ + "/run/log.csv");
+  EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 3);  // header + 2 iterations
+}
+
+TEST_F(CnnTrainingRun, EvalPolicyCnnReportsJson) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.out;
+  const std::string cli = std::string(GPSPLACE_CLI) + " eval --config " + config_ + " --policy cnn --json";
+  const CommandResult at_conditions = run(cli + " --blob " + dir_ + "/run/policy.blob --quant float");
+  ASSERT_EQ(at_conditions.exit_code, 0) << at_conditions.out;
+  const nlohmann::json j = nlohmann::json::parse(at_conditions.out);
+  EXPECT_EQ(j["policy"], "cnn");
+  EXPECT_EQ(j["task"], "peg");
+  ASSERT_EQ(j["runs"].size(), 4u);
+  for (const auto& r : j["runs"]) EXPECT_TRUE(std::isfinite(r["placement_error_cm"].get<double>()));
+
+  const CommandResult at_target =
+      run(cli + " --blob " + dir_ + "/run/policy_int8.blob --quant int8 --target -0.72,-0.15,0.17 --runs 2");
+  ASSERT_EQ(at_target.exit_code, 0) << at_target.out;
+  const nlohmann::json t = nlohmann::json::parse(at_target.out);
+  ASSERT_EQ(t["runs"].size(), 2u);
+  EXPECT_EQ(t["runs"][0]["condition"], -1);
+  EXPECT_NEAR(t["runs"][0]["target"][0].get<double>(), -0.72, 1e-12);
+  // Noise-free and deterministic: both runs give the same error.
+  EXPECT_EQ(t["runs"][0]["placement_error_cm"], t["runs"][1]["placement_error_cm"]);
+
+  const CommandResult wrong_quant = run(cli + " --blob " + dir_ + "/run/policy.blob --quant int8");
+  EXPECT_EQ(wrong_quant.exit_code, 2);
+  EXPECT_NE(wrong_quant.out.find("the blob's CNN is float"), std::string::npos) << wrong_quant.out;
+  const CommandResult bad_target = run(cli + " --blob " + dir_ + "/run/policy.blob --target 1,2");
+  EXPECT_EQ(bad_target.exit_code, 2);
+  EXPECT_NE(bad_target.out.find("--target '1,2'"), std::string::npos) << bad_target.out;
+}
+
+TEST_F(CnnTrainingRun, CameraThatDisagreesWithTheNetworkIsAClearError) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.out;
+  const std::string wide = tiny_config(dir_, 20);  // camera 20x16, network 16x16
+  const CommandResult r = run(std::string(GPSPLACE_CLI) + " eval --config " + wide + " --policy cnn --blob " + dir_ +
+                              "/run/policy.blob");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("expects 16x16x3 images but the camera renders 20x16x3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("plant.camera"), std::string::npos) << r.out;
+}
+
+TEST(CnnTraining, NonFiniteLossStopsWithAMessageAndKeepsTheLastGoodBlob) {
+  const std::string dir = ::testing::TempDir() + "gpsplace_cnn_nan";
+  CnnTrainConfig config = load_cnn_train_config(tiny_config(dir, 16));
+  config.base.iterations = 2;
+  config.cnn.learning_rate = 1e30;  // the first Adam step makes the weights ~1e30, the next loss Inf
+  std::vector<std::vector<uint8_t>> good;
+  CnnTrainCallbacks callbacks;
+  callbacks.on_iteration = [&](const CnnIterationStats&, const std::vector<uint8_t>& blob) { good.push_back(blob); };
+  const CnnTrainResult result = train_cnn_badmm(config, callbacks);
+  EXPECT_NE(result.error.find("kNonFiniteLoss"), std::string::npos) << result.error;
+  EXPECT_NE(result.error.find("kept the blob of the last good iteration"), std::string::npos) << result.error;
+  EXPECT_TRUE(result.history.empty());
+  EXPECT_TRUE(result.blob_int8.empty());
+  // The kept blob is the initial one (no iteration completed) and loads with its CNN.
+  ValidatedBlob blob;
+  load_blob_bytes(result.blob, &blob);
+  ASSERT_EQ(blob.status, Status::kOk) << describe_blob_error(blob.error);
+  EXPECT_TRUE(blob.view.has_cnn);
+  EXPECT_TRUE(good.empty());
+}
+
+TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
+  const std::string dir = ::testing::TempDir() + "gpsplace_cnn_cfg";
+  std::string text = read_text(tiny_config(dir, 16));
+  const std::string path = dir + "/bad.yaml";
+  std::ofstream(path) << text << "  bogus: 1\n";  // appended to the last section, sampling
+  try {
+    load_cnn_train_config(path);
+    FAIL() << "accepted an unknown key";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sampling.bogus"), std::string::npos) << e.what();
+  }
+  const CommandResult r = run(std::string(GPSPLACE_CLI) + " train --config " + path + " --out " + dir + "/x");
+  EXPECT_EQ(r.exit_code, 2);
+  // An LG config must not carry CNN sections.
+  const std::string lg = dir + "/lg.yaml";
+  std::ofstream(lg) << "task: {name: peg}\ncnn: {train_steps: 3}\n";
+  EXPECT_THROW(load_train_config(lg), ConfigError);
+}
+
+}  // namespace
+}  // namespace gpsplace::host
