@@ -4,6 +4,7 @@ add_subdirectory(gps)
 add_subdirectory(cnn)
 add_subdirectory(blob)
 add_subdirectory(train)
+add_subdirectory(hil)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
@@ -16,10 +17,12 @@ set(GPSPLACE_CLI_SOURCES
   cli/cmd_demo.cpp
   cli/cmd_sim.cpp
   cli/cmd_render.cpp
+  cli/cmd_hil.cpp
 )
 add_executable(gpsplace ${GPSPLACE_CLI_SOURCES})
 target_compile_options(gpsplace PRIVATE -Wall -Wextra)
 target_link_libraries(gpsplace PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json gpsplace_train gpsplace_target_runner)
 target_include_directories(gpsplace PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gpsplace PRIVATE gpsplace_sim)
+target_link_libraries(gpsplace PRIVATE gpsplace_hil)
 set_target_properties(gpsplace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

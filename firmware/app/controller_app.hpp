@@ -33,7 +33,7 @@
 namespace gpsplace::app {
 
 constexpr uint16_t kFirmwareVersion = 1;
-constexpr size_t kAppOutputCapacity = 512;  // bytes: several replies (the largest is 76)
+constexpr size_t kAppOutputCapacity = 512;  // bytes: several replies (the largest, status, is 80)
 constexpr size_t kAppLargestReply = kLinkOverhead + kLinkStatusSize;
 
 struct ControllerApp {

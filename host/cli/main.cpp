@@ -12,6 +12,7 @@ int run_inspect(int argc, char** argv);
 int run_demo(int argc, char** argv);
 int run_sim(int argc, char** argv);
 int run_render(int argc, char** argv);
+int run_hil(int argc, char** argv);
 }  // namespace gpsplace::cli
 
 namespace {
@@ -27,6 +28,7 @@ constexpr Command kCommands[] = {
     {"demo", "run a demo blob on the host and in QEMU, compare bit for bit", gpsplace::cli::run_demo},
     {"sim", "simulator: forward kinematics (sim fk), real-time factor (sim bench)", gpsplace::cli::run_sim},
     {"render", "render a task scene's camera image to a PNG file", gpsplace::cli::run_render},
+    {"hil", "one hardware-in-the-loop episode: simulated arm against the firmware (host or QEMU)", gpsplace::cli::run_hil},
 };
 
 void print_usage(std::FILE* out) {

@@ -11,6 +11,16 @@ target_compile_options(hil_unit_tests PRIVATE -Wall -Wextra -ffp-contract=off)
 target_link_libraries(hil_unit_tests PRIVATE gpsplace_app GTest::gtest_main)
 gtest_discover_tests(hil_unit_tests TEST_PREFIX "hil." DISCOVERY_TIMEOUT 30)
 
+add_executable(hil_episode_tests test_hil_episode.cpp)
+target_compile_options(hil_episode_tests PRIVATE -Wall -Wextra)
+target_include_directories(hil_episode_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(hil_episode_tests PRIVATE gpsplace_hil GTest::gtest_main)
+target_compile_definitions(hil_episode_tests PRIVATE GPSPLACE_CLI="$<TARGET_FILE:gpsplace>")
+add_dependencies(hil_episode_tests gpsplace gpsplace_fw_host)
+# One process for all episode tests: the tiny controller is trained once per process.
+add_test(NAME hil.episodes COMMAND hil_episode_tests)
+set_tests_properties(hil.episodes PROPERTIES TIMEOUT 300)
+
 if(GPSPLACE_FIRMWARE_FOUND)
   find_program(GPSPLACE_ARM_NM arm-none-eabi-nm)
   add_test(NAME hil.target.no_heap.gpsplace_hil

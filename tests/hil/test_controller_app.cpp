@@ -246,7 +246,7 @@ TEST_F(ControllerAppTest, ManyRequestsInOneChunkAreAllAnswered) {
     const auto f = frame([&](uint8_t* p, size_t c) { return link_write_empty(LinkType::kStatusRequest, seq_++, p, c); });
     bytes.insert(bytes.end(), f.begin(), f.end());
   }
-  // 40 replies of 76 bytes do not fit the 512-byte queue at once: app_receive takes what it
+  // 40 replies of 80 bytes do not fit the 512-byte queue at once: app_receive takes what it
   // can answer and the rest on the next calls.
   const size_t first = app::app_receive(&app_, bytes.data(), bytes.size(), 0);
   EXPECT_LT(first, bytes.size());
