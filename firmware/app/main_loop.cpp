@@ -21,16 +21,18 @@ MainLoopExit app_run(ControllerApp* app, const Platform& platform) {
   for (;;) {
     const int32_t got = platform.read(platform.context, chunk, sizeof chunk);
     if (got < 0) return MainLoopExit::kStreamClosed;
+    if (got == 0) {
+      // Nothing arrived: only the watchdog runs (idle time is not work).
+      app_poll(app, platform.now_ms(platform.context));
+      if (!flush(app, platform)) return MainLoopExit::kWriteFailed;
+      continue;
+    }
     size_t used = 0;
-    do {
+    while (used < static_cast<size_t>(got)) {
       const uint32_t now = platform.now_ms(platform.context);
       const uint32_t start = platform.work_counts(platform.context);
       used += app_receive(app, chunk + used, static_cast<size_t>(got) - used, now);
       app_account_work(app, platform.work_counts(platform.context) - start);
-      if (!flush(app, platform)) return MainLoopExit::kWriteFailed;
-    } while (used < static_cast<size_t>(got));
-    if (got == 0) {
-      app_poll(app, platform.now_ms(platform.context));
       if (!flush(app, platform)) return MainLoopExit::kWriteFailed;
     }
   }
