@@ -66,11 +66,12 @@ std::string src(const std::string& rel) { return std::string(GPSPLACE_SOURCE_DIR
 
 void write_text(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
 
-// peg.yaml with one line replaced (the first line containing `from`).
+// peg.yaml with one line replaced (the first line containing `from`), indentation included.
 std::string peg_yaml_with(const std::string& from, const std::string& to) {
   std::string y = slurp(src("host/configs/peg.yaml"));
-  const size_t at = y.find(from);
+  size_t at = y.find(from);
   if (at == std::string::npos) throw std::runtime_error("peg.yaml has no '" + from + "'");
+  at = y.rfind('\n', at) + 1;  // the whole line (npos + 1 == 0 on the first line)
   const size_t end = y.find('\n', at);
   y.replace(at, end - at, to);
   return y;
@@ -141,8 +142,9 @@ TEST(CliContract, ConfigErrorsNameFileAndKey) {
       {"not YAML", "task: [peg\nplant: {", {"not valid YAML"}},
       {"not a map", "- 1\n- 2\n", {"map"}},
   };
+  int index = 0;
   for (const C& c : cases) {
-    const fs::path cfg = d / (std::string(c.name).substr(0, 8) + ".yaml");
+    const fs::path cfg = d / ("config_" + std::to_string(index++) + ".yaml");
     write_text(cfg, c.yaml);
     const fs::path out = d / "out";
     const CliResult r = run("train --config " + cfg.string() + " --out " + out.string());
