@@ -3,7 +3,8 @@
 # fuzz regression inputs replayed through the harnesses, and the bad-input contract of every
 # entry point (CLI arguments, YAML configs, URDF files, blobs, sensor values, link frames,
 # interrupted training).
-add_executable(test_badinput test_bad_blobs.cpp test_fuzz_regressions.cpp test_sensor_contract.cpp
+add_executable(test_badinput test_bad_blobs.cpp test_bad_cnn_blobs.cpp test_fuzz_regressions.cpp
+  test_sensor_contract.cpp
   ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_blob_loader.cpp
   ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_loop_sensor.cpp)
 set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_blob_loader.cpp PROPERTIES
@@ -24,10 +25,6 @@ endif()
 if(TARGET gpsplace_app)
   target_sources(test_badinput PRIVATE test_link_contract.cpp)
   target_link_libraries(test_badinput PRIVATE gpsplace_app)
-endif()
-# The CNN sections are validated by the loader once it has the CNN section rules.
-if(EXISTS ${PROJECT_SOURCE_DIR}/firmware/runtime/cnn_step.cpp)
-  target_sources(test_badinput PRIVATE test_bad_cnn_blobs.cpp)
 endif()
 gtest_discover_tests(test_badinput TEST_PREFIX "badinput." DISCOVERY_TIMEOUT 60)
 
