@@ -45,6 +45,9 @@ int run_hil(int argc, char** argv) {
   app.add_option("--runtime-blob", options.runtime_blob_path, "load this blob into the runtime instead of --blob");
   app.add_option("--fw-host", options.fw_host_path, "host runtime program (default: gpsplace_fw_host beside gpsplace)");
   app.add_option("--image", options.image_path, "Cortex-M4F image (default: the build's gpsplace_hil.elf)");
+  app.add_option("--link-bench", options.link_bench_round_trips,
+                 "after the episode, time this many sensor-frame/setpoint round trips")
+      ->check(CLI::Range(0, 1000000));
   app.add_flag("--json", json, "print the report as JSON");
   try {
     app.parse(argc, argv);

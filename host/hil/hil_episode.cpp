@@ -228,6 +228,7 @@ HilReport run_hil_episode(const sim::PlantConfig& plant_config, const sim::TaskC
 
   // Lockstep episode.
   const Clock::time_point t_episode = Clock::now();
+  const uint64_t frames_before_episode = peer.frames_sent() + peer.frames_received();
   plant.reset(options.condition, episode_seed);
   FaultInjector injector(options.faults);
   report.setpoints.setZero(T, n);
@@ -285,6 +286,7 @@ HilReport run_hil_episode(const sim::PlantConfig& plant_config, const sim::TaskC
     report.ticks = t + 1;
   }
   report.episode_seconds = seconds_between(t_episode, Clock::now());
+  report.episode_frames = peer.frames_sent() + peer.frames_received() - frames_before_episode;
 
   // The controller's counters.
   {
@@ -298,6 +300,38 @@ HilReport run_hil_episode(const sim::PlantConfig& plant_config, const sim::TaskC
   report.injected = injector.counts();
   report.frames_sent = peer.frames_sent() + report.injected.dropped;  // every frame, all types
   report.frames_received = peer.frames_received();
+  if (report.status.loop_state == static_cast<uint8_t>(LoopState::kRunning)) {
+    // The blob's horizon is longer than the task's: end the controller's episode here.
+    const uint16_t seq = peer.next_sequence();
+    session.send(encode([&](uint8_t* p, size_t c) { return link_write_empty(LinkType::kDisarm, seq, p, c); }));
+    if (!session.await(LinkType::kStatus, Clock::now() + std::chrono::seconds(5), &frame)) {
+      session.fail("no status reply to disarm");
+    }
+  }
+  if (options.link_bench_round_trips > 0) {
+    // Link round trips, one frame in flight: the rate a lockstep host can reach on this link.
+    LinkSensorFrame sensor{};
+    sensor.joints = static_cast<uint8_t>(n);
+    host::fill_sensor_frame(plant.observe(), &sensor.frame);
+    const Clock::time_point t0 = Clock::now();
+    for (int i = 0; i < options.link_bench_round_trips; ++i) {
+      sensor.tick = 1000000u + static_cast<uint32_t>(i);  // fresh ticks: not answered as duplicates
+      const uint16_t seq = peer.next_sequence();
+      const std::vector<uint8_t> bytes =
+          encode([&](uint8_t* p, size_t c) { return link_write_sensor_frame(sensor, seq, p, c); });
+      session.send(bytes);
+      LinkSetpoint sp{};
+      do {
+        if (!session.await(LinkType::kSetpoint, Clock::now() + std::chrono::seconds(5), &frame) ||
+            link_read_setpoint(frame.view(), &sp) != LinkError::kNone) {
+          session.fail("no setpoint during the link measurement");
+        }
+      } while (sp.tick != sensor.tick);
+      report.link_bench_bytes += bytes.size() + kLinkOverhead + frame.payload.size();
+    }
+    report.link_bench_seconds = seconds_between(t0, Clock::now());
+    report.link_bench_round_trips = options.link_bench_round_trips;
+  }
   const sim::Metrics metrics = plant.metrics();
   report.placement_error_cm = 100.0 * metrics.placement_error_m;
   report.success = metrics.success && finite;
@@ -343,13 +377,19 @@ std::string hil_report_json(const HilReport& r) {
   timing["start_s"] = r.start_seconds;
   timing["episode_s"] = r.episode_seconds;
   timing["total_s"] = r.total_seconds;
-  timing["frames_per_s"] = r.episode_seconds > 0 ? static_cast<double>(r.frames_sent + r.frames_received) / r.episode_seconds : 0.0;
+  // Frames both ways during the lockstep episode (plant steps included) per second.
+  timing["frames_per_s"] = r.episode_seconds > 0 ? static_cast<double>(r.episode_frames) / r.episode_seconds : 0.0;
   if (c.control_ticks > 0 && r.status.work_clock_hz > 0) {
     const double per_tick = static_cast<double>(r.status.work_total_counts) / c.control_ticks;
     timing["work_per_tick_us"] = per_tick * 1e6 / r.status.work_clock_hz;
     timing["work_max_tick_us"] = static_cast<double>(r.status.work_max_counts) * 1e6 / r.status.work_clock_hz;
     // Under -icount shift=0 one virtual nanosecond is one instruction.
     if (r.icount) timing["instructions_per_tick"] = per_tick * 1e9 / r.status.work_clock_hz;
+  }
+  if (r.link_bench_round_trips > 0 && r.link_bench_seconds > 0) {
+    timing["link_round_trips_per_s"] = r.link_bench_round_trips / r.link_bench_seconds;
+    timing["link_frames_per_s"] = 2.0 * r.link_bench_round_trips / r.link_bench_seconds;
+    timing["link_bytes_per_s"] = static_cast<double>(r.link_bench_bytes) / r.link_bench_seconds;
   }
   j["timing"] = timing;
   return j.dump();

@@ -43,6 +43,10 @@ struct HilOptions {
   std::string qemu_path;       // "" = qemu-system-arm from PATH
   std::string image_path;      // "" = default_hil_image_path()
   double start_timeout_s = 20.0;  // runtime start and hello
+  // After the episode: this many further sensor-frame → setpoint round trips, one at a time,
+  // to measure the link (the loop is done or disarmed then, so the controller answers with its
+  // held setpoint: decode, loop refusal and encode, no controller arithmetic).
+  int link_bench_round_trips = 0;
 };
 
 struct HilReport {
@@ -64,7 +68,11 @@ struct HilReport {
   Eigen::MatrixXi setpoint_flags;  // T×1: flags of the applied setpoint
   double start_seconds = 0.0;    // runtime start to hello reply
   double episode_seconds = 0.0;  // arm to the last setpoint
+  uint64_t episode_frames = 0;   // frames both ways in that time
   double total_seconds = 0.0;
+  int link_bench_round_trips = 0;
+  double link_bench_seconds = 0.0;
+  uint64_t link_bench_bytes = 0;  // both directions
 };
 
 // The controller refused or failed the protocol (identity mismatch, invalid blob, no reply).
