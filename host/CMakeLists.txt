@@ -5,6 +5,7 @@ add_subdirectory(cnn)
 add_subdirectory(blob)
 add_subdirectory(train)
 add_subdirectory(hil)
+add_subdirectory(reproduce)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
@@ -13,6 +14,7 @@ set(GPSPLACE_CLI_SOURCES
   cli/main.cpp
   cli/cmd_train.cpp
   cli/cmd_eval.cpp
+  cli/cmd_reproduce.cpp
   cli/cmd_inspect.cpp
   cli/cmd_demo.cpp
   cli/cmd_sim.cpp
@@ -26,3 +28,5 @@ target_include_directories(gpsplace PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(gpsplace PRIVATE gpsplace_sim)
 target_link_libraries(gpsplace PRIVATE gpsplace_hil)
 set_target_properties(gpsplace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(gpsplace PRIVATE gpsplace_reproduce)
+target_compile_definitions(gpsplace PRIVATE GPSPLACE_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/configs")

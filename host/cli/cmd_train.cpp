@@ -164,6 +164,13 @@ int run_train(int argc, char** argv) {
       for (const auto& c : s.conditions) std::printf(" %7.3f", c.noiseless_final_distance_cm);
       std::printf("  (eval cm per condition)\n");
     }
+    if (!result.final_distance_cm.empty()) {
+      std::printf("final controllers, noise-free:");
+      for (size_t m = 0; m < result.final_distance_cm.size(); ++m) {
+        std::printf("  [%zu] %.3f cm%s", m, result.final_distance_cm[m], result.final_success[m] ? "" : " (fail)");
+      }
+      std::printf("\n");
+    }
     std::printf("wrote %s (%.1f s)\n", run.blob_path().c_str(), wall);
     if (!result.error.empty()) {
       std::fprintf(stderr, "gpsplace train: %s\n", result.error.c_str());

@@ -8,6 +8,7 @@ namespace gpsplace::cli {
 // Subcommands are declared here and defined in cmd_<name>.cpp.
 int run_train(int argc, char** argv);
 int run_eval(int argc, char** argv);
+int run_reproduce(int argc, char** argv);
 int run_inspect(int argc, char** argv);
 int run_demo(int argc, char** argv);
 int run_sim(int argc, char** argv);
@@ -24,6 +25,7 @@ constexpr Command kCommands[] = {
     {"version", "print the program and blob-format versions", nullptr},
     {"train", "train controllers by guided policy search from a config", gpsplace::cli::run_train},
     {"eval", "evaluate a blob's controllers on the simulated arm", gpsplace::cli::run_eval},
+    {"reproduce", "run the paper's experiments and write a report beside its numbers", gpsplace::cli::run_reproduce},
     {"inspect", "print and validate a parameter blob", gpsplace::cli::run_inspect},
     {"demo", "run a demo blob on the host and in QEMU, compare bit for bit", gpsplace::cli::run_demo},
     {"sim", "simulator: forward kinematics (sim fk), real-time factor (sim bench)", gpsplace::cli::run_sim},

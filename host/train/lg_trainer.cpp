@@ -362,6 +362,18 @@ TrainResult train_lg(const TrainConfig& config, const TrainCallbacks& callbacks)
     result.history.push_back(stats);
     if (callbacks.on_iteration) callbacks.on_iteration(stats, result.blob);
   }
+
+  BlobView final_view;
+  if (blob_load(result.blob.data(), result.blob.size(), &final_view, nullptr) == Status::kOk) {
+    for (int m = 0; m < M; ++m) {
+      EpisodeStart start;
+      start.condition = m;
+      const Rollout r = run_tvlg_episode(*plants[m], final_view, start, static_cast<uint32_t>(m), false,
+                                         episode_seed(config.seed, config.iterations, m, 1 << 19));
+      result.final_distance_cm.push_back(100.0 * r.final_metrics.placement_error_m);
+      result.final_success.push_back(r.final_metrics.success);
+    }
+  }
   return result;
 }
 

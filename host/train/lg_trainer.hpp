@@ -67,6 +67,9 @@ struct TrainResult {
   std::vector<gps::LinearGaussianPolicy> policies;  // T+1 steps each (see rollout.hpp)
   std::vector<uint8_t> blob;                        // the last good controllers
   std::vector<IterationStats> history;
+  // Noise-free episode of each condition's final controllers (the blob above), after training.
+  std::vector<double> final_distance_cm;
+  std::vector<bool> final_success;
   bool stopped_early = false;
   std::string error;  // non-empty if an iteration was aborted (non-finite samples, solver)
 };

@@ -70,8 +70,14 @@ void RunDirectory::write_summary(const TrainConfig& config, const TrainResult& r
           break;
         }
       }
+      nlohmann::json final_distance = nullptr, final_success = nullptr;
+      if (m < result.final_distance_cm.size()) {
+        final_distance = result.final_distance_cm[m];
+        final_success = static_cast<bool>(result.final_success[m]);
+      }
       conds.push_back({{"condition", m},
-                       {"final_eval_distance_cm", last.conditions[m].noiseless_final_distance_cm},
+                       {"final_distance_cm", final_distance},
+                       {"final_success", final_success},
                        {"samples_until_success", first}});
     }
     j["conditions"] = conds;
