@@ -50,8 +50,8 @@ badmm:                           # public GPS algorithm_badmm defaults unless no
   policy_dual_rate: 0.1          # step of the mean-action multipliers λ_t
   policy_dual_rate_gain: 0.0     # step of the gain multipliers Λ_t
   lg_step: 1.0                   # policy-weight dual step: ν_t += lg_step · KL_t(p ‖ π̂) (public 10)
-  initial_weight: 0.01           # ν_t at the start
-  max_weight: 0.1                # clamp of ν_t (not in the public code; measured: 100 lets a poor CNN hold the controllers at 5-15 cm)
+  initial_weight: 1.0e-4         # ν_t at the start (public 0.01; ν·Quu must stay below the task cost's curvature)
+  max_weight: 1.0e-3             # clamp of ν_t (not in the public code; measured: 0.1-100 hold the controllers at 4-15 cm)
   linearisation: {prior_mean_strength: 1.0, prior_pseudo_counts: 40.0, regularization: 1.0e-6}
 sampling:
   scheme: epsilon_greedy         # epsilon_greedy (section II.C) | controller (N controller samples)
