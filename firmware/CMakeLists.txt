@@ -62,6 +62,7 @@ if(GPSPLACE_ARM_GCC)
       ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_replay.elf
       ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_bench.elf
       ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_hil.elf
+      ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_hil_poll.elf
   )
 else()
   set(GPSPLACE_FIRMWARE_FOUND OFF CACHE INTERNAL "arm-none-eabi toolchain found")

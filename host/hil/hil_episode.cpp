@@ -171,7 +171,7 @@ HilReport run_hil_episode(const sim::PlantConfig& plant_config, const sim::TaskC
                                          runtime_blob);
   } else {
     process = RuntimeProcess::start_qemu(options.qemu_path,
-                                         options.image_path.empty() ? default_hil_image_path() : options.image_path,
+                                         options.image_path.empty() ? default_hil_image_path(options.icount) : options.image_path,
                                          runtime_blob, options.icount, options.start_timeout_s);
   }
   Session session(process.get(), &report);

@@ -35,13 +35,15 @@ struct HilOptions {
   uint64_t seed = 1;
   bool noise = false;
   FaultPlan faults;
-  uint32_t watchdog_ms = 250;  // controller: most ms between sensor frames while running
+  // Controller: most ms between sensor frames while running. In lockstep that gap is host time
+  // (plant step, link, scheduling on a shared machine), hence generous.
+  uint32_t watchdog_ms = 500;
   uint32_t resend_ms = 100;    // harness: resend a sensor frame after this long without a reply
   int max_attempts = 50;       // transmissions of one sensor frame before giving up
   bool icount = false;         // qemu: -icount shift=0 (1 instruction per virtual ns)
   std::string fw_host_path;    // "" = default_fw_host_path()
   std::string qemu_path;       // "" = qemu-system-arm from PATH
-  std::string image_path;      // "" = default_hil_image_path()
+  std::string image_path;      // "" = default_hil_image_path(icount)
   double start_timeout_s = 20.0;  // runtime start and hello
   // After the episode: this many further sensor-frame → setpoint round trips, one at a time,
   // to measure the link (the loop is done or disarmed then, so the controller answers with its

@@ -92,9 +92,9 @@ std::string default_fw_host_path() {
   return GPSPLACE_FW_HOST_PATH;
 }
 
-std::string default_hil_image_path() {
+std::string default_hil_image_path(bool icount) {
   if (const char* env = std::getenv("GPSPLACE_HIL_IMAGE"); env != nullptr && *env != '\0') return env;
-  return host::default_firmware_image_dir() + "/gpsplace_hil.elf";
+  return host::default_firmware_image_dir() + (icount ? "/gpsplace_hil_poll.elf" : "/gpsplace_hil.elf");
 }
 
 std::unique_ptr<RuntimeProcess> RuntimeProcess::start_host(const std::string& fw_host_path,

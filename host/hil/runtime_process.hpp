@@ -58,8 +58,9 @@ class RuntimeProcess {
 // Default locations, overridable by environment variables:
 //   GPSPLACE_FW_HOST     the host runtime program (default: beside this executable, else the
 //                        build tree's bin/gpsplace_fw_host)
-//   GPSPLACE_HIL_IMAGE   the Cortex-M4F image (default: the firmware build's gpsplace_hil.elf)
+//   GPSPLACE_HIL_IMAGE   the Cortex-M4F image (default: the firmware build's gpsplace_hil.elf,
+//                        or gpsplace_hil_poll.elf for instruction counts under -icount)
 std::string default_fw_host_path();
-std::string default_hil_image_path();
+std::string default_hil_image_path(bool icount = false);
 
 }  // namespace gpsplace::hil

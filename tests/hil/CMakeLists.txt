@@ -23,7 +23,9 @@ set_tests_properties(hil.episodes PROPERTIES TIMEOUT 300)
 
 if(GPSPLACE_FIRMWARE_FOUND)
   find_program(GPSPLACE_ARM_NM arm-none-eabi-nm)
-  add_test(NAME hil.target.no_heap.gpsplace_hil
-    COMMAND ${CMAKE_COMMAND} -DNM=${GPSPLACE_ARM_NM} -DIMAGE=${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_hil.elf
-            -P ${PROJECT_SOURCE_DIR}/tests/runtime/check_no_heap.cmake)
+  foreach(image gpsplace_hil gpsplace_hil_poll)
+    add_test(NAME hil.target.no_heap.${image}
+      COMMAND ${CMAKE_COMMAND} -DNM=${GPSPLACE_ARM_NM} -DIMAGE=${GPSPLACE_FIRMWARE_IMAGE_DIR}/${image}.elf
+              -P ${PROJECT_SOURCE_DIR}/tests/runtime/check_no_heap.cmake)
+  endforeach()
 endif()

@@ -3,6 +3,7 @@
 #   gpsplace_target_tests.elf  the portable runtime test suite (tests/runtime/portable)
 #   gpsplace_bench.elf         instruction counts per TVLG step (run with -icount shift=0)
 #   gpsplace_hil.elf           the controller application on UART0 (HIL, `gpsplace hil`)
+#   gpsplace_hil_poll.elf      the same, idling by polling (instruction counts under -icount)
 set(board_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(tests_dir ${PROJECT_SOURCE_DIR}/tests/runtime)
 
@@ -34,3 +35,7 @@ target_include_directories(gpsplace_bench PRIVATE ${tests_dir})
 
 gpsplace_add_image(gpsplace_hil hil_main.cpp uart_cmsdk.cpp)
 target_link_libraries(gpsplace_hil PRIVATE gpsplace_app)
+# The same with a polling idle loop instead of WFI: for instruction counts under -icount.
+gpsplace_add_image(gpsplace_hil_poll hil_main.cpp uart_cmsdk.cpp)
+target_link_libraries(gpsplace_hil_poll PRIVATE gpsplace_app)
+target_compile_definitions(gpsplace_hil_poll PRIVATE GPSPLACE_HIL_IDLE_POLL=1)

@@ -19,6 +19,8 @@ constexpr uint32_t kStateRxFull = 1u << 1;
 constexpr uint32_t kStateRxOverrun = 1u << 3;
 constexpr uint32_t kCtrlTxEnable = 1u << 0;
 constexpr uint32_t kCtrlRxEnable = 1u << 1;
+constexpr uint32_t kCtrlRxInterruptEnable = 1u << 3;
+constexpr uint32_t kIntRx = 1u << 1;
 
 UartRegisters* uart0() { return reinterpret_cast<UartRegisters*>(kUart0Address); }
 
@@ -29,8 +31,13 @@ void uart_init() {
   u->ctrl = 0;
   u->bauddiv = kSystemClockHz / kUartBaud;  // 217 at 25 MHz
   u->state = kStateRxOverrun | (1u << 2);   // clear both overrun flags (write 1 to clear)
-  u->ctrl = kCtrlTxEnable | kCtrlRxEnable;
+  u->intstatus = kIntRx;
+  u->ctrl = kCtrlTxEnable | kCtrlRxEnable | kCtrlRxInterruptEnable;
 }
+
+bool uart_rx_ready() { return (uart0()->state & kStateRxFull) != 0; }
+
+void uart_clear_rx_interrupt() { uart0()->intstatus = kIntRx; }
 
 bool uart_try_read(uint8_t* byte) {
   UartRegisters* u = uart0();
