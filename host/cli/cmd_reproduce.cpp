@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "reproduce/cnn_experiments.hpp"
 #include "reproduce/job_pool.hpp"
 #include "reproduce/lg_experiments.hpp"
 #include "reproduce/paper_values.hpp"
@@ -67,6 +68,127 @@ std::string list_errors(const std::vector<LgRun>& runs) {
   return s;
 }
 
+std::vector<const host::CnnRun*> select_cnn(const std::vector<host::CnnRun>& runs, const std::string& config,
+                                           const std::string& sampling) {
+  std::vector<const host::CnnRun*> out;
+  for (const auto& r : runs) {
+    if (r.ok && r.config == config && r.sampling == sampling) out.push_back(&r);
+  }
+  return out;
+}
+
+Curve cnn_curve(const std::vector<const host::CnnRun*>& runs, const std::string& label) {
+  Curve c;
+  c.label = label;
+  if (runs.empty()) return c;
+  for (size_t i = 0; i < runs[0]->curve_cm.size(); ++i) {
+    std::vector<double> v;
+    for (const host::CnnRun* r : runs) {
+      if (i < r->curve_cm.size()) v.insert(v.end(), r->curve_cm[i].begin(), r->curve_cm[i].end());
+    }
+    c.x.push_back(runs[0]->samples[i]);
+    c.y.push_back(host::mean_std(v));
+  }
+  return c;
+}
+
+std::string successes(const std::vector<int>& s, size_t i, int runs) {
+  return i < s.size() ? std::to_string(s[i]) + "/" + std::to_string(runs) : "not run";
+}
+
+void write_cnn_sections(const host::ReproduceOptions& o, const std::vector<host::CnnRun>& runs,
+                        host::ReportWriter& report) {
+  const std::string fast = "peg_cnn_fast.yaml";
+  const auto eg = select_cnn(runs, fast, "epsilon_greedy");
+  if (host::experiment_selected(o, "table3") || host::experiment_selected(o, "table4") ||
+      host::experiment_selected(o, "fig3") || host::experiment_selected(o, "fig9") ||
+      host::experiment_selected(o, "table7")) {
+    report.paragraph("CNN experiments: `host/configs/peg_cnn_fast.yaml` (Table I layers on a 64×64 camera image "
+                     "instead of 200×200, for time on two cores; `peg_cnn.yaml` is the 200×200 configuration), "
+                     "trained by BADMM guided policy search at the 4 vertices of a 20 cm square, " +
+                     std::string(o.quick ? "1 seed, 2 iterations" : "3 seeds") +
+                     "; distances are the CNN policy's noise-free final distance at the training vertices.");
+  }
+  if (host::experiment_selected(o, "table3")) {
+    report.heading("Table III — placement error under different sampling methods (cm), CNN policy");
+    const auto orig = select_cnn(runs, fast, "controller");
+    std::vector<std::vector<std::string>> rows;
+    const char* labels[2] = {"Default (N controller samples)", "This paper (ε-greedy, ε = 0.95)"};
+    const std::vector<const host::CnnRun*>* sets[2] = {&orig, &eg};
+    const double* paper[2] = {host::paper::kTable3Default, host::paper::kTable3EpsilonGreedy};
+    for (int k = 0; k < 2; ++k) {
+      std::vector<std::string> row{labels[k]};
+      for (size_t m = 0; m < 4; ++m) {
+        std::vector<double> v;
+        for (const host::CnnRun* r : *sets[k]) {
+          if (m < r->final_cnn_error_cm.size()) v.push_back(r->final_cnn_error_cm[m]);
+        }
+        row.push_back(cell(host::mean_std(v)) + " (paper " + fmt(paper[k][m]) + ")");
+      }
+      rows.push_back(row);
+    }
+    report.table("table3", {"sampling", "position 1", "position 2", "position 3", "position 4"}, rows);
+  }
+  if (host::experiment_selected(o, "table4")) {
+    report.heading("Table IV — trajectories sampled by the controller and by the CNN policy");
+    std::vector<std::vector<std::string>> rows;
+    int total_c = 0, total_n = 0;
+    for (size_t i = 0; i < eg.size(); ++i) {
+      const int c = eg[i]->controller_trajectories, n = eg[i]->cnn_trajectories;
+      total_c += c;
+      total_n += n;
+      const int pc = i < 5 ? host::paper::kTable4Controller[i] : 0, pn = i < 5 ? host::paper::kTable4Cnn[i] : 0;
+      rows.push_back({"run " + std::to_string(i + 1), std::to_string(c), std::to_string(n),
+                      fmt(c + n > 0 ? 100.0 * n / (c + n) : 0.0, 1) + " %",
+                      std::to_string(pc) + " / " + std::to_string(pn) + " (" + fmt(100.0 * pn / (pc + pn), 1) + " %)"});
+    }
+    rows.push_back({"total", std::to_string(total_c), std::to_string(total_n),
+                    fmt(total_c + total_n > 0 ? 100.0 * total_n / (total_c + total_n) : 0.0, 1) + " %",
+                    "536 / 264 (33.0 %)"});
+    report.table("table4", {"run", "controller", "CNN policy", "ratio of CNN", "paper (controller / CNN)"}, rows);
+  }
+  if (host::experiment_selected(o, "fig3")) {
+    report.heading("Fig. 3 — CNN learning curves with and without FC1 (section IV.A.3 variant)");
+    const std::vector<Curve> curves{cnn_curve(select_cnn(runs, "peg_cnn_iva3.yaml", "epsilon_greedy"), "with FC1 (15)"),
+                                    cnn_curve(select_cnn(runs, "peg_cnn_nofc1.yaml", "epsilon_greedy"), "without FC1")};
+    report.figure("fig3", "CNN policy with and without FC1 (mean ± 1 std)", "distance to target (cm)", curves, 0.0, true);
+    std::vector<std::vector<std::string>> rows;
+    for (const Curve& c : curves)
+      for (size_t i = 0; i < c.x.size(); ++i) rows.push_back({c.label, fmt(c.x[i], 0), fmt(c.y[i].mean, 4), fmt(c.y[i].std, 4)});
+    report.table("fig3", {"variant", "samples", "mean_cm", "std_cm"}, rows);
+  }
+  if (host::experiment_selected(o, "fig9")) {
+    report.heading("Fig. 9 — CNN policy learning curve, UR10 peg task");
+    const std::vector<Curve> curves{cnn_curve(eg, "CNN policy (Table I)")};
+    report.figure("fig9", "CNN policy learning curve (mean ± 1 std)", "distance to target (cm)", curves, 0.0, true);
+    std::vector<std::vector<std::string>> rows;
+    for (size_t i = 0; i < curves[0].x.size(); ++i)
+      rows.push_back({fmt(curves[0].x[i], 0), fmt(curves[0].y[i].mean, 4), fmt(curves[0].y[i].std, 4)});
+    report.table("fig9", {"samples", "mean_cm", "std_cm"}, rows);
+  }
+  if (host::experiment_selected(o, "table7")) {
+    report.heading("Table VII — CNN policy at the training vertices and at 5 random interior test points");
+    const host::CnnRun* g = nullptr;
+    for (const auto& r : runs) {
+      if (r.ok && r.with_generalisation) g = &r;
+    }
+    if (g == nullptr) {
+      report.paragraph("The generalisation run did not complete (see the failures above).");
+      return;
+    }
+    std::vector<std::vector<std::string>> rows;
+    for (int m = 0; m < 4; ++m)
+      rows.push_back({"train " + std::to_string(m + 1), successes(g->train_successes_float, m, 5),
+                      successes(g->train_successes_int8, m, 5), std::to_string(host::paper::kTable7Train[m]) + "/5"});
+    for (int m = 0; m < 5; ++m)
+      rows.push_back({"test " + std::to_string(m + 1), successes(g->test_successes_float, m, 5),
+                      successes(g->test_successes_int8, m, 5), std::to_string(host::paper::kTable7Test[m]) + "/5"});
+    report.table("table7", {"position", "ours, float CNN", "ours, int8 CNN", "paper"}, rows);
+    report.paragraph("Test points: `table7_targets.txt`. Success is the task's constraint and 1 cm tolerance. "
+                     "Noise-free CNN runs are deterministic, so the 5 runs at a position agree.");
+  }
+}
+
 }  // namespace
 
 int run_reproduce(int argc, char** argv) {
@@ -76,7 +198,7 @@ int run_reproduce(int argc, char** argv) {
   o.config_dir = GPSPLACE_CONFIG_DIR;
   app.add_option("--out", o.out_dir, "output directory: report.md, <table>.csv, <figure>.png/.svg")->required();
   app.add_flag("--quick", o.quick, "reduced protocol (1 seed, 3 iterations) for CI");
-  app.add_option("--only", only, "comma-separated subset: table2,table5,table6,fig4");
+  app.add_option("--only", only, "comma-separated subset: table2,table3,table4,table5,table6,table7,fig3,fig4,fig9");
   app.add_option("--jobs", o.jobs, "training runs in parallel (processes)")->check(CLI::Range(1, 64));
   app.add_option("--configs", o.config_dir, "folder of the task configs (default: the source tree's host/configs)");
   try {
@@ -84,12 +206,12 @@ int run_reproduce(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  const std::vector<std::string> known{"table2", "table5", "table6", "fig4"};
+  const std::vector<std::string> known{"table2", "table3", "table4", "table5", "table6", "table7", "fig3", "fig4", "fig9"};
   std::stringstream ss(only);
   for (std::string item; std::getline(ss, item, ',');) {
     if (item.empty()) continue;
     if (std::find(known.begin(), known.end(), item) == known.end()) {
-      std::fprintf(stderr, "gpsplace reproduce: --only: unknown experiment '%s' (known: table2, table5, table6, fig4)\n",
+      std::fprintf(stderr, "gpsplace reproduce: --only: unknown experiment '%s' (known: table2..table7, fig3, fig4, fig9)\n",
                    item.c_str());
       return 2;
     }
@@ -103,9 +225,12 @@ int run_reproduce(int argc, char** argv) {
   }
   const auto start = std::chrono::steady_clock::now();
   std::vector<LgRun> runs = host::plan_lg_runs(o);
-  std::fprintf(stderr, "gpsplace reproduce: %zu training runs, %d at a time\n", runs.size(), o.jobs);
+  std::vector<host::CnnRun> cnn_runs = host::plan_cnn_runs(o);
+  std::fprintf(stderr, "gpsplace reproduce: %zu linear-Gaussian and %zu CNN training runs, %d at a time\n",
+               runs.size(), cnn_runs.size(), o.jobs);
   try {
     host::execute_lg_runs(o, host::self_executable(), runs);
+    host::execute_cnn_runs(o, host::self_executable(), cnn_runs);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gpsplace reproduce: %s\n", e.what());
     return 1;
@@ -125,7 +250,10 @@ int run_reproduce(int argc, char** argv) {
                    "or its Gazebo scenes (Tables V–VII, Fig. 4), so positions are numbered as in our configs and "
                    "absolute errors are comparable in kind, not in detail. Wall time: " + fmt(wall, 0) + " s with " +
                    std::to_string(o.jobs) + " parallel runs.");
-  const std::string failures = list_errors(runs);
+  std::string failures = list_errors(runs);
+  for (const host::CnnRun& r : cnn_runs) {
+    if (!r.ok) failures += "- " + r.dir + ": " + r.error + "\n";
+  }
   if (!failures.empty()) report.paragraph("Runs that failed:\n\n" + failures);
 
   if (host::experiment_selected(o, "table2")) {
@@ -198,6 +326,7 @@ int run_reproduce(int argc, char** argv) {
     }
     report.table("fig4_curves", {"task", "samples", "mean_cm", "std_cm"}, curve_rows);
   }
+  write_cnn_sections(o, cnn_runs, report);
   const std::string path = report.finish();
   std::printf("wrote %s (%.0f s)\n", path.c_str(), wall);
   return failures.empty() ? 0 : 1;
