@@ -3,6 +3,8 @@
 // with `gpsplace eval --policy cnn`; Table IV counts add up; a non-finite CNN loss stops
 // training with a message and keeps the last good blob; a CNN whose input size differs from the
 // camera is refused with a message naming both sizes.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -23,6 +25,11 @@
 
 namespace gpsplace::host {
 namespace {
+
+// ctest runs the tests of one binary as parallel processes: every path carries the process id.
+std::string unique_temp(const std::string& name) {
+  return ::testing::TempDir() + "gpsplace_" + std::to_string(::getpid()) + "_" + name;
+}
 
 struct CommandResult {
   int exit_code = -1;
@@ -71,7 +78,7 @@ std::string tiny_config(const std::string& dir, int width) {
 class CnnTrainingRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = ::testing::TempDir() + "gpsplace_cnn_run";
+    dir_ = unique_temp("gpsplace_cnn_run");
     std::filesystem::remove_all(dir_);
     config_ = tiny_config(dir_, 16);
     train_ = run(std::string(GPSPLACE_CLI) + " train --config " + config_ + " --out " + dir_ + "/run");
@@ -151,7 +158,7 @@ TEST_F(CnnTrainingRun, CameraThatDisagreesWithTheNetworkIsAClearError) {
 }
 
 TEST(CnnTraining, NonFiniteLossStopsWithAMessageAndKeepsTheLastGoodBlob) {
-  const std::string dir = ::testing::TempDir() + "gpsplace_cnn_nan";
+  const std::string dir = unique_temp("gpsplace_cnn_nan");
   CnnTrainConfig config = load_cnn_train_config(tiny_config(dir, 16));
   config.base.iterations = 2;
   config.cnn.learning_rate = 1e30;  // the first Adam step makes the weights ~1e30, the next loss Inf
@@ -172,7 +179,7 @@ TEST(CnnTraining, NonFiniteLossStopsWithAMessageAndKeepsTheLastGoodBlob) {
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
-  const std::string dir = ::testing::TempDir() + "gpsplace_cnn_cfg";
+  const std::string dir = unique_temp("gpsplace_cnn_cfg");
   std::string text = read_text(tiny_config(dir, 16));
   const std::string path = dir + "/bad.yaml";
   std::ofstream(path) << text << "  bogus: 1\n";  // appended to the last section, sampling

@@ -1,6 +1,8 @@
 // A short training run end to end: samples through the runtime, dynamics, cost, KL step; the
 // result is bit-identical for a seed whatever the thread count; dumps load in numpy with the
 // documented shapes; the CLI writes the run directory and eval reports JSON.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -19,6 +21,11 @@
 
 namespace gpsplace::host {
 namespace {
+
+// ctest runs the tests of one binary as parallel processes: every path carries the process id.
+std::string unique_temp(const std::string& name) {
+  return ::testing::TempDir() + "gpsplace_" + std::to_string(::getpid()) + "_" + name;
+}
 
 TrainConfig short_peg_config(int threads) {
   TrainConfig c = default_train_config("peg");
@@ -46,7 +53,7 @@ TEST(TrainingRun, DeterministicAcrossThreadCounts) {
 
 TEST(TrainingRun, DumpsLoadInNumpyWithDocumentedShapes) {
   if (std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") != 0) GTEST_SKIP() << "no numpy";
-  const std::string dir = ::testing::TempDir() + "gpsplace_dump";
+  const std::string dir = unique_temp("gpsplace_dump");
   std::filesystem::remove_all(dir);
   TrainConfig c = short_peg_config(2);
   c.iterations = 1;
@@ -75,7 +82,7 @@ TEST(TrainingRun, DumpsLoadInNumpyWithDocumentedShapes) {
 }
 
 std::string run_cli(const std::string& args, int* exit_code) {
-  const std::string out_path = ::testing::TempDir() + "cli_out.txt";
+  const std::string out_path = unique_temp("cli_out.txt");
   const std::string cmd = std::string(GPSPLACE_CLI) + " " + args + " >" + out_path + " 2>&1";
   const int rc = std::system(cmd.c_str());
   *exit_code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -86,7 +93,7 @@ std::string run_cli(const std::string& args, int* exit_code) {
 }
 
 TEST(TrainingRun, CliTrainThenEval) {
-  const std::string dir = ::testing::TempDir() + "gpsplace_cli_run";
+  const std::string dir = unique_temp("gpsplace_cli_run");
   std::filesystem::remove_all(dir);
   int rc = 0;
   const std::string config = std::string(GPSPLACE_SOURCE_DIR) + "/host/configs/peg.yaml";
@@ -123,11 +130,11 @@ TEST(TrainingRun, CliBadInputExitsTwo) {
   out = run_cli("eval --blob /dev/null --task drawer", &rc);
   EXPECT_EQ(rc, 2);
   EXPECT_NE(out.find("drawer"), std::string::npos) << out;
-  out = run_cli("train --config /nonexistent.yaml --out " + ::testing::TempDir() + "x", &rc);
+  out = run_cli("train --config /nonexistent.yaml --out " + unique_temp("x"), &rc);
   EXPECT_EQ(rc, 2);
   EXPECT_NE(out.find("/nonexistent.yaml"), std::string::npos) << out;
   // A file that is not a blob names the loader's status.
-  const std::string junk = ::testing::TempDir() + "junk.blob";
+  const std::string junk = unique_temp("junk.blob");
   std::ofstream(junk) << "this is not a parameter blob, just text long enough for a header....";
   out = run_cli("eval --blob " + junk + " --task peg", &rc);
   EXPECT_EQ(rc, 2);
