@@ -60,7 +60,7 @@ struct ControllerApp {
   uint64_t work_pending;  // counts since the previous control tick
   uint64_t work_total;    // counts of completed control ticks
   uint32_t work_max;
-  bool tick_completed;    // set when a new setpoint was queued, cleared by app_account_work
+  bool tick_completed;    // set when a fresh setpoint was queued, cleared by app_account_work
   bool work_discard;      // set by arming: the current call's work belongs to no tick
 
   uint8_t output[kAppOutputCapacity];

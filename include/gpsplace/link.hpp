@@ -186,7 +186,7 @@ struct LinkCounters {
   uint32_t timeouts;           // watchdog expiries while running
   uint32_t faults;             // entries into the fault state (timeouts included)
   uint32_t setpoints_sent;
-  uint32_t control_ticks;      // sensor frames that produced a new setpoint
+  uint32_t control_ticks;      // sensor frames that produced a fresh setpoint
 };
 constexpr uint32_t kLinkCounterCount = 12;
 
@@ -241,7 +241,7 @@ struct LinkDecoder {
   uint32_t fill;           // bytes held
   uint32_t scanned;        // leading bytes of `buffer` already checked
   uint32_t consume_next;   // bytes of the frame delivered last, dropped on the next call
-  bool resyncing;          // skipping after garbage or a rejection: no new kBadSync event
+  bool resyncing;          // skipping after garbage or a rejection: no further kBadSync event
   LinkDecoderStats stats;
 };
 
