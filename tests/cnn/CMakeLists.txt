@@ -49,3 +49,22 @@ if(benchmark_FOUND)
   target_link_libraries(bench_cnn PRIVATE gpsplace_cnn benchmark::benchmark)
   target_compile_options(bench_cnn PRIVATE -Wall -Wextra)
 endif()
+
+# The same golden test on the Cortex-M4F under QEMU (image gpsplace_cnn_golden.elf, built by the
+# firmware external project from the vectors generated above).
+if(GPSPLACE_FIRMWARE_FOUND AND TARGET gpsplace_firmware)
+  add_dependencies(gpsplace_firmware cnn_golden_vectors)
+  find_program(GPSPLACE_QEMU_SYSTEM_ARM qemu-system-arm)
+  if(GPSPLACE_QEMU_SYSTEM_ARM)
+    add_test(NAME cnn.target.golden
+      COMMAND ${GPSPLACE_QEMU_SYSTEM_ARM} -machine mps2-an386 -nographic -monitor none -serial none
+              -semihosting-config enable=on,target=native
+              -kernel ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_cnn_golden.elf)
+    set_tests_properties(cnn.target.golden PROPERTIES TIMEOUT 300
+      PASS_REGULAR_EXPRESSION "CNN GOLDEN PASSED" FAIL_REGULAR_EXPRESSION "CNN GOLDEN FAILED")
+  endif()
+  find_program(GPSPLACE_ARM_NM arm-none-eabi-nm)
+  add_test(NAME cnn.target.no_heap
+    COMMAND ${CMAKE_COMMAND} -DNM=${GPSPLACE_ARM_NM} -DIMAGE=${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_cnn_golden.elf
+            -P ${PROJECT_SOURCE_DIR}/tests/runtime/check_no_heap.cmake)
+endif()
