@@ -66,6 +66,7 @@ if(GPSPLACE_ARM_GCC)
       ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_hil.elf
       ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_hil_poll.elf
       ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_cnn_golden.elf
+      ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_cnn_bench.elf
   )
 else()
   set(GPSPLACE_FIRMWARE_FOUND OFF CACHE INTERNAL "arm-none-eabi toolchain found")

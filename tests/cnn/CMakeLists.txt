@@ -64,7 +64,9 @@ if(GPSPLACE_FIRMWARE_FOUND AND TARGET gpsplace_firmware)
       PASS_REGULAR_EXPRESSION "CNN GOLDEN PASSED" FAIL_REGULAR_EXPRESSION "CNN GOLDEN FAILED")
   endif()
   find_program(GPSPLACE_ARM_NM arm-none-eabi-nm)
-  add_test(NAME cnn.target.no_heap
-    COMMAND ${CMAKE_COMMAND} -DNM=${GPSPLACE_ARM_NM} -DIMAGE=${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_cnn_golden.elf
-            -P ${PROJECT_SOURCE_DIR}/tests/runtime/check_no_heap.cmake)
+  foreach(image gpsplace_cnn_golden gpsplace_cnn_bench)
+    add_test(NAME cnn.target.no_heap.${image}
+      COMMAND ${CMAKE_COMMAND} -DNM=${GPSPLACE_ARM_NM} -DIMAGE=${GPSPLACE_FIRMWARE_IMAGE_DIR}/${image}.elf
+              -P ${PROJECT_SOURCE_DIR}/tests/runtime/check_no_heap.cmake)
+  endforeach()
 endif()

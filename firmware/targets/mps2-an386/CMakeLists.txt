@@ -47,4 +47,7 @@ if(GPSPLACE_CNN_GOLDEN_DIR AND EXISTS ${GPSPLACE_CNN_GOLDEN_DIR}/cnn_golden_vect
     ${PROJECT_SOURCE_DIR}/tests/cnn/target/cnn_golden_check.cpp)
   target_include_directories(gpsplace_cnn_golden PRIVATE ${PROJECT_SOURCE_DIR}/tests/cnn/target
     ${GPSPLACE_CNN_GOLDEN_DIR})
+  # Instructions per CNN inference and per multiply-accumulate (run with -icount shift=0).
+  gpsplace_add_image(gpsplace_cnn_bench cnn_bench_main.cpp)
+  target_include_directories(gpsplace_cnn_bench PRIVATE ${GPSPLACE_CNN_GOLDEN_DIR})
 endif()
