@@ -13,6 +13,7 @@
 
 #include "blob/blob_writer.hpp"
 #include "commands.hpp"
+#include "input_errors.hpp"
 #include "config/yaml_section.hpp"
 #include "sim/errors.hpp"
 #include "train/cnn_evaluate.hpp"
@@ -54,7 +55,7 @@ int run_eval(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  try {
+  return run_reporting_errors("eval", 2, [&]() -> int {
     host::TrainConfig config =
         config_path.empty() ? host::default_train_config(task) : host::load_train_config(config_path);
     host::ValidatedBlob blob;
@@ -113,19 +114,7 @@ int run_eval(int argc, char** argv) {
     options.seed = seed;
     const host::EvalReport report = host::evaluate_tvlg(blob.view, config.plant, config.task, options);
     return print_report(report, json, trace_path);
-  } catch (const sim::ModelError& e) {
-    std::fprintf(stderr, "gpsplace eval: %s\n", e.what());
-    return 2;
-  } catch (const sim::ConfigError& e) {
-    std::fprintf(stderr, "gpsplace eval: %s\n", e.what());
-    return 2;
-  } catch (const host::ConfigError& e) {
-    std::fprintf(stderr, "gpsplace eval: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "gpsplace eval: %s\n", e.what());
-    return 2;
-  }
+  });
 }
 
 namespace {

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "input_errors.hpp"
 #include "config/yaml_section.hpp"
 #include "sim/errors.hpp"
 #include "train/badmm_trainer.hpp"
@@ -126,7 +127,7 @@ int run_train(int argc, char** argv) {
   if (*seed_opt) config.seed = seed;
   if (*itr_opt) config.iterations = iterations;
 
-  try {
+  return run_reporting_errors("train", 1, [&]() -> int {
     if (config.policy == "cnn") {
       if (!dump_dir.empty()) {
         std::fprintf(stderr, "gpsplace train: --dump is for policy: lg configs only\n");
@@ -182,19 +183,7 @@ int run_train(int argc, char** argv) {
       return 130;
     }
     return 0;
-  } catch (const sim::ModelError& e) {
-    std::fprintf(stderr, "gpsplace train: %s\n", e.what());
-    return 2;
-  } catch (const sim::ConfigError& e) {
-    std::fprintf(stderr, "gpsplace train: %s\n", e.what());
-    return 2;
-  } catch (const host::ConfigError& e) {
-    std::fprintf(stderr, "gpsplace train: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "gpsplace train: %s\n", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace gpsplace::cli
