@@ -42,22 +42,28 @@ MeanStd final_error(const std::vector<const LgRun*>& runs, size_t m) {
 
 std::string cell(const MeanStd& s) { return s.count == 0 ? "n/a" : fmt(s.mean) + " ± " + fmt(s.std); }
 
-// Learning curve of a task: at each iteration the noise-free final distance, averaged over
-// conditions and runs (mean ± std over all run×condition values).
-Curve learning_curve(const std::vector<const LgRun*>& runs, const std::string& label) {
+// Learning curve over runs: at each iteration the noise-free final distance, averaged over
+// conditions and runs (mean ± std over all run×condition values). `curve` and `samples` name the
+// run type's per-iteration distances and sample counts.
+template <typename Run>
+Curve curve_over_runs(const std::vector<const Run*>& runs, const std::string& label,
+                      std::vector<std::vector<double>> Run::*curve, std::vector<int> Run::*samples) {
   Curve c;
   c.label = label;
   if (runs.empty()) return c;
-  const size_t points = runs[0]->eval_curve_cm.size();
-  for (size_t i = 0; i < points; ++i) {
+  for (size_t i = 0; i < (runs[0]->*curve).size(); ++i) {
     std::vector<double> v;
-    for (const LgRun* r : runs) {
-      if (i < r->eval_curve_cm.size()) v.insert(v.end(), r->eval_curve_cm[i].begin(), r->eval_curve_cm[i].end());
+    for (const Run* r : runs) {
+      if (i < (r->*curve).size()) v.insert(v.end(), (r->*curve)[i].begin(), (r->*curve)[i].end());
     }
-    c.x.push_back(runs[0]->samples_per_iteration[i]);
+    c.x.push_back((runs[0]->*samples)[i]);
     c.y.push_back(host::mean_std(v));
   }
   return c;
+}
+
+Curve learning_curve(const std::vector<const LgRun*>& runs, const std::string& label) {
+  return curve_over_runs(runs, label, &LgRun::eval_curve_cm, &LgRun::samples_per_iteration);
 }
 
 std::string list_errors(const std::vector<LgRun>& runs) {
@@ -78,18 +84,7 @@ std::vector<const host::CnnRun*> select_cnn(const std::vector<host::CnnRun>& run
 }
 
 Curve cnn_curve(const std::vector<const host::CnnRun*>& runs, const std::string& label) {
-  Curve c;
-  c.label = label;
-  if (runs.empty()) return c;
-  for (size_t i = 0; i < runs[0]->curve_cm.size(); ++i) {
-    std::vector<double> v;
-    for (const host::CnnRun* r : runs) {
-      if (i < r->curve_cm.size()) v.insert(v.end(), r->curve_cm[i].begin(), r->curve_cm[i].end());
-    }
-    c.x.push_back(runs[0]->samples[i]);
-    c.y.push_back(host::mean_std(v));
-  }
-  return c;
+  return curve_over_runs(runs, label, &host::CnnRun::curve_cm, &host::CnnRun::samples);
 }
 
 std::string successes(const std::vector<int>& s, size_t i, int runs) {
