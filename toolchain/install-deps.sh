@@ -11,6 +11,10 @@ packages=(
   qemu-system-arm
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libpng-dev
   libtorch-dev
+  # An optimised BLAS for libtorch's fully connected layers: without it Debian resolves
+  # libblas.so.3 to the reference BLAS, and FC1's matrix products dominate a CNN policy step.
+  # The serial build keeps one thread per process (reproduce runs one process per core).
+  libopenblas0-serial
   gnuplot-nox
   clang libclang-rt-14-dev
   python3 python3-numpy

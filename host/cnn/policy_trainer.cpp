@@ -1,6 +1,8 @@
 // Supervised CNN policy training, eq. 11 (policy_trainer.hpp).
 #include "cnn/policy_trainer.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -72,8 +74,25 @@ bool all_finite(TorchPolicyModule& module) {
 
 }  // namespace
 
+// libtorch allocates every step's activations and gradients afresh (MB-sized blocks: conv1's
+// output alone is batch × 12 × 62 × 62 floats at 64×64 pixels). glibc serves blocks above its
+// mmap threshold (128 KiB at start, raised only as mapped blocks are freed) with fresh mappings
+// and unmaps them on free, so each Adam step page-faults its tensors in again: measured with
+// `perf record`, a quarter of the first policy step's time was page faults. Raising the
+// threshold and the trim threshold keeps freed blocks in the heap for the next step. glibc
+// process setting, applied once; it changes speed and memory reuse, never results.
+static void keep_training_blocks_in_the_heap() {
+  static const bool applied = [] {
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    return true;
+  }();
+  (void)applied;
+}
+
 PolicyTrainer::PolicyTrainer(CnnPolicyNet* net, const PolicyTrainerConfig& config)
     : net_(net), config_(config), rng_(config.seed) {
+  keep_training_blocks_in_the_heap();
   optimiser_ = std::make_unique<Optimiser>(net_->impl().module, config_.learning_rate);
 }
 
@@ -121,6 +140,17 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set) {
     if (it == 0) report.first_loss = value;
     report.last_loss = value;
     ++report.iterations;
+  }
+  if (report.status == PolicyTrainStatus::kOk) {
+    const std::vector<float> mean = net_->forward(set.images.data(), set.joint_info.data(), set.count);
+    double err2 = 0.0, tgt2 = 0.0;
+    for (size_t i = 0; i < mean.size(); ++i) {
+      const double d = static_cast<double>(set.target_action[i]) - mean[i];
+      err2 += d * d;
+      tgt2 += static_cast<double>(set.target_action[i]) * set.target_action[i];
+    }
+    report.action_rms_error = std::sqrt(err2 / static_cast<double>(mean.size()));
+    report.target_rms = std::sqrt(tgt2 / static_cast<double>(mean.size()));
   }
   if (report.status != PolicyTrainStatus::kOk) {
     net_->set_weights(before);

@@ -47,6 +47,11 @@ struct PolicyTrainReport {
   size_t iterations = 0;     // Adam steps taken (and kept)
   double first_loss = 0.0;   // minibatch loss of the first step
   double last_loss = 0.0;    // minibatch loss of the last step
+  // After the last step, over the whole set, without the precision weighting (rad): the RMS of
+  // mu_p - mu_pi(o) over every sample and action component, and the RMS of mu_p itself. Their
+  // ratio says how much of the controllers' behaviour the network reproduces.
+  double action_rms_error = 0.0;
+  double target_rms = 0.0;
 };
 
 class PolicyTrainer {

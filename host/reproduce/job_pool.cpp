@@ -21,6 +21,21 @@ std::string self_executable() {
 
 namespace {
 
+// The children's environment: ours, with OMP_NUM_THREADS=1 unless the user set it. Each job is
+// one process on one core (--jobs N runs N of them); libgomp otherwise starts a thread per core
+// in every child, and their spinning competes with the other jobs (measured: a CNN policy step
+// took 7.3 s with the default, 5.1 s with one thread, on 2 cores with two jobs running).
+std::vector<std::string> child_environment() {
+  std::vector<std::string> env;
+  bool has_omp = false;
+  for (char** e = environ; *e != nullptr; ++e) {
+    env.emplace_back(*e);
+    has_omp = has_omp || env.back().rfind("OMP_NUM_THREADS=", 0) == 0;
+  }
+  if (!has_omp) env.emplace_back("OMP_NUM_THREADS=1");
+  return env;
+}
+
 pid_t spawn(const std::string& program, const ChildJob& job) {
   std::vector<std::string> argv_storage{program};
   argv_storage.insert(argv_storage.end(), job.args.begin(), job.args.end());
@@ -33,8 +48,12 @@ pid_t spawn(const std::string& program, const ChildJob& job) {
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  std::vector<std::string> env_storage = child_environment();
+  std::vector<char*> envp;
+  for (auto& e : env_storage) envp.push_back(e.data());
+  envp.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw std::runtime_error("cannot start " + program);
   return pid;

@@ -46,4 +46,12 @@ Eigen::VectorXd badmm_policy_target(const Eigen::VectorXd& controller_mean, cons
   return controller_mean + llt.solve(lambda);
 }
 
+Eigen::VectorXd executable_policy_target(const Eigen::VectorXd& controller_mean, const Eigen::MatrixXd& precision,
+                                         const Eigen::VectorXd& lambda, double policy_weight,
+                                         const Eigen::VectorXd& max_increment) {
+  return badmm_policy_target(controller_mean, precision, lambda, policy_weight)
+      .cwiseMax(-max_increment)
+      .cwiseMin(max_increment);
+}
+
 }  // namespace gpsplace::host

@@ -54,4 +54,12 @@ void update_policy_weights(const Eigen::VectorXd& kl_per_step, int iteration, in
 Eigen::VectorXd badmm_policy_target(const Eigen::VectorXd& controller_mean, const Eigen::MatrixXd& precision,
                                     const Eigen::VectorXd& lambda, double policy_weight);
 
+// badmm_policy_target clamped per joint to ±max_increment (rad per step), the most the runtime
+// executes (the blob's safety section): where the controller extrapolates far from its
+// trajectory — at a stray CNN sample — its mean asks for increments that never happen, and the
+// network should imitate the executed action instead of spending its capacity on those.
+Eigen::VectorXd executable_policy_target(const Eigen::VectorXd& controller_mean, const Eigen::MatrixXd& precision,
+                                         const Eigen::VectorXd& lambda, double policy_weight,
+                                         const Eigen::VectorXd& max_increment);
+
 }  // namespace gpsplace::host

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -56,6 +57,9 @@ struct ConditionLearner {
   BadmmPolicyTerms terms;
   // This iteration.
   std::vector<KeptSample> samples;
+  // The kept samples of the last cnn.replay_iterations rounds, newest last (this round's
+  // included once the round is sampled): the policy step's states for this condition.
+  std::deque<std::vector<KeptSample>> replay;
   gps::LinearGaussianDynamics dynamics;
   gps::QuadraticCost cost_now;
   gps::LinearGaussianPolicy sampled_policy;  // the controller that was sampled (trust region centre)
@@ -254,6 +258,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         }
       }
       L.sampled_policy = L.policy;
+      L.replay.push_back(L.samples);
+      while (static_cast<int>(L.replay.size()) > config.cnn.replay_iterations) L.replay.pop_front();
     };
     auto parallel = [&](const std::function<void(int)>& body) {
       std::vector<std::thread> pool;
@@ -302,25 +308,44 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       // ---- (b) policy step on every condition's samples.
       const auto tp = Clock::now();
       cnn::PolicyTrainingSet set;
-      std::vector<float> all_precisions;
-      for (int m = 0; m < M; ++m) {
-        const ConditionLearner& L = learners[m];
-        for (const KeptSample& k : L.samples) {
+      // Quu of every sample as the controllers have it (before precision_weighting): the policy
+      // covariance of the policy step is their mean's inverse.
+      std::vector<float> controller_precisions;
+      // This round's samples of every condition first (the dual step (c) reads them by offset),
+      // then the older rounds of the replay window.
+      auto precision_scale = [&](const ConditionLearner& L, int t) {
+        switch (config.cnn.precision_weighting) {
+          case PrecisionWeighting::kController: return 1.0;
+          case PrecisionWeighting::kTaskCurvature: return L.eta + L.terms.policy_weight(t);
+          case PrecisionWeighting::kUnitTrace: return static_cast<double>(dU) / L.precision[t].trace();
+        }
+        return 1.0;
+      };
+      auto add_samples = [&](const ConditionLearner& L, const std::vector<KeptSample>& samples) {
+        for (const KeptSample& k : samples) {
           for (int t = 0; t < T; ++t) {
             const Eigen::VectorXd x = k.rollout.X.row(t).transpose();
             const Eigen::VectorXd mu = L.policy.K[t] * x + L.policy.k[t];
-            const Eigen::VectorXd target =
-                badmm_policy_target(mu, L.precision[t], L.terms.lambda_mean[t], L.terms.policy_weight(t));
+            const Eigen::VectorXd target = executable_policy_target(
+                mu, L.precision[t], L.terms.lambda_mean[t], L.terms.policy_weight(t), info.max_increment);
             set.images.insert(set.images.end(), k.observations.images.begin() + t * image_bytes,
                               k.observations.images.begin() + (t + 1) * image_bytes);
             set.joint_info.insert(set.joint_info.end(), k.observations.joint_info.begin() + t * J,
                                   k.observations.joint_info.begin() + (t + 1) * J);
             for (int i = 0; i < dU; ++i) set.target_action.push_back(static_cast<float>(target(i)));
             for (int i = 0; i < dU; ++i)
-              for (int j = 0; j < dU; ++j) set.precision.push_back(static_cast<float>(L.precision[t](i, j)));
+              for (int j = 0; j < dU; ++j) {
+                set.precision.push_back(static_cast<float>(precision_scale(L, t) * L.precision[t](i, j)));
+                controller_precisions.push_back(static_cast<float>(L.precision[t](i, j)));
+              }
             ++set.count;
           }
         }
+      };
+      for (int m = 0; m < M; ++m) add_samples(learners[m], learners[m].samples);
+      for (int m = 0; m < M; ++m) {
+        const ConditionLearner& L = learners[m];
+        for (size_t r = 0; r + 1 < L.replay.size(); ++r) add_samples(L, L.replay[r]);
       }
       if (itr == 0 && inner == 0) {
         net.set_normalisation(cnn::fit_observation_normalisation(arch, set.images.data(), set.joint_info.data(),
@@ -336,8 +361,11 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       }
       if (inner == 0) stats.policy_loss_first = report.first_loss;
       stats.policy_loss_last = report.last_loss;
+      stats.policy_action_rms = report.action_rms_error;
+      stats.policy_target_rms = report.target_rms;
+      stats.policy_set_size = static_cast<int>(set.count);
       Eigen::MatrixXd covariance;
-      if (cnn::policy_covariance_from_precisions(set.precision.data(), set.count, dU, &covariance)) {
+      if (cnn::policy_covariance_from_precisions(controller_precisions.data(), set.count, dU, &covariance)) {
         policy_covariance = covariance;
       }
       // ---- (c) dual step: the CNN's means on the samples, its linearisation, multipliers, weights.

@@ -45,6 +45,10 @@ struct CnnIterationStats {
   int trajectories_after = 0;
   MethodCounts counts;          // this iteration, all conditions
   double policy_loss_first = 0.0, policy_loss_last = 0.0;  // eq. 11 minibatch losses
+  // After the last policy step, on its whole training set (rad, unweighted): RMS of the
+  // controllers' mean action minus the network's, and RMS of the controllers' mean action.
+  double policy_action_rms = 0.0, policy_target_rms = 0.0;
+  int policy_set_size = 0;      // time steps in the policy step's training set
   double seconds_sampling = 0.0, seconds_dynamics = 0.0, seconds_traj_opt = 0.0, seconds_policy = 0.0;
   double wall_seconds = 0.0;
   std::vector<CnnConditionIterationStats> conditions;

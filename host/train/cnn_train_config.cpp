@@ -47,6 +47,17 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     cnn.fail("image_normalisation", "global or per_channel, got '" + norm + "'");
   }
   c.cnn.calibration_samples = cnn.integer("calibration_samples", c.cnn.calibration_samples, 1, 100000);
+  c.cnn.replay_iterations = cnn.integer("replay_iterations", c.cnn.replay_iterations, 1, 1000);
+  const std::string weighting = cnn.text("precision_weighting", "controller");
+  if (weighting == "controller") {
+    c.cnn.precision_weighting = PrecisionWeighting::kController;
+  } else if (weighting == "task_curvature") {
+    c.cnn.precision_weighting = PrecisionWeighting::kTaskCurvature;
+  } else if (weighting == "unit_trace") {
+    c.cnn.precision_weighting = PrecisionWeighting::kUnitTrace;
+  } else {
+    cnn.fail("precision_weighting", "controller, task_curvature or unit_trace, got '" + weighting + "'");
+  }
   cnn.reject_unknown_keys();
   if (a.image_width < 4 || a.image_height < 4 || (a.pool_after_conv2 && (a.image_width < 4 || a.image_height < 4))) {
     throw ConfigError(path + ": key 'plant.camera': the CNN needs images of at least 4x4 pixels");

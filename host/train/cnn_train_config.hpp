@@ -8,7 +8,9 @@
 //            the input size is the camera's (plant.camera.width/height). Training (eq. 11):
 //            learning_rate (Adam), weight_decay (λ = 0.005), batch_size, train_steps (Adam
 //            steps per policy step), seed, image_normalisation (global | per_channel),
-//            calibration_samples (observations for the int8 post-training quantisation).
+//            calibration_samples (observations for the int8 post-training quantisation),
+//            replay_iterations (how many sampling rounds' states the policy step trains on),
+//            precision_weighting (controller | task_curvature | unit_trace).
 // badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
 //            initial_weight, max_weight (badmm_dual.hpp), linearisation {prior_mean_strength,
 //            prior_pseudo_counts, regularization} (badmm_policy_linearisation.hpp).
@@ -25,6 +27,14 @@
 
 namespace gpsplace::host {
 
+// How the policy step weights each time step's action error (eq. 11's Quu).
+enum class PrecisionWeighting {
+  kController,     // Quu of the controller as optimised: the task cost scaled by 1/(η + ν_t)
+  kTaskCurvature,  // (η + ν_t)·Quu: the task cost's curvature, comparable across conditions and
+                   // iterations (η spans 0.005–400 between conditions of one run)
+  kUnitTrace,      // dU·Quu/tr(Quu): every time step counts the same, Quu keeps the directions
+};
+
 struct CnnTrainingSettings {
   cnn::CnnArchitecture architecture;  // image size set from the camera
   double learning_rate = 1e-3;
@@ -34,6 +44,13 @@ struct CnnTrainingSettings {
   uint64_t seed = 1;
   cnn::ImageNormalisation image_normalisation = cnn::ImageNormalisation::kPerChannel;
   int calibration_samples = 200;      // observations for int8 calibration
+  // The policy step trains on the kept samples of the last `replay_iterations` sampling rounds
+  // of each condition (1 = this round only, the public GPS code). Older states are relabelled
+  // with the current controller's mean action and precision at that time step, so every target
+  // is what the controller now does there; more rounds give the network the neighbourhood of
+  // the trajectories it will visit, not just 4 samples a condition.
+  int replay_iterations = 1;
+  PrecisionWeighting precision_weighting = PrecisionWeighting::kController;
 };
 
 struct BadmmSettings {

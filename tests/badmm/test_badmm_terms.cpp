@@ -212,6 +212,25 @@ TEST(BadmmDual, PolicyTargetMinimisesThePolicysLagrangian) {
   EXPECT_EQ(badmm_policy_target(mu, Q, lambda, 0.0), mu);
 }
 
+TEST(BadmmPolicyTarget, ExecutableTargetIsClampedPerJointToTheIncrementLimit) {
+  Eigen::VectorXd mu(3);
+  mu << 0.5, -0.02, -3.0;  // rad per step: joints 0 and 2 beyond the limit, joint 1 inside
+  const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(3, 3) * 100.0;
+  const Eigen::VectorXd lambda = Eigen::VectorXd::Zero(3);
+  Eigen::VectorXd limit(3);
+  limit << 0.1, 0.1, 0.05;
+  const Eigen::VectorXd target = executable_policy_target(mu, Q, lambda, 1e-3, limit);
+  EXPECT_DOUBLE_EQ(target(0), 0.1);
+  EXPECT_DOUBLE_EQ(target(1), -0.02);
+  EXPECT_DOUBLE_EQ(target(2), -0.05);
+  // Inside the limits it is the BADMM target itself, multipliers included.
+  Eigen::VectorXd small(3);
+  small << 0.01, -0.02, 0.0;
+  Eigen::VectorXd lam(3);
+  lam << 1e-3, 0.0, -1e-3;
+  EXPECT_TRUE(executable_policy_target(small, Q, lam, 1.0, limit).isApprox(badmm_policy_target(small, Q, lam, 1.0)));
+}
+
 TEST(PolicyLinearisation, RecoversAnExactlyLinearPolicy) {
   std::mt19937_64 rng(17);
   const int N = 60, T = 4;

@@ -178,6 +178,55 @@ TEST(CnnTraining, NonFiniteLossStopsWithAMessageAndKeepsTheLastGoodBlob) {
   EXPECT_TRUE(good.empty());
 }
 
+// replay_iterations: 2 — the policy step trains on this round's and the previous round's kept
+// samples: 4 conditions × (N − 1 = 2) × T = 20 steps = 160 time steps a round.
+TEST(CnnTraining, ReplayWindowSetsThePolicyStepsTrainingSet) {
+  const std::string dir = unique_temp("gpsplace_cnn_replay");
+  CnnTrainConfig config = load_cnn_train_config(tiny_config(dir, 16));
+  config.base.iterations = 3;
+  config.cnn.train_steps = 5;
+  config.cnn.replay_iterations = 2;
+  const CnnTrainResult result = train_cnn_badmm(config, {});
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  ASSERT_EQ(result.history.size(), 3u);
+  EXPECT_EQ(result.history[0].policy_set_size, 160);
+  EXPECT_EQ(result.history[1].policy_set_size, 320);
+  EXPECT_EQ(result.history[2].policy_set_size, 320);
+  for (const CnnIterationStats& s : result.history) {
+    EXPECT_GT(s.policy_target_rms, 0.0);
+    EXPECT_LE(s.policy_target_rms, config.base.max_increment);  // targets are clamped to the limit
+    EXPECT_TRUE(std::isfinite(s.policy_action_rms));
+  }
+}
+
+TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
+  const std::string dir = unique_temp("gpsplace_cnn_keys");
+  const std::string text = read_text(tiny_config(dir, 16));
+  auto with_cnn_key = [&](const std::string& line) {
+    std::string t = text;
+    const size_t at = t.find("  calibration_samples:");
+    t.insert(at, line + "\n");
+    const std::string path = dir + "/k.yaml";
+    std::ofstream(path) << t;
+    return path;
+  };
+  const CnnTrainConfig ok =
+      load_cnn_train_config(with_cnn_key("  replay_iterations: 3\n  precision_weighting: task_curvature"));
+  EXPECT_EQ(ok.cnn.replay_iterations, 3);
+  EXPECT_EQ(ok.cnn.precision_weighting, PrecisionWeighting::kTaskCurvature);
+  EXPECT_EQ(load_cnn_train_config(with_cnn_key("  precision_weighting: unit_trace")).cnn.precision_weighting,
+            PrecisionWeighting::kUnitTrace);
+  for (const char* bad : {"  replay_iterations: 0", "  precision_weighting: median"}) {
+    try {
+      load_cnn_train_config(with_cnn_key(bad));
+      FAIL() << "accepted " << bad;
+    } catch (const ConfigError& e) {
+      const std::string key = std::string(bad).substr(2, std::string(bad).find(':') - 2);
+      EXPECT_NE(std::string(e.what()).find("cnn." + key), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
   const std::string dir = unique_temp("gpsplace_cnn_cfg");
   std::string text = read_text(tiny_config(dir, 16));
