@@ -71,21 +71,32 @@ void infer_s8(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pixe
   int8_t* fc2_out = static_cast<int8_t*>(ws.fc2_out);
   const uint32_t pixel_count = d.image_height * d.image_width;
   const uint32_t channels = d.image_channels;
-  for (uint32_t p = 0; p < pixel_count; ++p) {
-    for (uint32_t c = 0; c < channels; ++c) {
-      ping[p * channels + c] = ws.image_lut_s8[c * 256 + pixels[p * channels + c]];
+  if (channels == 3) {
+    // RGB: one pass over the pixels with the three tables at fixed offsets (fewer than half
+    // the instructions of the generic loop on the Cortex-M4).
+    const int8_t* const lut = ws.image_lut_s8;
+    for (uint32_t p = 0; p < 3 * pixel_count; p += 3) {
+      ping[p] = lut[pixels[p]];
+      ping[p + 1] = lut[256 + pixels[p + 1]];
+      ping[p + 2] = lut[512 + pixels[p + 2]];
+    }
+  } else {
+    for (uint32_t p = 0; p < pixel_count; ++p) {
+      for (uint32_t c = 0; c < channels; ++c) {
+        ping[p * channels + c] = ws.image_lut_s8[c * 256 + pixels[p * channels + c]];
+      }
     }
   }
   const CnnLayerView* L = m.layers;
   const CnnQuantParams* q = m.quant;
   cnn_conv3x3_s8(ping, d.image_height, d.image_width, channels, q[kCnnQuantInput].zero_point,
                  L[kCnnConv1].weights_s8, L[kCnnConv1].bias_s32, d.conv1_channels,
-                 requantisation(L[kCnnConv1], q[kCnnQuantConv1Out]), pong);
+                 requantisation(L[kCnnConv1], q[kCnnQuantConv1Out]), ws.scratch, pong);
   const uint32_t h1 = cnn_pool1_height(d), w1 = cnn_pool1_width(d);
   cnn_maxpool2x2_s8(pong, d.image_height, d.image_width, d.conv1_channels, ping);
   cnn_conv3x3_s8(ping, h1, w1, d.conv1_channels, q[kCnnQuantConv1Out].zero_point,
                  L[kCnnConv2].weights_s8, L[kCnnConv2].bias_s32, d.conv2_channels,
-                 requantisation(L[kCnnConv2], q[kCnnQuantConv2Out]), pong);
+                 requantisation(L[kCnnConv2], q[kCnnQuantConv2Out]), ws.scratch, pong);
   const int8_t* features = pong;
   if (d.pool_after_conv2) {
     cnn_maxpool2x2_s8(pong, h1, w1, d.conv2_channels, ping);

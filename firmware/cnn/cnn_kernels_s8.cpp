@@ -1,19 +1,16 @@
-// Int8 CNN kernels (cnn_kernels.hpp). Integer sums are exact, so their order is free; the inner
-// loops are contiguous int8 dot products (HWC activations, OHWI / output-major weights), the
-// shape the Cortex-M4 runs with SXTB16 + SMLAD and a host compiler vectorises. The section
-// validator bounds every accumulator inside int32 (so no partial sum overflows either).
-#include "gpsplace/cnn_fixed_point.hpp"
+// Int8 CNN kernels (cnn_kernels.hpp), portable C: the reference implementation, compiled for
+// the host and for targets without the DSP extension (cnn_kernels_s8_dsp.cpp is the Cortex-M4
+// one). Integer sums are exact, so their order is free; the inner loops are contiguous int8 dot
+// products (HWC activations, OHWI / output-major weights), which a host compiler vectorises.
+// The section validator bounds every accumulator inside int32 (so no partial sum overflows
+// either). The conv's scratch is not used here.
+#include "cnn_kernels_s8_common.hpp"
 #include "gpsplace/cnn_kernels.hpp"
 
 namespace gpsplace {
 namespace {
 
-inline int8_t requantise(int32_t acc, uint32_t channel, const CnnRequantisation& rq) {
-  int32_t q = rq.output_zero_point + cnn_rescale(acc, rq.multiplier[channel], rq.shift[channel]);
-  if (q < rq.activation_min) q = rq.activation_min;
-  if (q > 127) q = 127;
-  return static_cast<int8_t>(q);
-}
+using cnn_detail::requantise;
 
 // sum_k w[k] * (x[k] - zero_point) over n contiguous elements.
 inline int32_t dot_offset_s8(const int8_t* x, const int8_t* w, uint32_t n, int32_t zero_point) {
@@ -80,7 +77,9 @@ void conv3x3_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t in_c
 
 void cnn_conv3x3_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t in_channels,
                     int32_t input_zero_point, const int8_t* weights_ohwi, const int32_t* bias,
-                    uint32_t out_channels, const CnnRequantisation& requant, int8_t* out) {
+                    uint32_t out_channels, const CnnRequantisation& requant, void* scratch,
+                    int8_t* out) {
+  (void)scratch;
   // Specialisations for Table I's input channel counts (3: RGB, 12: Conv1's output).
   switch (in_channels) {
     case 3:
@@ -100,23 +99,10 @@ void cnn_conv3x3_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t 
 
 void cnn_maxpool2x2_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t channels,
                        int8_t* out) {
-  const uint32_t out_h = height / 2;
-  const uint32_t out_w = width / 2;
-  const uint32_t row = width * channels;
-  for (uint32_t y = 0; y < out_h; ++y) {
-    const int8_t* r0 = in + (2 * y) * row;
-    const int8_t* r1 = r0 + row;
-    int8_t* dst = out + y * out_w * channels;
-    for (uint32_t x = 0; x < out_w; ++x) {
-      const int8_t* a = r0 + 2 * x * channels;
-      const int8_t* b = r1 + 2 * x * channels;
-      for (uint32_t c = 0; c < channels; ++c) {
-        const int8_t m0 = a[c] > a[c + channels] ? a[c] : a[c + channels];
-        const int8_t m1 = b[c] > b[c + channels] ? b[c] : b[c + channels];
-        dst[x * channels + c] = m0 > m1 ? m0 : m1;
-      }
-    }
-  }
+  cnn_detail::maxpool2x2_s8_windows(in, height, width, channels, out,
+                                    [channels](const int8_t* a, const int8_t* b, int8_t* d) {
+                                      cnn_detail::maxpool_window_s8(a, b, channels, channels, d);
+                                    });
 }
 
 void cnn_fully_connected_s8(const int8_t* in, uint32_t n_in, const int8_t* weights_oi,
@@ -135,11 +121,6 @@ void cnn_fully_connected_s8_dequantise(const int8_t* in, uint32_t n_in, const in
     const int32_t acc = bias[o] + dot_s8(in, weights_oi + static_cast<size_t>(o) * n_in, n_in);
     out[o] = output_scale[o] * static_cast<float>(acc);
   }
-}
-
-void cnn_relu_s8(int8_t* x, uint32_t count, int32_t zero_point) {
-  const int8_t z = static_cast<int8_t>(zero_point);
-  for (uint32_t i = 0; i < count; ++i) x[i] = x[i] > z ? x[i] : z;
 }
 
 }  // namespace gpsplace

@@ -26,6 +26,7 @@ CnnStatus cnn_prepare(const CnnModelView& model, void* arena, size_t arena_bytes
   ws.fc2_out = base + l.fc2_offset;
   ws.image_lut_f32 = nullptr;
   ws.image_lut_s8 = nullptr;
+  ws.scratch = model.format == CnnNumericFormat::kInt8 ? base + l.scratch_offset : nullptr;
 
   // Input lookup table: the normalised network input of every byte value of every channel,
   // x = (v / 255 - mean[c]) / std[c] (the same float operations as the trainer's forward pass).

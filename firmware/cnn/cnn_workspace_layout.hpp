@@ -7,16 +7,20 @@
 //   concat: (F1 or N) + J                                      FC2 input
 //   fc2:    F2
 //   lut:    C*256                                              input lookup table
+//   scratch (int8 only): max(conv scratch of Conv1 on H x W x C -> C1, of Conv2 on
+//           H1 x W1 x C1 -> C2), bytes (cnn_conv3x3_s8_scratch_bytes: im2col columns, q15
+//           weights and requantisation constants of the DSP kernels; reserved on every target)
 #include <stddef.h>
 #include <stdint.h>
 
 #include "gpsplace/cnn.hpp"
+#include "gpsplace/cnn_kernels.hpp"
 
 namespace gpsplace {
 namespace cnn_detail {
 
 struct WorkspaceLayout {
-  size_t ping_offset, pong_offset, concat_offset, fc2_offset, lut_offset;
+  size_t ping_offset, pong_offset, concat_offset, fc2_offset, lut_offset, scratch_offset;
   size_t total_bytes;  // from a 16-byte aligned base
 };
 
@@ -40,7 +44,14 @@ inline WorkspaceLayout workspace_layout(const CnnModelView& model) {
   l.concat_offset = l.pong_offset + align_up(pong * element);
   l.fc2_offset = l.concat_offset + align_up(cnn_concat_inputs(d) * element);
   l.lut_offset = l.fc2_offset + align_up(d.fc2_outputs * element);
-  l.total_bytes = l.lut_offset + align_up(256u * d.image_channels * element);
+  l.scratch_offset = l.lut_offset + align_up(256u * d.image_channels * element);
+  size_t scratch = 0;
+  if (model.format == CnnNumericFormat::kInt8) {
+    scratch = max_of(
+        cnn_conv3x3_s8_scratch_bytes(d.image_width, d.image_channels, d.conv1_channels),
+        cnn_conv3x3_s8_scratch_bytes(cnn_pool1_width(d), d.conv1_channels, d.conv2_channels));
+  }
+  l.total_bytes = l.scratch_offset + align_up(scratch);
   return l;
 }
 

@@ -75,6 +75,7 @@ struct CnnWorkspace {
   void* fc2_out;
   float* image_lut_f32;  // float: [C][256] normalised value of each byte value
   int8_t* image_lut_s8;  // int8:  [C][256] quantised normalised value of each byte value
+  void* scratch;         // int8: the conv kernels' scratch (cnn_conv3x3_s8_scratch_bytes)
 };
 
 // Validates a kSectionCnnPolicy payload (4-byte aligned) and fills *out. Every check of the

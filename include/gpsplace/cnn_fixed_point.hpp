@@ -38,6 +38,61 @@ inline int32_t cnn_rescale(int32_t acc, int32_t multiplier, int32_t shift) {
                                     -shift);
 }
 
+// The same rescale in fused form, for kernels that requantise many outputs of one channel
+// (cnn_kernels_s8_dsp.cpp): for multiplier M > 0 and e = -shift >= 1 the two rounding steps
+// above fold into one 64-bit multiply-accumulate and one shift,
+//   rescale(acc, M, shift) = floor((acc*M + R - s*2^31) / 2^(31+e)),   R = 2^30 + 2^(30+e),
+// with s = 1 when acc < 0, else 0; the divisor is >= 2^32, so this is hi32(...) >> (e - 1).
+// Proof: with M > 0 the high multiply is x = floor((acc*M + 2^30) / 2^31) (see above; no
+// saturation); the divide by 2^e rounding ties away from zero is
+// floor((x + 2^(e-1) - [x < 0]) / 2^e) (remainder > threshold above); for integers
+// floor(v/a) + c = floor((v + c*a)/a) and floor(floor(v/a)/b) = floor(v/(a*b)) merge the two
+// floors; and [x < 0] may be taken as [acc < 0]: they differ only when -2^30 <= acc*M < 0,
+// where x = 0 and floor((2^(e-1) - s) / 2^e) = 0 either way. |acc*M + R| < 2^63: no overflow.
+// Same rule, same bits (checked against cnn_rescale in tests/cnn); on the Cortex-M4 it is
+// SMLAL + ASR for acc >= 0 (the ReLU layers clamp acc at 0 first: rescale is monotone and
+// rescale(0) = 0, so the clamp does not change their output).
+struct CnnFusedRescale {
+  int32_t multiplier;  // M, > 0
+  uint32_t round_lo;   // R mod 2^32
+  int32_t round_hi;    // R / 2^32
+  int32_t hi_shift;    // e - 1, in [0, 30]
+};
+
+inline bool cnn_rescale_fusable(int32_t multiplier, int32_t shift) {
+  return multiplier > 0 && shift <= -1 && shift >= -31;
+}
+
+// Requires cnn_rescale_fusable(multiplier, shift).
+inline CnnFusedRescale cnn_fuse_rescale(int32_t multiplier, int32_t shift) {
+  const int32_t e = -shift;
+  const uint64_t r = (uint64_t{1} << 30) + (uint64_t{1} << (30 + e));
+  CnnFusedRescale f;
+  f.multiplier = multiplier;
+  f.round_lo = static_cast<uint32_t>(r);
+  f.round_hi = static_cast<int32_t>(r >> 32);
+  f.hi_shift = e - 1;
+  return f;
+}
+
+inline int64_t cnn_fused_round(const CnnFusedRescale& f) {
+  return static_cast<int64_t>(static_cast<uint64_t>(static_cast<uint32_t>(f.round_hi)) << 32 |
+                              f.round_lo);
+}
+
+// rescale(acc, M, shift) for acc >= 0.
+inline int32_t cnn_rescale_fused_nonnegative(int32_t acc, const CnnFusedRescale& f) {
+  const int64_t u = static_cast<int64_t>(acc) * f.multiplier + cnn_fused_round(f);
+  return static_cast<int32_t>(u >> 32) >> f.hi_shift;
+}
+
+// rescale(acc, M, shift) for any acc.
+inline int32_t cnn_rescale_fused(int32_t acc, const CnnFusedRescale& f) {
+  const int64_t sign = acc < 0 ? (int64_t{1} << 31) : 0;
+  const int64_t u = static_cast<int64_t>(acc) * f.multiplier + cnn_fused_round(f) - sign;
+  return static_cast<int32_t>(u >> 32) >> f.hi_shift;
+}
+
 // Round-half-away-from-zero of a float to an int32 clamped to [lo, hi], without libm and
 // exactly (no `v + 0.5f` double rounding): NaN maps to lo.
 inline int32_t cnn_round_clamp(float v, int32_t lo, int32_t hi) {

@@ -39,11 +39,24 @@ struct CnnRequantisation {
   int32_t activation_min;     // output_zero_point with a fused ReLU, else -128
 };
 
+// Two implementations of the int8 kernels, one compiled per target (firmware/cnn/CMakeLists.txt):
+// portable C (cnn_kernels_s8.cpp: the reference, and the host build) and the Cortex-M4 DSP
+// extension (cnn_kernels_s8_dsp.cpp: SXTB16 / SMLAD). Both give the same bits: integer sums are
+// exact and requantisation is the one rule of cnn_fixed_point.hpp.
+
+// Bytes of scratch memory cnn_conv3x3_s8 may use for an input `width` pixels wide (im2col
+// columns, sign-extended weights, requantisation constants; cnn_conv_s8_scratch.hpp). The same
+// on every target, whichever kernels it compiles, so an arena sized on the host fits the device.
+size_t cnn_conv3x3_s8_scratch_bytes(uint32_t width, uint32_t in_channels, uint32_t out_channels);
+
 // 3x3 conv, same padding: acc = bias[o] + sum w[o][ky][kx][i] * (in[..] - input_zero_point)
 // over the taps inside the image (padding is the real value 0, i.e. q = input_zero_point).
+// `scratch`: cnn_conv3x3_s8_scratch_bytes(width, in_channels, out_channels) bytes, 8-byte
+// aligned, not overlapping in or out; its contents are not preserved between calls.
 void cnn_conv3x3_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t in_channels,
                     int32_t input_zero_point, const int8_t* weights_ohwi, const int32_t* bias,
-                    uint32_t out_channels, const CnnRequantisation& requant, int8_t* out);
+                    uint32_t out_channels, const CnnRequantisation& requant, void* scratch,
+                    int8_t* out);
 
 // 2x2 max-pool on int8 (same scale in and out: the max commutes with the affine map).
 void cnn_maxpool2x2_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t channels,

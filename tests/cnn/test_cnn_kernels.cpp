@@ -138,7 +138,9 @@ TEST(CnnKernels, ConvS8MatchesNaiveReference) {
   for (int32_t lo : {-128, z_out}) {
     const CnnRequantisation rq{mult.data(), shift.data(), z_out, lo};
     std::vector<int8_t> out(h * w * co);
-    cnn_conv3x3_s8(in.data(), h, w, ci, z_in, wt.data(), bias.data(), co, rq, out.data());
+    std::vector<uint64_t> scratch(cnn_conv3x3_s8_scratch_bytes(w, ci, co) / 8 + 1);
+    cnn_conv3x3_s8(in.data(), h, w, ci, z_in, wt.data(), bias.data(), co, rq, scratch.data(),
+                   out.data());
     size_t clamped_low = 0;
     for (uint32_t y = 0; y < h; ++y)
       for (uint32_t x = 0; x < w; ++x)
@@ -217,6 +219,39 @@ TEST(CnnFixedPoint, RescaleMatchesIndependentReferenceAndExactRational) {
   EXPECT_EQ(cnn_rescale(4, 1 << 30, -2), 1);    // 2 / 4 = 0.5 -> 1
   EXPECT_EQ(cnn_rescale(-4, 1 << 30, -2), -1);  // -0.5 -> -1 (away from zero)
   EXPECT_EQ(cnn_rescale(1000, INT32_MAX, 0), 1000);
+}
+
+// The fused form (one 64-bit multiply-accumulate and one shift, used by the DSP kernels) is the
+// same rule: equal to cnn_rescale for every fusable multiplier and shift, on random values, the
+// int32 extremes and the rounding ties of both steps.
+TEST(CnnFixedPoint, FusedRescaleEqualsRescale) {
+  std::mt19937_64 rng(9);
+  std::uniform_int_distribution<int32_t> ua(INT32_MIN, INT32_MAX), um(1 << 30, INT32_MAX),
+      us(-31, -1), usmall(-4096, 4096);
+  EXPECT_FALSE(cnn_rescale_fusable(1 << 30, 0));
+  EXPECT_FALSE(cnn_rescale_fusable(0, -5));
+  EXPECT_TRUE(cnn_rescale_fusable(1 << 30, -31));
+  for (int k = 0; k < 400000; ++k) {
+    const int32_t m = k % 7 == 0 ? (k % 2 ? INT32_MAX : (1 << 30)) : um(rng);
+    const int32_t s = us(rng);
+    int32_t a = k < 200000 ? ua(rng) : usmall(rng);
+    if (k % 1000 == 1) a = INT32_MAX;
+    if (k % 1000 == 2) a = INT32_MIN;
+    if (k % 1000 == 3) a = INT32_MIN + 1;
+    ASSERT_TRUE(cnn_rescale_fusable(m, s));
+    const CnnFusedRescale f = cnn_fuse_rescale(m, s);
+    ASSERT_EQ(cnn_rescale_fused(a, f), cnn_rescale(a, m, s)) << a << " " << m << " " << s;
+    if (a >= 0) {
+      ASSERT_EQ(cnn_rescale_fused_nonnegative(a, f), cnn_rescale(a, m, s));
+    }
+  }
+  // Ties: acc*M/2^31 = +-0.5 (step 1) and x/2^e = +-0.5 (step 2).
+  for (int32_t s = -31; s <= -1; ++s) {
+    for (int32_t a : {1, -1, 2, -2, 3, -3, 4, -4, 6, -6, 1 << 20, -(1 << 20), (1 << 20) + 1}) {
+      const CnnFusedRescale f = cnn_fuse_rescale(1 << 30, s);
+      EXPECT_EQ(cnn_rescale_fused(a, f), cnn_rescale(a, 1 << 30, s)) << a << " " << s;
+    }
+  }
 }
 
 TEST(CnnFixedPoint, RoundClampIsHalfAwayFromZeroAndSafeForNaN) {

@@ -10,6 +10,7 @@
 #include "cnn/cnn_export.hpp"
 #include "cnn/cnn_quantise.hpp"
 #include "cnn_test_util.hpp"
+#include "gpsplace/cnn_kernels.hpp"
 
 namespace gpsplace::cnn::test {
 namespace {
@@ -218,11 +219,17 @@ TEST(CnnArena, TableIBytesMatchTheBufferPlan) {
   m.dims = CnnArchitecture::table_i().dims();
   m.format = CnnNumericFormat::kFloat32;
   EXPECT_EQ(cnn_arena_bytes(m), 480000u + 1920000u + 160u + 80u + 3072u + 15u);
+  // Int8 adds the conv scratch (cnn_conv_s8_scratch.hpp), the larger of the two convs. Conv2
+  // (100 wide, 12 -> 10): q15 weights 10*108*2 = 2160, requantisation 10*20 = 200, window
+  // 3*(102*12)*2 = 7344, columns 2*108*2 = 432: 10136 bytes, 10144 rounded to 16 (Conv1, 200 wide,
+  // 3 -> 12: 672 + 240 + 3640 + 112 = 4664).
   m.format = CnnNumericFormat::kInt8;
-  EXPECT_EQ(cnn_arena_bytes(m), 120000u + 480000u + 48u + 32u + 768u + 15u);
+  EXPECT_EQ(cnn_conv3x3_s8_scratch_bytes(200, 3, 12), 4664u);
+  EXPECT_EQ(cnn_conv3x3_s8_scratch_bytes(100, 12, 10), 10136u);
+  EXPECT_EQ(cnn_arena_bytes(m), 120000u + 480000u + 48u + 32u + 768u + 10144u + 15u);
   // IV.A.3: pool2 output 50*50*10 fits in ping; concat 15 + 12 = 27.
   m.dims = CnnArchitecture::section_iv_a3().dims();
-  EXPECT_EQ(cnn_arena_bytes(m), 120000u + 480000u + 32u + 32u + 768u + 15u);
+  EXPECT_EQ(cnn_arena_bytes(m), 120000u + 480000u + 32u + 32u + 768u + 10144u + 15u);
 }
 
 TEST_F(CnnSectionTest, PrepareNeedsNormalisationAndEnoughArena) {

@@ -40,11 +40,13 @@ gpsplace_add_image(gpsplace_hil_poll hil_main.cpp uart_cmsdk.cpp)
 target_link_libraries(gpsplace_hil_poll PRIVATE gpsplace_app)
 target_compile_definitions(gpsplace_hil_poll PRIVATE GPSPLACE_HIL_IDLE_POLL=1)
 
-# gpsplace_cnn_golden.elf: the CNN golden test, when the host build generated its vectors
-# (tests/cnn: cnn_golden_vectors.hpp from libtorch and the host integer reference).
+# gpsplace_cnn_golden.elf: the CNN golden test and the int8 kernel check, when the host build
+# generated the golden vectors (tests/cnn: cnn_golden_vectors.hpp from libtorch and the host
+# integer reference).
 if(GPSPLACE_CNN_GOLDEN_DIR AND EXISTS ${GPSPLACE_CNN_GOLDEN_DIR}/cnn_golden_vectors.hpp)
   gpsplace_add_image(gpsplace_cnn_golden cnn_golden_main.cpp
-    ${PROJECT_SOURCE_DIR}/tests/cnn/target/cnn_golden_check.cpp)
+    ${PROJECT_SOURCE_DIR}/tests/cnn/target/cnn_golden_check.cpp
+    ${PROJECT_SOURCE_DIR}/tests/cnn/target/cnn_kernel_check.cpp)
   target_include_directories(gpsplace_cnn_golden PRIVATE ${PROJECT_SOURCE_DIR}/tests/cnn/target
     ${GPSPLACE_CNN_GOLDEN_DIR})
   # Instructions per CNN inference and per multiply-accumulate (run with -icount shift=0).

@@ -6,7 +6,9 @@
 // with an asm loop of exactly two instructions per iteration; an inference costs
 // (ticks for K runs − ticks for 0 runs) × instructions per tick / K. Multiply-accumulates are
 // counted from the network's dimensions (conv 3×3 same padding, FC layers), so the report gives
-// instructions per MAC. Printed ×10 (one decimal).
+// instructions per MAC. Instructions printed with one decimal, instructions per MAC rounded to
+// two (the int8 kernels are the DSP-extension ones, cnn_kernels_s8_dsp.cpp, unless the firmware
+// was configured with -DGPSPLACE_CNN_S8_KERNELS=portable).
 #include "cnn_golden_vectors.hpp"
 #include "console.hpp"
 #include "gpsplace/cnn.hpp"
@@ -66,10 +68,13 @@ bool prepare(const uint8_t* section, uint32_t length) {
          cnn_prepare(g_model, g_arena, sizeof(g_arena), &g_ws) == CnnStatus::kOk;
 }
 
-void print_x10(uint64_t value_x10) {
-  console_write_u32(static_cast<uint32_t>(value_x10 / 10u));
+// value / scale with log10(scale) decimals (scale 10 or 100).
+void print_fixed(uint64_t value, uint32_t scale) {
+  console_write_u32(static_cast<uint32_t>(value / scale));
   console_write(".");
-  console_write_u32(static_cast<uint32_t>(value_x10 % 10u));
+  const uint32_t frac = static_cast<uint32_t>(value % scale);
+  if (scale == 100u && frac < 10u) console_write("0");
+  console_write_u32(frac);
 }
 
 }  // namespace
@@ -105,11 +110,11 @@ extern "C" int firmware_main() {
     const uint32_t mac = macs(g_model.dims);
     console_write(is_float ? "cnn_infer_float" : "cnn_infer_int8");
     console_write(" instructions=");
-    print_x10(instructions_x10);
+    print_fixed(instructions_x10, 10u);
     console_write(" macs=");
     console_write_u32(mac);
     console_write(" instructions_per_mac=");
-    print_x10(instructions_x10 / mac);
+    print_fixed((instructions_x10 * 10u + mac / 2u) / mac, 100u);  // rounded to 0.01
     console_write("\n");
   }
   semihost_exit(ok ? 0 : 1);
