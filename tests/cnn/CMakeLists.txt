@@ -43,6 +43,22 @@ add_executable(cnn_golden_target_tests test_cnn_golden_target.cpp)
 target_link_libraries(cnn_golden_target_tests PRIVATE gpsplace_cnn_golden_check GTest::gtest_main)
 gtest_discover_tests(cnn_golden_target_tests PROPERTIES LABELS cnn)
 
+# The target-portable int8 kernel check (odd sizes, extremes) against both kernel sets: the
+# portable ones of the host runtime, and the DSP ones over the C model of the DSP instructions.
+# The Cortex-M4F runs it in gpsplace_cnn_golden.elf (cnn.target.golden).
+add_executable(cnn_kernel_check_tests test_cnn_kernel_check.cpp target/cnn_kernel_check.cpp)
+target_include_directories(cnn_kernel_check_tests PRIVATE ${CNN_TEST_DIR}/target)
+target_link_libraries(cnn_kernel_check_tests PRIVATE gpsplace_cnn_runtime GTest::gtest_main)
+target_compile_options(cnn_kernel_check_tests PRIVATE ${GPSPLACE_RUNTIME_FLAGS})
+gtest_discover_tests(cnn_kernel_check_tests PROPERTIES LABELS cnn TEST_PREFIX portable.)
+add_executable(cnn_kernel_check_dsp_model_tests test_cnn_kernel_check.cpp
+               target/cnn_kernel_check.cpp)
+target_include_directories(cnn_kernel_check_dsp_model_tests PRIVATE ${CNN_TEST_DIR}/target)
+target_link_libraries(cnn_kernel_check_dsp_model_tests PRIVATE gpsplace_cnn_kernels_s8_dsp_model
+                      GTest::gtest_main)
+target_compile_options(cnn_kernel_check_dsp_model_tests PRIVATE ${GPSPLACE_RUNTIME_FLAGS})
+gtest_discover_tests(cnn_kernel_check_dsp_model_tests PROPERTIES LABELS cnn TEST_PREFIX dsp_model.)
+
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(bench_cnn bench_cnn.cpp)
