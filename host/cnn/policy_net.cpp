@@ -1,6 +1,7 @@
 // The libtorch CNN policy (policy_net.hpp, torch_policy_module.hpp).
 #include "cnn/policy_net.hpp"
 
+#include <cmath>
 #include <cstring>
 
 #include "cnn/torch_policy_module.hpp"
@@ -110,6 +111,28 @@ void CnnPolicyNet::set_normalisation(const ObservationNormalisation& normalisati
 
 const ObservationNormalisation& CnnPolicyNet::normalisation() const {
   return impl_->normalisation;
+}
+
+bool CnnPolicyNet::rescale_joint_normalisation(const std::vector<float>& joint_mean,
+                                               const std::vector<float>& joint_std) {
+  TorchPolicyModuleImpl& m = *impl_->module;
+  const int64_t J = m.arch.joint_dim;
+  ObservationNormalisation& n = impl_->normalisation;
+  if (static_cast<int64_t>(joint_mean.size()) != J || static_cast<int64_t>(joint_std.size()) != J) return false;
+  for (int64_t k = 0; k < J; ++k) {
+    if (!(joint_std[k] > 0.0f) || !std::isfinite(joint_std[k]) || !std::isfinite(joint_mean[k])) return false;
+  }
+  torch::NoGradGuard no_grad;
+  const int64_t first = static_cast<int64_t>(m.arch.concat_inputs()) - J;  // joints follow the image features
+  torch::Tensor W = m.fc2->weight.narrow(1, first, J);  // [fc2_outputs, J], a view
+  const torch::Tensor old_mean = torch::tensor(n.joint_mean), old_std = torch::tensor(n.joint_std);
+  const torch::Tensor new_mean = torch::tensor(joint_mean), new_std = torch::tensor(joint_std);
+  m.fc2->bias.add_(W.matmul((new_mean - old_mean) / old_std));
+  W.mul_((new_std / old_std).unsqueeze(0));
+  n.joint_mean = joint_mean;
+  n.joint_std = joint_std;
+  m.set_normalisation(n);
+  return true;
 }
 
 CnnFloatWeights CnnPolicyNet::weights() const {

@@ -30,6 +30,14 @@ class CnnPolicyNet {
   void set_normalisation(const ObservationNormalisation& normalisation);
   const ObservationNormalisation& normalisation() const;
 
+  // Replaces the joint part of the normalisation (mean, std: J values each, std > 0) without
+  // changing the network's function: the joint values enter FC2 directly, so with
+  // z = (j − m)/s and z' = (j − m')/s', FC2's joint columns become W·s'/s and its bias
+  // b + W·(m' − m)/s. Lets training re-centre the joint inputs on the states it now visits
+  // (the first iteration's velocities are mostly exploration noise: later ones are 10–30 of
+  // those standard deviations). Returns false (nothing changed) on a size or std mismatch.
+  bool rescale_joint_normalisation(const std::vector<float>& joint_mean, const std::vector<float>& joint_std);
+
   CnnFloatWeights weights() const;
   // Sizes must match the architecture (returns false otherwise, weights unchanged).
   bool set_weights(const CnnFloatWeights& weights);

@@ -350,6 +350,13 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       if (itr == 0 && inner == 0) {
         net.set_normalisation(cnn::fit_observation_normalisation(arch, set.images.data(), set.joint_info.data(),
                                                                  set.count, config.cnn.image_normalisation));
+      } else if (config.cnn.refit_joint_normalisation) {
+        const cnn::ObservationNormalisation refit = cnn::fit_observation_normalisation(
+            arch, set.images.data(), set.joint_info.data(), set.count, config.cnn.image_normalisation);
+        if (!net.rescale_joint_normalisation(refit.joint_mean, refit.joint_std)) {
+          error = "internal: the refitted joint normalisation does not fit the network";
+          break;
+        }
       }
       const cnn::PolicyTrainReport report = trainer.train(set);
       if (report.status != cnn::PolicyTrainStatus::kOk) {

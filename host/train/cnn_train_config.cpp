@@ -48,6 +48,7 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   }
   c.cnn.calibration_samples = cnn.integer("calibration_samples", c.cnn.calibration_samples, 1, 100000);
   c.cnn.replay_iterations = cnn.integer("replay_iterations", c.cnn.replay_iterations, 1, 1000);
+  c.cnn.refit_joint_normalisation = cnn.boolean("refit_joint_normalisation", c.cnn.refit_joint_normalisation);
   const std::string weighting = cnn.text("precision_weighting", "controller");
   if (weighting == "controller") {
     c.cnn.precision_weighting = PrecisionWeighting::kController;

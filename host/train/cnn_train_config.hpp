@@ -10,7 +10,8 @@
 //            steps per policy step), seed, image_normalisation (global | per_channel),
 //            calibration_samples (observations for the int8 post-training quantisation),
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
-//            precision_weighting (controller | task_curvature | unit_trace).
+//            precision_weighting (controller | task_curvature | unit_trace),
+//            refit_joint_normalisation (true | false).
 // badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
 //            initial_weight, max_weight (badmm_dual.hpp), linearisation {prior_mean_strength,
 //            prior_pseudo_counts, regularization} (badmm_policy_linearisation.hpp).
@@ -51,6 +52,10 @@ struct CnnTrainingSettings {
   // the trajectories it will visit, not just 4 samples a condition.
   int replay_iterations = 1;
   PrecisionWeighting precision_weighting = PrecisionWeighting::kController;
+  // Re-fit the joint inputs' normalisation on every policy step's training set (the network's
+  // function is kept: CnnPolicyNet::rescale_joint_normalisation). false = fitted once, on the
+  // first iteration's observations, as the images always are.
+  bool refit_joint_normalisation = false;
 };
 
 struct BadmmSettings {

@@ -180,5 +180,41 @@ TEST(ObservationNormalisationFit, MeanAndStdPerChannelAndGlobal) {
   EXPECT_EQ(g.image_std[0], g.image_std[2]);
 }
 
+// Re-centring the joint inputs moves FC2's joint columns and bias so that the function stays:
+// the same observations give the same actions, for a net with FC1 and one without.
+TEST(JointNormalisationRescale, KeepsTheNetworksFunction) {
+  for (const uint32_t fc1 : {15u, 0u}) {
+    const CnnArchitecture a = small_architecture(16, true, fc1);
+    CnnPolicyNet net(a, 7);
+    ObservationNormalisation start = identity_normalisation(a);
+    for (size_t k = 0; k < a.joint_dim; ++k) {
+      start.joint_mean[k] = 0.1f * static_cast<float>(k);
+      start.joint_std[k] = 0.5f + 0.05f * static_cast<float>(k);
+    }
+    net.set_normalisation(start);
+    const size_t count = 6;
+    const std::vector<uint8_t> images = random_images(a, count, 3);
+    const std::vector<float> joints = random_joints(a, count, 4);
+    const std::vector<float> before = net.forward(images.data(), joints.data(), count);
+    std::vector<float> mean(a.joint_dim), std_dev(a.joint_dim);
+    for (size_t k = 0; k < a.joint_dim; ++k) {
+      mean[k] = -0.3f + 0.07f * static_cast<float>(k);
+      std_dev[k] = 2.0f / (1.0f + static_cast<float>(k));  // 2 ... 0.15: both wider and narrower
+    }
+    ASSERT_TRUE(net.rescale_joint_normalisation(mean, std_dev));
+    EXPECT_EQ(net.normalisation().joint_mean, mean);
+    EXPECT_EQ(net.normalisation().joint_std, std_dev);
+    const std::vector<float> after = net.forward(images.data(), joints.data(), count);
+    ASSERT_EQ(after.size(), before.size());
+    for (size_t i = 0; i < before.size(); ++i) EXPECT_NEAR(after[i], before[i], 1e-5 * (1.0 + std::fabs(before[i])));
+    // A zero std or a wrong size is refused and changes nothing.
+    std::vector<float> bad = std_dev;
+    bad[2] = 0.0f;
+    EXPECT_FALSE(net.rescale_joint_normalisation(mean, bad));
+    EXPECT_FALSE(net.rescale_joint_normalisation(std::vector<float>(a.joint_dim + 1, 0.0f), std_dev));
+    EXPECT_EQ(net.normalisation().joint_std, std_dev);
+  }
+}
+
 }  // namespace
 }  // namespace gpsplace::cnn::test
