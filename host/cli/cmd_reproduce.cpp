@@ -163,24 +163,30 @@ void write_cnn_sections(const host::ReproduceOptions& o, const std::vector<host:
   }
   if (host::experiment_selected(o, "table7")) {
     report.heading("Table VII — CNN policy at the training vertices and at 5 random interior test points");
+    // One trained policy, as in the paper: the lowest seed's generalisation run.
     const host::CnnRun* g = nullptr;
     for (const auto& r : runs) {
-      if (r.ok && r.with_generalisation) g = &r;
+      if (r.ok && r.with_generalisation && (g == nullptr || r.seed < g->seed)) g = &r;
     }
     if (g == nullptr) {
       report.paragraph("The generalisation run did not complete (see the failures above).");
       return;
     }
+    auto error_cm = [](const std::vector<double>& e, size_t i) { return i < e.size() ? fmt(e[i], 2) : "n/a"; };
     std::vector<std::vector<std::string>> rows;
     for (int m = 0; m < 4; ++m)
       rows.push_back({"train " + std::to_string(m + 1), successes(g->train_successes_float, m, 5),
-                      successes(g->train_successes_int8, m, 5), std::to_string(host::paper::kTable7Train[m]) + "/5"});
+                      error_cm(g->train_error_cm_float, m), successes(g->train_successes_int8, m, 5),
+                      error_cm(g->train_error_cm_int8, m), std::to_string(host::paper::kTable7Train[m]) + "/5"});
     for (int m = 0; m < 5; ++m)
       rows.push_back({"test " + std::to_string(m + 1), successes(g->test_successes_float, m, 5),
-                      successes(g->test_successes_int8, m, 5), std::to_string(host::paper::kTable7Test[m]) + "/5"});
-    report.table("table7", {"position", "ours, float CNN", "ours, int8 CNN", "paper"}, rows);
-    report.paragraph("Test points: `table7_targets.txt`. Success is the task's constraint and 1 cm tolerance. "
-                     "Noise-free CNN runs are deterministic, so the 5 runs at a position agree.");
+                      error_cm(g->test_error_cm_float, m), successes(g->test_successes_int8, m, 5),
+                      error_cm(g->test_error_cm_int8, m), std::to_string(host::paper::kTable7Test[m]) + "/5"});
+    report.table("table7", {"position", "ours float CNN", "float error (cm)", "ours int8 CNN", "int8 error (cm)", "paper"},
+                 rows);
+    report.paragraph("Policy: the seed-" + std::to_string(g->seed) +
+                     " run. Test points: `table7_targets.txt`. Success is the task's constraint and 1 cm tolerance. "
+                     "Noise-free CNN runs are deterministic, so the 5 runs at a position agree (the error is theirs).");
   }
 }
 

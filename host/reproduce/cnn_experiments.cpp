@@ -175,8 +175,8 @@ void execute_cnn_runs(const ReproduceOptions& o, const std::string& program, std
     }
     const nlohmann::json report = nlohmann::json::parse(std::ifstream(eval_jobs[j].stdout_path));
     const std::string& w = slots[j].what;
-    if (w == "train_float") r.train_successes_float = successes_per_target(report, kTable7Runs, nullptr);
-    if (w == "train_int8") r.train_successes_int8 = successes_per_target(report, kTable7Runs, nullptr);
+    if (w == "train_float") r.train_successes_float = successes_per_target(report, kTable7Runs, &r.train_error_cm_float);
+    if (w == "train_int8") r.train_successes_int8 = successes_per_target(report, kTable7Runs, &r.train_error_cm_int8);
     if (w == "test_float") r.test_successes_float = successes_per_target(report, kTable7Runs, &r.test_error_cm_float);
     if (w == "test_int8") r.test_successes_int8 = successes_per_target(report, kTable7Runs, &r.test_error_cm_int8);
   }

@@ -27,6 +27,7 @@ struct CnnRun {
   int controller_trajectories = 0, cnn_trajectories = 0;
   std::vector<int> train_successes_float, test_successes_float;  // out of runs per position
   std::vector<int> train_successes_int8, test_successes_int8;
+  std::vector<double> train_error_cm_float, train_error_cm_int8;  // per position, cm (first run)
   std::vector<double> test_error_cm_float, test_error_cm_int8;
   double wall_seconds = 0.0, seconds_per_iteration = 0.0;
 };

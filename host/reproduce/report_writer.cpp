@@ -40,12 +40,28 @@ void ReportWriter::table(const std::string& csv_name, const std::vector<std::str
     for (size_t i = 0; i < cells.size(); ++i) s += (i ? sep : "") + cells[i];
     return s;
   };
-  csv << line(header, ",") << "\n";
+  // RFC 4180: a cell holding a comma, quote or line break is quoted, its quotes doubled.
+  auto csv_line = [](const std::vector<std::string>& cells) {
+    std::string s;
+    for (size_t i = 0; i < cells.size(); ++i) {
+      const std::string& c = cells[i];
+      if (i) s += ",";
+      if (c.find_first_of(",\"\n") == std::string::npos) {
+        s += c;
+        continue;
+      }
+      s += '"';
+      for (char ch : c) s += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+      s += '"';
+    }
+    return s;
+  };
+  csv << csv_line(header) << "\n";
   md_ += "| " + line(header, " | ") + " |\n|";
   for (size_t i = 0; i < header.size(); ++i) md_ += "---|";
   md_ += "\n";
   for (const auto& r : rows) {
-    csv << line(r, ",") << "\n";
+    csv << csv_line(r) << "\n";
     md_ += "| " + line(r, " | ") + " |\n";
   }
   md_ += "\n(`" + csv_name + ".csv`)\n\n";

@@ -1,5 +1,7 @@
 """Checks a `gpsplace reproduce` output folder: report.md, every CSV and figure exists, and
 every number in the CSVs (and in the report's tables) is finite."""
+import csv as csv_module
+import io
 import math
 import pathlib
 import re
@@ -17,6 +19,9 @@ for name in expected_csv:
     assert csv.is_file(), f"{csv} missing"
     rows = csv.read_text().strip().splitlines()
     assert len(rows) >= 2, f"{csv}: no data rows"
+    parsed = list(csv_module.reader(io.StringIO(csv.read_text())))
+    for cells in parsed[1:]:
+        assert len(cells) == len(parsed[0]), f"{csv}: {len(cells)} cells in {cells}, header has {len(parsed[0])}"
     for row in rows[1:]:
         for value in re.findall(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?|nan|inf|n/a", row, re.IGNORECASE):
             assert value.lower() not in ("nan", "inf", "-inf", "n/a"), f"{csv}: non-finite value in '{row}'"
