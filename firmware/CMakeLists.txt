@@ -4,7 +4,8 @@
 # builds this same source tree again with toolchain/arm-none-eabi-cortex-m4f.cmake as an external
 # project in ${CMAKE_BINARY_DIR}/firmware/arm (its images in .../firmware/arm/bin), on every
 # build. GPSPLACE_FIRMWARE_IMAGE_DIR (cache) names that directory for tests and tools;
-# GPSPLACE_FIRMWARE_FOUND says whether it exists.
+# GPSPLACE_FIRMWARE_FOUND says whether it exists. With GPSPLACE_FIRMWARE_PREBUILT_DIR set, the
+# images of another build tree are used instead and nothing is built for the target here.
 set(GPSPLACE_RUNTIME_SOURCES
   runtime/arena.cpp
   runtime/blob_encoder.cpp
@@ -43,10 +44,33 @@ endif()
 add_subdirectory(targets/host)
 
 find_program(GPSPLACE_ARM_GCC arm-none-eabi-gcc)
+# The sanitizer tree (tests/sanitize.sh) points this at the release tree's images: arm-none-eabi-gcc
+# has no sanitizers, so building the target here would produce the same uninstrumented images a
+# second time (and cost the time of a full firmware build in CI).
+set(GPSPLACE_FIRMWARE_PREBUILT_DIR "" CACHE PATH
+    "Use the Cortex-M4F images in this directory (another tree's firmware/arm/bin) instead of building them")
 set(GPSPLACE_FIRMWARE_BINARY_DIR ${CMAKE_BINARY_DIR}/firmware/arm)
-set(GPSPLACE_FIRMWARE_IMAGE_DIR ${GPSPLACE_FIRMWARE_BINARY_DIR}/bin CACHE INTERNAL
-    "Cortex-M4F images built by the firmware external project")
-if(GPSPLACE_ARM_GCC)
+if(GPSPLACE_FIRMWARE_PREBUILT_DIR)
+  set(GPSPLACE_FIRMWARE_IMAGE_DIR ${GPSPLACE_FIRMWARE_PREBUILT_DIR} CACHE INTERNAL
+      "Cortex-M4F images of another build tree")
+else()
+  set(GPSPLACE_FIRMWARE_IMAGE_DIR ${GPSPLACE_FIRMWARE_BINARY_DIR}/bin CACHE INTERNAL
+      "Cortex-M4F images built by the firmware external project")
+endif()
+set(GPSPLACE_FIRMWARE_IMAGES gpsplace_target_tests gpsplace_replay gpsplace_bench gpsplace_hil
+    gpsplace_hil_poll gpsplace_cnn_golden gpsplace_cnn_bench)
+set(firmware_image_files ${GPSPLACE_FIRMWARE_IMAGES})
+list(TRANSFORM firmware_image_files PREPEND ${GPSPLACE_FIRMWARE_IMAGE_DIR}/)
+list(TRANSFORM firmware_image_files APPEND .elf)
+if(GPSPLACE_ARM_GCC AND GPSPLACE_FIRMWARE_PREBUILT_DIR)
+  set(GPSPLACE_FIRMWARE_FOUND ON CACHE INTERNAL "arm-none-eabi toolchain found")
+  # Same target name as the external project, so the tests' dependencies stay as they are; it
+  # only checks that the images are there.
+  add_custom_target(gpsplace_firmware
+    COMMAND sh -c "for f; do [ -f \"$f\" ] || { echo \"$f missing: build the tree these Cortex-M4F images belong to first\" >&2; exit 1; }; done"
+            check ${firmware_image_files}
+    VERBATIM)
+elseif(GPSPLACE_ARM_GCC)
   set(GPSPLACE_FIRMWARE_FOUND ON CACHE INTERNAL "arm-none-eabi toolchain found")
   include(ExternalProject)
   ExternalProject_Add(gpsplace_firmware
@@ -59,14 +83,7 @@ if(GPSPLACE_ARM_GCC)
       -DGPSPLACE_CNN_GOLDEN_DIR=${CMAKE_BINARY_DIR}/tests/cnn/generated
     BUILD_ALWAYS TRUE
     INSTALL_COMMAND ""
-    BUILD_BYPRODUCTS
-      ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_target_tests.elf
-      ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_replay.elf
-      ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_bench.elf
-      ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_hil.elf
-      ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_hil_poll.elf
-      ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_cnn_golden.elf
-      ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_cnn_bench.elf
+    BUILD_BYPRODUCTS ${firmware_image_files}
   )
 else()
   set(GPSPLACE_FIRMWARE_FOUND OFF CACHE INTERNAL "arm-none-eabi toolchain found")

@@ -60,7 +60,8 @@ target_compile_options(cnn_kernel_check_dsp_model_tests PRIVATE ${GPSPLACE_RUNTI
 gtest_discover_tests(cnn_kernel_check_dsp_model_tests PROPERTIES LABELS cnn TEST_PREFIX dsp_model.)
 
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+# Benchmarks measure time: not built in the sanitizer tree, where nothing runs them.
+if(benchmark_FOUND AND NOT GPSPLACE_SANITIZE)
   add_executable(bench_cnn bench_cnn.cpp)
   target_link_libraries(bench_cnn PRIVATE gpsplace_cnn benchmark::benchmark)
   target_compile_options(bench_cnn PRIVATE -Wall -Wextra)
@@ -76,7 +77,10 @@ if(GPSPLACE_FIRMWARE_FOUND AND TARGET gpsplace_firmware)
       COMMAND ${GPSPLACE_QEMU_SYSTEM_ARM} -machine mps2-an386 -nographic -monitor none -serial none
               -semihosting-config enable=on,target=native
               -kernel ${GPSPLACE_FIRMWARE_IMAGE_DIR}/gpsplace_cnn_golden.elf)
-    set_tests_properties(cnn.target.golden PROPERTIES TIMEOUT 300
+    # Label "target": QEMU runs the uninstrumented image, no host code is involved, so the
+    # sanitizer run (tests/sanitize.sh, ctest -LE target) leaves it to the release ctest; the
+    # same vectors are checked on the host by cnn_golden_target_tests, which it does run.
+    set_tests_properties(cnn.target.golden PROPERTIES TIMEOUT 300 LABELS "cnn;target"
       PASS_REGULAR_EXPRESSION "CNN GOLDEN PASSED" FAIL_REGULAR_EXPRESSION "CNN GOLDEN FAILED")
   endif()
   find_program(GPSPLACE_ARM_NM arm-none-eabi-nm)
@@ -84,5 +88,7 @@ if(GPSPLACE_FIRMWARE_FOUND AND TARGET gpsplace_firmware)
     add_test(NAME cnn.target.no_heap.${image}
       COMMAND ${CMAKE_COMMAND} -DNM=${GPSPLACE_ARM_NM} -DIMAGE=${GPSPLACE_FIRMWARE_IMAGE_DIR}/${image}.elf
               -P ${PROJECT_SOURCE_DIR}/tests/runtime/check_no_heap.cmake)
+    # Label "target": nm over a Cortex-M4F image, no host code (see above).
+    set_tests_properties(cnn.target.no_heap.${image} PROPERTIES LABELS "cnn;target")
   endforeach()
 endif()

@@ -1,5 +1,6 @@
 // cnn_prepare and cnn_infer allocate nothing: operator new and malloc are replaced in this test
-// binary and count calls while a flag is set.
+// binary (under AddressSanitizer: its allocation hook is defined) and count calls while a flag
+// is set.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -11,11 +12,6 @@
 #include "cnn/cnn_quantise.hpp"
 #include "cnn_test_util.hpp"
 
-extern "C" void* __libc_malloc(size_t size);
-extern "C" void* __libc_calloc(size_t n, size_t size);
-extern "C" void* __libc_realloc(void* p, size_t size);
-extern "C" void __libc_free(void* p);
-
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocations{0};
@@ -23,6 +19,17 @@ void note() {
   if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
 }
 }  // namespace
+
+#if defined(__SANITIZE_ADDRESS__)
+// Under AddressSanitizer the allocator is the sanitizer's (replacing malloc here would hand its
+// pointers to glibc's free): count through its allocation hook instead, a weak function the
+// sanitizer calls on every malloc, calloc, realloc and operator new.
+extern "C" void __sanitizer_malloc_hook(const volatile void*, size_t) { note(); }
+#else
+extern "C" void* __libc_malloc(size_t size);
+extern "C" void* __libc_calloc(size_t n, size_t size);
+extern "C" void* __libc_realloc(void* p, size_t size);
+extern "C" void __libc_free(void* p);
 
 extern "C" void* malloc(size_t size) {
   note();
@@ -49,6 +56,7 @@ void operator delete(void* p) noexcept { __libc_free(p); }
 void operator delete[](void* p) noexcept { __libc_free(p); }
 void operator delete(void* p, size_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, size_t) noexcept { __libc_free(p); }
+#endif
 
 namespace gpsplace::cnn::test {
 namespace {

@@ -14,7 +14,8 @@ target_link_libraries(gps_tests PRIVATE gpsplace_gps gpsplace_io GTest::gtest_ma
 gtest_discover_tests(gps_tests TEST_PREFIX "gps." DISCOVERY_TIMEOUT 60)
 
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+# Benchmarks measure time: not built in the sanitizer tree, where nothing runs them.
+if(benchmark_FOUND AND NOT GPSPLACE_SANITIZE)
   add_executable(bench_gps bench_gps.cpp)
   target_compile_options(bench_gps PRIVATE -Wall -Wextra)
   target_link_libraries(bench_gps PRIVATE gpsplace_gps benchmark::benchmark)

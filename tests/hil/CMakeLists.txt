@@ -27,5 +27,9 @@ if(GPSPLACE_FIRMWARE_FOUND)
     add_test(NAME hil.target.no_heap.${image}
       COMMAND ${CMAKE_COMMAND} -DNM=${GPSPLACE_ARM_NM} -DIMAGE=${GPSPLACE_FIRMWARE_IMAGE_DIR}/${image}.elf
               -P ${PROJECT_SOURCE_DIR}/tests/runtime/check_no_heap.cmake)
+    # Label "target": nm over a Cortex-M4F image, no host code, so the sanitizer run
+    # (tests/sanitize.sh, ctest -LE target) leaves it to the release ctest. hil.episodes, which
+    # drives the QEMU image from the instrumented harness, stays in it.
+    set_tests_properties(hil.target.no_heap.${image} PROPERTIES LABELS target)
   endforeach()
 endif()

@@ -177,7 +177,11 @@ TEST_F(HilEpisodeTest, QemuRuntimeWithCorruptedFramesIsBitIdenticalToTheSoftware
 TEST_F(HilEpisodeTest, CorruptedFramesAreRejectedByTheCrcAndCounted) {
   HilOptions o = options(RuntimeKind::kHost, 0, 11, false);
   o.faults = parse_fault_plan("corrupt=0.3,seed=9");
-  o.resend_ms = 30;
+  // A resend only for a frame that got no answer: the resend timeout is long enough that a
+  // loaded machine (or the sanitizer build) stalling the processes does not cause one, and the
+  // watchdog outlasts several corrupted frames in a row.
+  o.resend_ms = 200;
+  o.watchdog_ms = 2000;
   const HilReport r = run(o);
   EXPECT_GT(r.injected.corrupted, 2u);
   EXPECT_EQ(r.status.counters.rejected_crc, r.injected.corrupted);
@@ -191,8 +195,11 @@ TEST_F(HilEpisodeTest, CorruptedFramesAreRejectedByTheCrcAndCounted) {
 TEST_F(HilEpisodeTest, DroppedFramesTimeOutAndTheControllerHolds) {
   HilOptions o = options(RuntimeKind::kHost, 3, 2, true);
   o.faults = parse_fault_plan("drop=0.3,seed=1");  // the first frame gets through: something to hold
-  o.watchdog_ms = 30;
-  o.resend_ms = 80;  // longer than the watchdog: a dropped frame is a timeout
+  // A dropped frame is a timeout: the resend comes long after the watchdog. Both margins are
+  // wide because the watchdog runs on host time: with 30 ms, a scheduling stall on a loaded
+  // machine under the sanitizers timed the first frame out too.
+  o.watchdog_ms = 200;
+  o.resend_ms = 500;
   const HilReport r = run(o);
   EXPECT_GT(r.injected.dropped, 0u);
   EXPECT_EQ(r.status.counters.timeouts, 1u);  // then it stays in fault until re-armed
@@ -209,8 +216,9 @@ TEST_F(HilEpisodeTest, DroppedFramesTimeOutAndTheControllerHolds) {
 
 TEST_F(HilEpisodeTest, DelayedFramesTimeOutAndTheControllerHolds) {
   HilOptions o = options(RuntimeKind::kHost, 0, 4, false);
-  o.faults = parse_fault_plan("delay_ms=60,delay_p=0.2,seed=3");
-  o.watchdog_ms = 25;
+  // A delayed frame comes after the watchdog has run out; wide margins as above.
+  o.faults = parse_fault_plan("delay_ms=500,delay_p=0.2,seed=3");
+  o.watchdog_ms = 200;
   const HilReport r = run(o);
   EXPECT_GT(r.injected.delayed, 0u);
   EXPECT_EQ(r.status.counters.timeouts, 1u);

@@ -26,7 +26,8 @@ target_link_libraries(runtime_alloc_tests PRIVATE gpsplace_target_runner GTest::
 gtest_discover_tests(runtime_alloc_tests TEST_PREFIX "runtime." DISCOVERY_TIMEOUT 30)
 
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+# Benchmarks measure time: not built in the sanitizer tree, where nothing runs them.
+if(benchmark_FOUND AND NOT GPSPLACE_SANITIZE)
   add_executable(bench_runtime bench_runtime.cpp portable/fixtures.cpp)
   target_include_directories(bench_runtime PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(bench_runtime PRIVATE -Wall -Wextra -ffp-contract=off)
@@ -39,17 +40,22 @@ if(GPSPLACE_FIRMWARE_FOUND)
   find_program(GPSPLACE_ARM_GXX arm-none-eabi-g++)
   set(images ${GPSPLACE_FIRMWARE_IMAGE_DIR})
   add_dependencies(runtime_host_tests gpsplace_firmware)
+  # Label "target" on the tests below: all their work is in the uninstrumented Cortex-M4F images
+  # (run in QEMU, read with nm) or the arm-none-eabi toolchain, none in host code, so the
+  # sanitizer run (tests/sanitize.sh, ctest -LE target) leaves them to the release ctest. The
+  # host-vs-target tests of runtime_host_tests run host code and stay in it.
   if(GPSPLACE_QEMU_SYSTEM_ARM)
     add_test(NAME runtime.target.portable_suite
       COMMAND ${GPSPLACE_QEMU_SYSTEM_ARM} -machine mps2-an386 -nographic -monitor none -serial none
               -semihosting-config enable=on,target=native -kernel ${images}/gpsplace_target_tests.elf)
-    set_tests_properties(runtime.target.portable_suite PROPERTIES TIMEOUT 120
+    set_tests_properties(runtime.target.portable_suite PROPERTIES TIMEOUT 120 LABELS target
       PASS_REGULAR_EXPRESSION "ALL PASSED" FAIL_REGULAR_EXPRESSION "FAIL|FAULT")
   endif()
   foreach(image gpsplace_target_tests gpsplace_replay gpsplace_bench)
     add_test(NAME runtime.target.no_heap.${image}
       COMMAND ${CMAKE_COMMAND} -DNM=${GPSPLACE_ARM_NM} -DIMAGE=${images}/${image}.elf
               -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_heap.cmake)
+    set_tests_properties(runtime.target.no_heap.${image} PROPERTIES LABELS target)
   endforeach()
   add_test(NAME runtime.target.malloc_does_not_link
     COMMAND ${CMAKE_COMMAND} -DCXX=${GPSPLACE_ARM_GXX}
@@ -57,6 +63,7 @@ if(GPSPLACE_FIRMWARE_FOUND)
             -DLINKER_SCRIPT=${PROJECT_SOURCE_DIR}/firmware/targets/mps2-an386/mps2-an386.ld
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/uses_malloc.elf
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_malloc_link_fails.cmake)
+  set_tests_properties(runtime.target.malloc_does_not_link PROPERTIES LABELS target)
   # Not a test: prints instruction counts per TVLG step on the target and the image sizes.
   add_custom_target(runtime_target_report
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/target/report.sh ${images}

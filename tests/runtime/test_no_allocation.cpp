@@ -40,15 +40,11 @@ extern "C" void* realloc(void* p, size_t size) {
   return __libc_realloc(p, size);
 }
 #else
-// Under AddressSanitizer malloc belongs to the sanitizer: watch operator new only.
-void* operator new(size_t size) {
+// Under AddressSanitizer malloc belongs to the sanitizer: watch its allocation hook, a weak
+// function it calls on every malloc, calloc, realloc and operator new.
+extern "C" void __sanitizer_malloc_hook(const volatile void*, size_t) {
   if (g_armed) allocation_in_hot_path();
-  void* p = std::malloc(size == 0 ? 1 : size);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, size_t) noexcept { std::free(p); }
 #endif
 
 namespace gpsplace {

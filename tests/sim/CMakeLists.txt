@@ -19,7 +19,8 @@ endif()
 gtest_discover_tests(test_sim DISCOVERY_TIMEOUT 60)
 
 find_package(benchmark QUIET)
-if(benchmark_FOUND)
+# Benchmarks measure time: not built in the sanitizer tree, where nothing runs them.
+if(benchmark_FOUND AND NOT GPSPLACE_SANITIZE)
   add_executable(bench_sim bench_sim.cpp)
   target_link_libraries(bench_sim PRIVATE gpsplace_sim benchmark::benchmark)
   target_compile_options(bench_sim PRIVATE -Wall -Wextra)
