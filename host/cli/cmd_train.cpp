@@ -19,6 +19,7 @@
 #include "train/cnn_run_directory.hpp"
 #include "train/cnn_train_config.hpp"
 #include "train/iteration_dump.hpp"
+#include "train/policy_step_dump.hpp"
 #include "train/lg_trainer.hpp"
 #include "train/run_directory.hpp"
 #include "train/train_config.hpp"
@@ -43,7 +44,7 @@ void print_progress(int done, int total, double last_distance_cm) {
 // `policy: cnn`: the CNN policy by BADMM (train/badmm_trainer.hpp) into policy.blob and
 // policy_int8.blob.
 int run_cnn_train(const std::string& config_path, const std::string& out_dir, const uint64_t* seed,
-                  const int* iterations) {
+                  const int* iterations, const std::string& dump_dir) {
   host::CnnTrainConfig config;
   try {
     config = host::load_cnn_train_config(config_path);
@@ -66,6 +67,9 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
     for (const auto& c : s.conditions) mean_cnn += c.cnn_distance_cm / s.conditions.size();
     if (tty) print_progress(s.iteration + 1, config.base.iterations, mean_cnn);
   };
+  if (!dump_dir.empty()) {
+    callbacks.on_policy_step = [&](const host::PolicyStepRecord& r) { host::write_policy_step_dump(dump_dir, r); };
+  }
   const host::CnnTrainResult result = host::train_cnn_badmm(config, callbacks);
   std::signal(SIGINT, SIG_DFL);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -110,7 +114,7 @@ int run_train(int argc, char** argv) {
   auto* seed_opt = app.add_option("--seed", seed, "override the config's seed");
   auto* itr_opt = app.add_option("--iterations", iterations, "override the number of iterations")
                       ->check(CLI::Range(1, 10000));
-  app.add_option("--dump", dump_dir, "write per-iteration .npy dumps under this directory");
+  app.add_option("--dump", dump_dir, "write per-iteration .npy dumps under this directory (lg: samples, dynamics, cost, controllers; cnn: the policy step's training set)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -129,11 +133,8 @@ int run_train(int argc, char** argv) {
 
   return run_reporting_errors("train", 1, [&]() -> int {
     if (config.policy == "cnn") {
-      if (!dump_dir.empty()) {
-        std::fprintf(stderr, "gpsplace train: --dump is for policy: lg configs only\n");
-        return 2;
-      }
-      return run_cnn_train(config_path, out_dir, *seed_opt ? &seed : nullptr, *itr_opt ? &iterations : nullptr);
+      return run_cnn_train(config_path, out_dir, *seed_opt ? &seed : nullptr, *itr_opt ? &iterations : nullptr,
+                           dump_dir);
     }
     const auto start = std::chrono::steady_clock::now();
     const host::DeploymentInfo info = host::deployment_info(config);

@@ -31,14 +31,11 @@ void put_le_double(char* out, double v) {
   for (int b = 0; b < 8; ++b) out[b] = static_cast<char>((bits >> (8 * b)) & 0xffu);
 }
 
-}  // namespace
-
-bool write_npy(const std::string& path, const double* data, const std::vector<std::size_t>& shape,
-               std::string* error) {
-  std::size_t count = 1;
-  for (std::size_t d : shape) count *= d;
-  if (data == nullptr && count > 0) return fail(error, path + ": no data to write");
-  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': " + shape_tuple(shape) + ", }";
+// Preamble, header and `payload` (already little-endian element bytes) of one array.
+bool write_npy_payload(const std::string& path, const char* descr, const std::vector<std::size_t>& shape,
+                       const char* payload, std::size_t payload_bytes, std::string* error) {
+  std::string header = std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': " +
+                       shape_tuple(shape) + ", }";
   const std::size_t unpadded = kPreambleBytes + header.size() + 1;  // + '\n'
   const std::size_t padded = (unpadded + kAlignment - 1) / kAlignment * kAlignment;
   header.append(padded - unpadded, ' ');
@@ -52,12 +49,34 @@ bool write_npy(const std::string& path, const double* data, const std::vector<st
                                          static_cast<char>((header.size() >> 8) & 0xffu)};
   out.write(preamble, sizeof preamble);
   out.write(header.data(), static_cast<std::streamsize>(header.size()));
-  std::vector<char> bytes(8 * count);
-  for (std::size_t i = 0; i < count; ++i) put_le_double(bytes.data() + 8 * i, data[i]);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  out.write(payload, static_cast<std::streamsize>(payload_bytes));
   out.flush();
   if (!out) return fail(error, path + ": write failed");
   return true;
+}
+
+std::size_t element_count(const std::vector<std::size_t>& shape) {
+  std::size_t count = 1;
+  for (std::size_t d : shape) count *= d;
+  return count;
+}
+
+}  // namespace
+
+bool write_npy(const std::string& path, const double* data, const std::vector<std::size_t>& shape,
+               std::string* error) {
+  const std::size_t count = element_count(shape);
+  if (data == nullptr && count > 0) return fail(error, path + ": no data to write");
+  std::vector<char> bytes(8 * count);
+  for (std::size_t i = 0; i < count; ++i) put_le_double(bytes.data() + 8 * i, data[i]);
+  return write_npy_payload(path, "<f8", shape, bytes.data(), bytes.size(), error);
+}
+
+bool write_npy_u8(const std::string& path, const std::uint8_t* data, const std::vector<std::size_t>& shape,
+                  std::string* error) {
+  const std::size_t count = element_count(shape);
+  if (data == nullptr && count > 0) return fail(error, path + ": no data to write");
+  return write_npy_payload(path, "|u1", shape, reinterpret_cast<const char*>(data), count, error);
 }
 
 bool write_npy_matrix(const std::string& path, const Eigen::MatrixXd& matrix, std::string* error) {

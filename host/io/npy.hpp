@@ -1,11 +1,13 @@
 #pragma once
-// Writer for NumPy .npy files (format version 1.0): float64, little-endian, C order, any
-// shape including 0-d (a scalar). Used to dump training data and diagnostics for Python.
+// Writer for NumPy .npy files (format version 1.0): float64 (or uint8 for images), little-endian,
+// C order, any shape including 0-d (a scalar). Used to dump training data and diagnostics for
+// Python and for the offline tools (npy_read.hpp reads these files back).
 //
 // Layout: magic "\x93NUMPY", version 1 0, uint16 little-endian header length, then an ASCII
 // dict {'descr': '<f8', 'fortran_order': False, 'shape': (...), } padded with spaces and a
 // final '\n' so that the data starts at a multiple of 64 bytes, then the values.
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,10 @@ namespace gpsplace::io {
 // the file cannot be written or the header would not fit a v1.0 file.
 bool write_npy(const std::string& path, const double* data, const std::vector<std::size_t>& shape,
                std::string* error);
+
+// The same for bytes ('|u1'), e.g. camera images N×H×W×C.
+bool write_npy_u8(const std::string& path, const std::uint8_t* data, const std::vector<std::size_t>& shape,
+                  std::string* error);
 
 // A matrix as a 2-D array (rows, cols), converted to C order.
 bool write_npy_matrix(const std::string& path, const Eigen::MatrixXd& matrix, std::string* error);

@@ -318,12 +318,22 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           case PrecisionWeighting::kController: return 1.0;
           case PrecisionWeighting::kTaskCurvature: return L.eta + L.terms.policy_weight(t);
           case PrecisionWeighting::kUnitTrace: return static_cast<double>(dU) / L.precision[t].trace();
+          case PrecisionWeighting::kIsotropic: return 1.0;  // replaced by s·I once the set is built
         }
         return 1.0;
       };
-      auto add_samples = [&](const ConditionLearner& L, const std::vector<KeptSample>& samples) {
-        for (const KeptSample& k : samples) {
+      PolicyStepRecord record;
+      record.iteration = itr;
+      record.image_shape = {arch.image_height, arch.image_width, arch.image_channels};
+      auto add_samples = [&](int m, int round, const std::vector<KeptSample>& samples) {
+        const ConditionLearner& L = learners[m];
+        for (size_t s = 0; s < samples.size(); ++s) {
+          const KeptSample& k = samples[s];
           for (int t = 0; t < T; ++t) {
+            record.condition.push_back(m);
+            record.sample.push_back(static_cast<int>(s));
+            record.time_step.push_back(t);
+            record.round.push_back(round);
             const Eigen::VectorXd x = k.rollout.X.row(t).transpose();
             const Eigen::VectorXd mu = L.policy.K[t] * x + L.policy.k[t];
             const Eigen::VectorXd target = executable_policy_target(
@@ -342,10 +352,22 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           }
         }
       };
-      for (int m = 0; m < M; ++m) add_samples(learners[m], learners[m].samples);
+      for (int m = 0; m < M; ++m) add_samples(m, 0, learners[m].samples);
+      const size_t fresh_count = set.count;
       for (int m = 0; m < M; ++m) {
         const ConditionLearner& L = learners[m];
-        for (size_t r = 0; r + 1 < L.replay.size(); ++r) add_samples(L, L.replay[r]);
+        for (size_t r = 0; r + 1 < L.replay.size(); ++r) {
+          add_samples(m, static_cast<int>(L.replay.size() - 1 - r), L.replay[r]);
+        }
+      }
+      if (config.cnn.precision_weighting == PrecisionWeighting::kIsotropic) {
+        double trace_sum = 0.0;
+        for (size_t i = 0; i < set.count; ++i)
+          for (int a = 0; a < dU; ++a) trace_sum += controller_precisions[(i * dU + a) * dU + a];
+        const float scale = static_cast<float>(trace_sum / (static_cast<double>(set.count) * dU));
+        for (size_t i = 0; i < set.count; ++i)
+          for (int a = 0; a < dU; ++a)
+            for (int b = 0; b < dU; ++b) set.precision[(i * dU + a) * dU + b] = a == b ? scale : 0.0f;
       }
       if (itr == 0 && inner == 0) {
         net.set_normalisation(cnn::fit_observation_normalisation(arch, set.images.data(), set.joint_info.data(),
@@ -357,6 +379,20 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           error = "internal: the refitted joint normalisation does not fit the network";
           break;
         }
+      }
+      if (inner == 0) {
+        const std::vector<float> before = net.forward(set.images.data(), set.joint_info.data(), fresh_count);
+        double err2 = 0.0;
+        for (size_t i = 0; i < before.size(); ++i) {
+          const double d = static_cast<double>(set.target_action[i]) - before[i];
+          err2 += d * d;
+        }
+        stats.policy_fresh_rms = before.empty() ? 0.0 : std::sqrt(err2 / static_cast<double>(before.size()));
+      }
+      if (callbacks.on_policy_step) {
+        record.set = &set;
+        callbacks.on_policy_step(record);
+        record.set = nullptr;
       }
       const cnn::PolicyTrainReport report = trainer.train(set);
       if (report.status != cnn::PolicyTrainStatus::kOk) {

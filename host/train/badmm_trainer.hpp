@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "cnn/policy_trainer.hpp"
 #include "train/badmm_sampling.hpp"
 #include "train/cnn_train_config.hpp"
 
@@ -49,6 +50,10 @@ struct CnnIterationStats {
   // controllers' mean action minus the network's, and RMS of the controllers' mean action.
   double policy_action_rms = 0.0, policy_target_rms = 0.0;
   int policy_set_size = 0;      // time steps in the policy step's training set
+  // Before the policy step, on this round's samples only (states the network has not been
+  // trained on, targets of the new controllers): RMS of target minus the network's action
+  // (rad, unweighted) — how well the previous policy step generalised to fresh states.
+  double policy_fresh_rms = 0.0;
   double seconds_sampling = 0.0, seconds_dynamics = 0.0, seconds_traj_opt = 0.0, seconds_policy = 0.0;
   double wall_seconds = 0.0;
   std::vector<CnnConditionIterationStats> conditions;
@@ -65,8 +70,20 @@ struct CnnTrainResult {
   std::string error;               // non-empty if an iteration was aborted (NaN loss, solver)
 };
 
+// What the policy step trained on, for dumps and offline studies: per sample of `set`, its
+// condition, its sample index within its round, its time step and its round (0 = this
+// iteration's samples, r = r rounds earlier, with cnn.replay_iterations > 1).
+struct PolicyStepRecord {
+  int iteration = 0;
+  const cnn::PolicyTrainingSet* set = nullptr;  // valid during the callback only
+  std::vector<int> condition, sample, time_step, round;
+  std::vector<size_t> image_shape;              // H, W, C of set->images
+};
+
 struct CnnTrainCallbacks {
   std::function<void(const CnnIterationStats&, const std::vector<uint8_t>& blob)> on_iteration;
+  // After the policy step's set is built and before the network trains on it.
+  std::function<void(const PolicyStepRecord&)> on_policy_step;
   std::function<bool()> should_stop;
 };
 

@@ -19,7 +19,7 @@ CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::mo
   log_.open(dir_ + "/log.csv", std::ios::trunc);
   if (!log_) throw std::runtime_error(dir_ + "/log.csv: cannot write");
   log_ << "iteration,trajectories_before,trajectories_after,controller_trajectories,cnn_trajectories,"
-          "policy_loss_first,policy_loss_last,policy_action_rms,policy_target_rms,policy_set_size";
+          "policy_loss_first,policy_loss_last,policy_action_rms,policy_target_rms,policy_set_size,policy_fresh_rms";
   for (int m = 0; m < conditions; ++m) {
     log_ << ",main_" << m << ",controller_dist_cm_" << m << ",cnn_dist_cm_" << m << ",kl_" << m << ",eta_" << m
          << ",step_mult_" << m << ",policy_weight_" << m << ",policy_kl_" << m;
@@ -31,9 +31,9 @@ CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::mo
 void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::vector<uint8_t>& blob) {
   write_blob_file_atomic(blob_path_, blob);
   char buf[320];
-  std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%.9g,%.9g,%.6g,%.6g,%d", s.iteration, s.trajectories_before,
+  std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%.9g,%.9g,%.6g,%.6g,%d,%.6g", s.iteration, s.trajectories_before,
                 s.trajectories_after, s.counts.controller, s.counts.cnn, s.policy_loss_first, s.policy_loss_last,
-                s.policy_action_rms, s.policy_target_rms, s.policy_set_size);
+                s.policy_action_rms, s.policy_target_rms, s.policy_set_size, s.policy_fresh_rms);
   log_ << buf;
   for (const auto& c : s.conditions) {
     std::snprintf(buf, sizeof buf, ",%s,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g", sample_method_name(c.main),

@@ -56,8 +56,11 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     c.cnn.precision_weighting = PrecisionWeighting::kTaskCurvature;
   } else if (weighting == "unit_trace") {
     c.cnn.precision_weighting = PrecisionWeighting::kUnitTrace;
+  } else if (weighting == "isotropic") {
+    c.cnn.precision_weighting = PrecisionWeighting::kIsotropic;
   } else {
-    cnn.fail("precision_weighting", "controller, task_curvature or unit_trace, got '" + weighting + "'");
+    cnn.fail("precision_weighting",
+             "controller, task_curvature, unit_trace or isotropic, got '" + weighting + "'");
   }
   cnn.reject_unknown_keys();
   if (a.image_width < 4 || a.image_height < 4 || (a.pool_after_conv2 && (a.image_width < 4 || a.image_height < 4))) {

@@ -10,7 +10,7 @@
 //            steps per policy step), seed, image_normalisation (global | per_channel),
 //            calibration_samples (observations for the int8 post-training quantisation),
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
-//            precision_weighting (controller | task_curvature | unit_trace),
+//            precision_weighting (controller | task_curvature | unit_trace | isotropic),
 //            refit_joint_normalisation (true | false).
 // badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
 //            initial_weight, max_weight (badmm_dual.hpp), linearisation {prior_mean_strength,
@@ -34,6 +34,9 @@ enum class PrecisionWeighting {
   kTaskCurvature,  // (η + ν_t)·Quu: the task cost's curvature, comparable across conditions and
                    // iterations (η spans 0.005–400 between conditions of one run)
   kUnitTrace,      // dU·Quu/tr(Quu): every time step counts the same, Quu keeps the directions
+  kIsotropic,      // s·I with s = the set's mean tr(Quu)/dU: every time step and every joint
+                   // counts the same (a plain squared action error at eq. 11's scale, so λ
+                   // keeps its meaning); the controllers' Quu still sets the policy covariance
 };
 
 struct CnnTrainingSettings {

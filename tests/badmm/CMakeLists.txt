@@ -12,3 +12,11 @@ target_compile_definitions(test_badmm PRIVATE
   GPSPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_badmm gpsplace)
 gtest_discover_tests(test_badmm DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Offline study of the policy step on a `gpsplace train --dump` directory (experiments/README.md).
+find_package(CLI11 REQUIRED)
+add_executable(gpsplace_policy_holdout experiments/policy_holdout.cpp)
+target_link_libraries(gpsplace_policy_holdout PRIVATE gpsplace_train CLI11::CLI11)
+target_compile_options(gpsplace_policy_holdout PRIVATE -Wall -Wextra)
+add_dependencies(test_badmm gpsplace_policy_holdout)
+target_compile_definitions(test_badmm PRIVATE GPSPLACE_POLICY_HOLDOUT="$<TARGET_FILE:gpsplace_policy_holdout>")

@@ -22,6 +22,7 @@
 #include "train/badmm_trainer.hpp"
 #include "train/cnn_evaluate.hpp"
 #include "train/cnn_train_config.hpp"
+#include "train/policy_step_dump.hpp"
 
 namespace gpsplace::host {
 namespace {
@@ -81,7 +82,8 @@ class CnnTrainingRun : public ::testing::Test {
     dir_ = unique_temp("gpsplace_cnn_run");
     std::filesystem::remove_all(dir_);
     config_ = tiny_config(dir_, 16);
-    train_ = run(std::string(GPSPLACE_CLI) + " train --config " + config_ + " --out " + dir_ + "/run");
+    train_ = run(std::string(GPSPLACE_CLI) + " train --config " + config_ + " --out " + dir_ + "/run --dump " + dir_ +
+                 "/dump");
   }
   static std::string dir_, config_;
   static CommandResult train_;
@@ -147,6 +149,57 @@ TEST_F(CnnTrainingRun, EvalPolicyCnnReportsJson) {
   EXPECT_NE(bad_target.out.find("--target '1,2'"), std::string::npos) << bad_target.out;
 }
 
+// --dump writes every policy step's training set; it reads back whole, and the offline
+// held-out study runs on it.
+TEST_F(CnnTrainingRun, DumpsThePolicyStepAndTheHeldOutStudyReadsIt) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.out;
+  for (int itr = 0; itr < 2; ++itr) {
+    PolicyStepDump dump;
+    std::string error;
+    const std::string step = dir_ + "/dump/itr_00" + std::to_string(itr) + "/policy_step";
+    ASSERT_TRUE(read_policy_step_dump(step, &dump, &error)) << error;
+    // 4 conditions × (N − 1 = 2) kept samples × T = 20.
+    ASSERT_EQ(dump.set.count, 160u);
+    EXPECT_EQ(dump.image_height, 16);
+    EXPECT_EQ(dump.image_width, 16);
+    EXPECT_EQ(dump.image_channels, 3);
+    EXPECT_EQ(dump.set.images.size(), 160u * 16 * 16 * 3);
+    EXPECT_EQ(dump.set.joint_info.size(), 160u * 12);
+    EXPECT_EQ(dump.set.precision.size(), 160u * 36);
+    for (size_t i = 0; i < dump.set.count; ++i) {
+      EXPECT_EQ(dump.time_step[i], static_cast<int>(i % 20));
+      EXPECT_EQ(dump.condition[i], static_cast<int>(i / 40));
+      EXPECT_EQ(dump.sample[i], static_cast<int>(i / 20 % 2));
+      EXPECT_EQ(dump.round[i], 0);
+    }
+    for (float a : dump.set.target_action) EXPECT_LE(std::abs(a), 0.1f + 1e-6f);
+  }
+  const CommandResult study = run(std::string(GPSPLACE_POLICY_HOLDOUT) + " --dump " + dir_ +
+                                  "/dump/itr_001/policy_step --config " + config_ +
+                                  " --holdout-sample 1 --weight-decay 0.005,0.5 --steps 5 --rounds 2");
+  ASSERT_EQ(study.exit_code, 0) << study.out;
+  std::istringstream lines(study.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "weight_decay,adam_steps,train_rms,heldout_rms,heldout_target_rms,open_loop_rms,train_samples,heldout_samples");
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    double wd, steps, train_rms, held, target, open_loop, n_train, n_held;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &wd, &steps, &train_rms, &held, &target,
+                          &open_loop, &n_train, &n_held), 8) << line;
+    EXPECT_EQ(n_train, 80);  // sample 0 of every condition
+    EXPECT_EQ(n_held, 80);
+    EXPECT_GT(held, 0.0);
+    EXPECT_GT(target, 0.0);
+    EXPECT_GE(open_loop, 0.0);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 4);
+  const CommandResult missing = run(std::string(GPSPLACE_POLICY_HOLDOUT) + " --dump " + dir_ + "/dump/itr_009/policy_step --config " + config_);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.out.find("itr_009/policy_step/images.npy"), std::string::npos) << missing.out;
+}
+
 TEST_F(CnnTrainingRun, CameraThatDisagreesWithTheNetworkIsAClearError) {
   ASSERT_EQ(train_.exit_code, 0) << train_.out;
   const std::string wide = tiny_config(dir_, 20);  // camera 20x16, network 16x16
@@ -199,6 +252,57 @@ TEST(CnnTraining, ReplayWindowSetsThePolicyStepsTrainingSet) {
   }
 }
 
+// The policy step's record names every sample's condition, sample, time step and round; with
+// precision_weighting: isotropic every precision is the same multiple of the identity.
+TEST(CnnTraining, PolicyStepRecordAndIsotropicWeighting) {
+  const std::string dir = unique_temp("gpsplace_cnn_record");
+  CnnTrainConfig config = load_cnn_train_config(tiny_config(dir, 16));
+  config.base.iterations = 2;
+  config.cnn.train_steps = 5;
+  config.cnn.replay_iterations = 2;
+  config.cnn.precision_weighting = PrecisionWeighting::kIsotropic;
+  std::vector<int> iterations;
+  CnnTrainCallbacks callbacks;
+  callbacks.on_policy_step = [&](const PolicyStepRecord& r) {
+    iterations.push_back(r.iteration);
+    ASSERT_NE(r.set, nullptr);
+    const cnn::PolicyTrainingSet& set = *r.set;
+    ASSERT_EQ(r.condition.size(), set.count);
+    ASSERT_EQ(r.sample.size(), set.count);
+    ASSERT_EQ(r.time_step.size(), set.count);
+    ASSERT_EQ(r.round.size(), set.count);
+    const size_t dU = config.cnn.architecture.action_dim;
+    const float scale = set.precision[0];
+    EXPECT_GT(scale, 0.0f);
+    int rounds_seen[2] = {0, 0};
+    for (size_t i = 0; i < set.count; ++i) {
+      EXPECT_EQ(r.time_step[i], static_cast<int>(i % 20));  // T = 20, samples stored whole
+      EXPECT_GE(r.condition[i], 0);
+      EXPECT_LT(r.condition[i], 4);
+      ASSERT_GE(r.round[i], 0);
+      ASSERT_LE(r.round[i], r.iteration);
+      ++rounds_seen[r.round[i]];
+      if (i > 0) {
+        EXPECT_GE(r.round[i], r.round[i - 1]);  // this round first
+      }
+      for (size_t a = 0; a < dU; ++a) {
+        for (size_t b = 0; b < dU; ++b) {
+          EXPECT_EQ(set.precision[(i * dU + a) * dU + b], a == b ? scale : 0.0f);
+        }
+      }
+    }
+    EXPECT_EQ(rounds_seen[0], 160);
+    EXPECT_EQ(rounds_seen[1], r.iteration == 0 ? 0 : 160);
+  };
+  const CnnTrainResult result = train_cnn_badmm(config, callbacks);
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  EXPECT_EQ(iterations, (std::vector<int>{0, 1}));
+  for (const CnnIterationStats& s : result.history) {
+    EXPECT_GT(s.policy_fresh_rms, 0.0);
+    EXPECT_TRUE(std::isfinite(s.policy_fresh_rms));
+  }
+}
+
 TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
   const std::string dir = unique_temp("gpsplace_cnn_keys");
   const std::string text = read_text(tiny_config(dir, 16));
@@ -216,6 +320,8 @@ TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
   EXPECT_EQ(ok.cnn.precision_weighting, PrecisionWeighting::kTaskCurvature);
   EXPECT_EQ(load_cnn_train_config(with_cnn_key("  precision_weighting: unit_trace")).cnn.precision_weighting,
             PrecisionWeighting::kUnitTrace);
+  EXPECT_EQ(load_cnn_train_config(with_cnn_key("  precision_weighting: isotropic")).cnn.precision_weighting,
+            PrecisionWeighting::kIsotropic);
   for (const char* bad : {"  replay_iterations: 0", "  precision_weighting: median"}) {
     try {
       load_cnn_train_config(with_cnn_key(bad));

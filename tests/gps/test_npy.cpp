@@ -1,8 +1,10 @@
 #include "io/npy.hpp"
+#include "io/npy_read.hpp"
 
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <unistd.h>
 
@@ -92,6 +94,62 @@ TEST(Npy, ReportsUnwritablePathAndShapeMismatch) {
   std::vector<Eigen::MatrixXd> ragged = {Eigen::MatrixXd::Zero(2, 2), Eigen::MatrixXd::Zero(3, 2)};
   EXPECT_FALSE(write_npy_stack("/tmp/unused.npy", ragged, &error));
   EXPECT_NE(error.find("matrix 1"), std::string::npos);
+}
+
+TEST(Npy, ReaderReturnsWhatTheWriterWrote) {
+  const std::string dir = temp_dir();
+  Eigen::MatrixXd m(2, 3);
+  m << 1.5, -2.25, 3.0, 1e-300, -0.0, 7.0;
+  ASSERT_TRUE(write_npy_matrix(dir + "/m.npy", m, nullptr));
+  NpyArray a;
+  std::string error;
+  ASSERT_TRUE(read_npy(dir + "/m.npy", &a, &error)) << error;
+  EXPECT_FALSE(a.is_bytes);
+  ASSERT_EQ(a.shape, (std::vector<std::size_t>{2, 3}));
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(a.values[r * 3 + c], m(r, c));  // bit-exact, C order
+  const std::vector<std::uint8_t> img = {0, 1, 254, 255, 128, 7};
+  ASSERT_TRUE(write_npy_u8(dir + "/img.npy", img.data(), {1, 2, 3}, nullptr));
+  ASSERT_TRUE(read_npy(dir + "/img.npy", &a, &error)) << error;
+  EXPECT_TRUE(a.is_bytes);
+  EXPECT_EQ(a.shape, (std::vector<std::size_t>{1, 2, 3}));
+  EXPECT_EQ(a.bytes, img);
+  ASSERT_TRUE(write_npy_scalar(dir + "/s.npy", 4.5, nullptr));
+  ASSERT_TRUE(read_npy(dir + "/s.npy", &a, &error)) << error;
+  EXPECT_TRUE(a.shape.empty());
+  ASSERT_EQ(a.values.size(), 1u);
+  EXPECT_EQ(a.values[0], 4.5);
+}
+
+TEST(Npy, ReaderNamesTheFileAndTheProblem) {
+  const std::string dir = temp_dir();
+  ASSERT_TRUE(write_npy_vector(dir + "/v.npy", Eigen::VectorXd::Ones(4), nullptr));
+  std::ifstream in(dir + "/v.npy", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto rewrite = [&](const std::string& name, const std::string& content) {
+    std::ofstream(dir + "/" + name, std::ios::binary) << content;
+    return dir + "/" + name;
+  };
+  NpyArray a;
+  std::string error;
+  EXPECT_FALSE(read_npy(rewrite("short.npy", bytes.substr(0, bytes.size() - 3)), &a, &error));
+  EXPECT_NE(error.find("short.npy"), std::string::npos);
+  EXPECT_NE(error.find("data bytes"), std::string::npos);
+  std::string magic = bytes;
+  magic[1] = 'X';
+  EXPECT_FALSE(read_npy(rewrite("magic.npy", magic), &a, &error));
+  EXPECT_NE(error.find("magic"), std::string::npos);
+  std::string dtype = bytes;
+  dtype.replace(dtype.find("<f8"), 3, "<f4");
+  EXPECT_FALSE(read_npy(rewrite("dtype.npy", dtype), &a, &error));
+  EXPECT_NE(error.find("'descr'"), std::string::npos);
+  std::string order = bytes;
+  order.replace(order.find("False"), 5, "True ");
+  EXPECT_FALSE(read_npy(rewrite("order.npy", order), &a, &error));
+  EXPECT_NE(error.find("fortran_order"), std::string::npos);
+  EXPECT_TRUE(a.shape.empty() && a.values.empty());
+  EXPECT_FALSE(read_npy(dir + "/absent.npy", &a, &error));
+  EXPECT_NE(error.find("absent.npy"), std::string::npos);
 }
 
 }  // namespace

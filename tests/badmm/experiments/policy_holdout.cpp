@@ -1,0 +1,167 @@
+// gpsplace_policy_holdout: how well the CNN's supervised step generalises to a trajectory it has
+// not seen. Loads one policy step dumped by `gpsplace train --dump DIR` (policy_step_dump.hpp),
+// holds out one sample index of this round in every condition, trains a fresh network (the
+// config's architecture and seed, observation normalisation fitted on the training part) on the
+// rest, and prints CSV: per weight decay and number of Adam steps the unweighted RMS action
+// error (rad) on the training part and on the held-out part, beside the held-out targets' RMS
+// and the error of an open-loop reference that knows the condition and time step (the mean of
+// the training targets at that condition and step).
+//
+//   gpsplace_policy_holdout --dump DUMP/itr_002/policy_step --config host/configs/peg_cnn_fast.yaml
+//       [--holdout-sample 3] [--weight-decay 0.005,0.5,2] [--steps 1000] [--rounds 3] [--isotropic]
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "cnn/observation_normalisation.hpp"
+#include "cnn/policy_net.hpp"
+#include "cnn/policy_trainer.hpp"
+#include "train/cnn_train_config.hpp"
+#include "train/policy_step_dump.hpp"
+
+namespace {
+
+using gpsplace::cnn::PolicyTrainingSet;
+
+void append(const PolicyTrainingSet& from, size_t i, PolicyTrainingSet* to) {
+  const size_t image = from.images.size() / from.count, J = from.joint_info.size() / from.count;
+  const size_t dU = from.target_action.size() / from.count;
+  to->images.insert(to->images.end(), from.images.begin() + i * image, from.images.begin() + (i + 1) * image);
+  to->joint_info.insert(to->joint_info.end(), from.joint_info.begin() + i * J, from.joint_info.begin() + (i + 1) * J);
+  to->target_action.insert(to->target_action.end(), from.target_action.begin() + i * dU,
+                           from.target_action.begin() + (i + 1) * dU);
+  to->precision.insert(to->precision.end(), from.precision.begin() + i * dU * dU,
+                       from.precision.begin() + (i + 1) * dU * dU);
+  ++to->count;
+}
+
+// RMS over every sample and component of target − network (rad), and of the target.
+std::pair<double, double> action_rms(const gpsplace::cnn::CnnPolicyNet& net, const PolicyTrainingSet& s) {
+  const std::vector<float> a = net.forward(s.images.data(), s.joint_info.data(), s.count);
+  double e2 = 0.0, t2 = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double d = static_cast<double>(s.target_action[i]) - a[i];
+    e2 += d * d;
+    t2 += static_cast<double>(s.target_action[i]) * s.target_action[i];
+  }
+  const double n = a.empty() ? 1.0 : static_cast<double>(a.size());
+  return {std::sqrt(e2 / n), std::sqrt(t2 / n)};
+}
+
+std::vector<double> parse_list(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) v.push_back(std::stod(item));
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Held-out generalisation of the CNN policy step on a dumped training set"};
+  std::string dump_dir, config_path, decays = "0.005";
+  int holdout = 3, steps = 1000, rounds = 3;
+  bool isotropic = false;
+  app.add_option("--dump", dump_dir, "DIR/itr_<iii>/policy_step written by gpsplace train --dump DIR")->required();
+  app.add_option("--config", config_path, "the CNN training config of the run (architecture, seed, Adam)")->required();
+  app.add_option("--holdout-sample", holdout, "sample index (this round) held out in every condition");
+  app.add_option("--weight-decay", decays, "comma-separated λ values to try");
+  app.add_option("--steps", steps, "Adam steps per round")->check(CLI::Range(1, 1000000));
+  app.add_option("--rounds", rounds, "rounds of --steps (a row each)")->check(CLI::Range(1, 1000));
+  app.add_flag("--isotropic", isotropic, "weight every sample by s·I (precision_weighting: isotropic)");
+  CLI11_PARSE(app, argc, argv);
+
+  gpsplace::host::CnnTrainConfig config;
+  try {
+    config = gpsplace::host::load_cnn_train_config(config_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gpsplace_policy_holdout: %s\n", e.what());
+    return 2;
+  }
+  gpsplace::host::PolicyStepDump dump;
+  std::string error;
+  if (!gpsplace::host::read_policy_step_dump(dump_dir, &dump, &error)) {
+    std::fprintf(stderr, "gpsplace_policy_holdout: %s\n", error.c_str());
+    return 2;
+  }
+  const gpsplace::cnn::CnnArchitecture& arch = config.cnn.architecture;
+  if (dump.image_height != static_cast<int>(arch.image_height) || dump.image_width != static_cast<int>(arch.image_width)) {
+    std::fprintf(stderr, "gpsplace_policy_holdout: %s: images are %dx%d, the config's network expects %ux%u\n",
+                 dump_dir.c_str(), dump.image_width, dump.image_height, arch.image_width, arch.image_height);
+    return 2;
+  }
+  PolicyTrainingSet train, test;
+  const size_t dU = arch.action_dim;
+  for (size_t i = 0; i < dump.set.count; ++i) {
+    append(dump.set, i, dump.round[i] == 0 && dump.sample[i] == holdout ? &test : &train);
+  }
+  if (test.count == 0 || train.count == 0) {
+    std::fprintf(stderr, "gpsplace_policy_holdout: sample %d of this round is not in %s (or is all of it)\n", holdout,
+                 dump_dir.c_str());
+    return 2;
+  }
+  if (isotropic) {
+    double trace = 0.0;
+    for (size_t i = 0; i < train.count; ++i)
+      for (size_t a = 0; a < dU; ++a) trace += train.precision[(i * dU + a) * dU + a];
+    const float s = static_cast<float>(trace / (train.count * dU));
+    for (PolicyTrainingSet* set : {&train, &test})
+      for (size_t i = 0; i < set->count; ++i)
+        for (size_t a = 0; a < dU; ++a)
+          for (size_t b = 0; b < dU; ++b) set->precision[(i * dU + a) * dU + b] = a == b ? s : 0.0f;
+  }
+  // Open-loop reference: the mean training target of this round at (condition, time step).
+  std::map<std::pair<int, int>, std::pair<std::vector<double>, int>> mean_target;
+  for (size_t i = 0; i < dump.set.count; ++i) {
+    if (dump.round[i] != 0 || dump.sample[i] == holdout) continue;
+    auto& [sum, n] = mean_target[{dump.condition[i], dump.time_step[i]}];
+    sum.resize(dU, 0.0);
+    for (size_t a = 0; a < dU; ++a) sum[a] += dump.set.target_action[i * dU + a];
+    ++n;
+  }
+  double open_loop2 = 0.0;
+  size_t open_loop_n = 0;
+  for (size_t i = 0; i < dump.set.count; ++i) {
+    if (dump.round[i] != 0 || dump.sample[i] != holdout) continue;
+    const auto& [sum, n] = mean_target[{dump.condition[i], dump.time_step[i]}];
+    for (size_t a = 0; a < dU && n > 0; ++a) {
+      const double d = dump.set.target_action[i * dU + a] - sum[a] / n;
+      open_loop2 += d * d;
+      ++open_loop_n;
+    }
+  }
+  const double open_loop = open_loop_n ? std::sqrt(open_loop2 / open_loop_n) : NAN;
+  std::printf("weight_decay,adam_steps,train_rms,heldout_rms,heldout_target_rms,open_loop_rms,train_samples,heldout_samples\n");
+  for (double lambda : parse_list(decays)) {
+    gpsplace::cnn::CnnPolicyNet net(arch, config.cnn.seed);
+    net.set_normalisation(gpsplace::cnn::fit_observation_normalisation(
+        arch, train.images.data(), train.joint_info.data(), train.count, config.cnn.image_normalisation));
+    gpsplace::cnn::PolicyTrainerConfig tc;
+    tc.learning_rate = config.cnn.learning_rate;
+    tc.weight_decay = lambda;
+    tc.batch_size = static_cast<size_t>(config.cnn.batch_size);
+    tc.iterations = static_cast<size_t>(steps);
+    tc.seed = config.cnn.seed;
+    gpsplace::cnn::PolicyTrainer trainer(&net, tc);
+    for (int r = 1; r <= rounds; ++r) {
+      const gpsplace::cnn::PolicyTrainReport report = trainer.train(train);
+      if (report.status != gpsplace::cnn::PolicyTrainStatus::kOk) {
+        std::fprintf(stderr, "gpsplace_policy_holdout: training stopped: %s\n",
+                     gpsplace::cnn::policy_train_status_name(report.status));
+        return 1;
+      }
+      const auto held = action_rms(net, test);
+      std::printf("%g,%d,%.5f,%.5f,%.5f,%.5f,%zu,%zu\n", lambda, r * steps, report.action_rms_error, held.first,
+                  held.second, open_loop, train.count, test.count);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
