@@ -195,6 +195,12 @@ TEST_F(CnnTrainingRun, DumpsThePolicyStepAndTheHeldOutStudyReadsIt) {
     ++rows;
   }
   EXPECT_EQ(rows, 4);
+  // One condition, joints only: 1 training and 1 held-out sample of T = 20 steps.
+  const CommandResult one = run(std::string(GPSPLACE_POLICY_HOLDOUT) + " --dump " + dir_ +
+                                "/dump/itr_001/policy_step --config " + config_ +
+                                " --holdout-sample 1 --steps 5 --rounds 1 --condition 2 --blank-images");
+  ASSERT_EQ(one.exit_code, 0) << one.out;
+  EXPECT_NE(one.out.find(",20,20\n"), std::string::npos) << one.out;
   const CommandResult missing = run(std::string(GPSPLACE_POLICY_HOLDOUT) + " --dump " + dir_ + "/dump/itr_009/policy_step --config " + config_);
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.out.find("itr_009/policy_step/images.npy"), std::string::npos) << missing.out;

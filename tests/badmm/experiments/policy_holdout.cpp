@@ -9,6 +9,11 @@
 //
 //   gpsplace_policy_holdout --dump DUMP/itr_002/policy_step --config host/configs/peg_cnn_fast.yaml
 //       [--holdout-sample 3] [--weight-decay 0.005,0.5,2] [--steps 1000] [--rounds 3] [--isotropic]
+//       [--condition M] [--blank-images]
+// --condition keeps one condition's samples only; --blank-images sets every pixel to 0 (the
+// network then sees the joints alone): together they separate what the image path and the
+// joint path of the network can learn.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -68,7 +73,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Held-out generalisation of the CNN policy step on a dumped training set"};
   std::string dump_dir, config_path, decays = "0.005";
   int holdout = 3, steps = 1000, rounds = 3;
-  bool isotropic = false;
+  bool isotropic = false, blank_images = false;
+  int only_condition = -1;
   app.add_option("--dump", dump_dir, "DIR/itr_<iii>/policy_step written by gpsplace train --dump DIR")->required();
   app.add_option("--config", config_path, "the CNN training config of the run (architecture, seed, Adam)")->required();
   app.add_option("--holdout-sample", holdout, "sample index (this round) held out in every condition");
@@ -76,6 +82,8 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "Adam steps per round")->check(CLI::Range(1, 1000000));
   app.add_option("--rounds", rounds, "rounds of --steps (a row each)")->check(CLI::Range(1, 1000));
   app.add_flag("--isotropic", isotropic, "weight every sample by s·I (precision_weighting: isotropic)");
+  app.add_option("--condition", only_condition, "use this condition's samples only");
+  app.add_flag("--blank-images", blank_images, "set every pixel to 0 (joints only)");
   CLI11_PARSE(app, argc, argv);
 
   gpsplace::host::CnnTrainConfig config;
@@ -99,8 +107,10 @@ int main(int argc, char** argv) {
   }
   PolicyTrainingSet train, test;
   const size_t dU = arch.action_dim;
+  if (blank_images) std::fill(dump.set.images.begin(), dump.set.images.end(), uint8_t{0});
+  auto used = [&](size_t i) { return only_condition < 0 || dump.condition[i] == only_condition; };
   for (size_t i = 0; i < dump.set.count; ++i) {
-    append(dump.set, i, dump.round[i] == 0 && dump.sample[i] == holdout ? &test : &train);
+    if (used(i)) append(dump.set, i, dump.round[i] == 0 && dump.sample[i] == holdout ? &test : &train);
   }
   if (test.count == 0 || train.count == 0) {
     std::fprintf(stderr, "gpsplace_policy_holdout: sample %d of this round is not in %s (or is all of it)\n", holdout,
@@ -120,7 +130,7 @@ int main(int argc, char** argv) {
   // Open-loop reference: the mean training target of this round at (condition, time step).
   std::map<std::pair<int, int>, std::pair<std::vector<double>, int>> mean_target;
   for (size_t i = 0; i < dump.set.count; ++i) {
-    if (dump.round[i] != 0 || dump.sample[i] == holdout) continue;
+    if (!used(i) || dump.round[i] != 0 || dump.sample[i] == holdout) continue;
     auto& [sum, n] = mean_target[{dump.condition[i], dump.time_step[i]}];
     sum.resize(dU, 0.0);
     for (size_t a = 0; a < dU; ++a) sum[a] += dump.set.target_action[i * dU + a];
@@ -129,7 +139,7 @@ int main(int argc, char** argv) {
   double open_loop2 = 0.0;
   size_t open_loop_n = 0;
   for (size_t i = 0; i < dump.set.count; ++i) {
-    if (dump.round[i] != 0 || dump.sample[i] != holdout) continue;
+    if (!used(i) || dump.round[i] != 0 || dump.sample[i] != holdout) continue;
     const auto& [sum, n] = mean_target[{dump.condition[i], dump.time_step[i]}];
     for (size_t a = 0; a < dU && n > 0; ++a) {
       const double d = dump.set.target_action[i * dU + a] - sum[a] / n;
