@@ -339,6 +339,22 @@ TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
   }
 }
 
+TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
+  for (const char* name : {"peg_cnn", "peg_cnn_fast", "peg_cnn_iva3", "peg_cnn_nofc1", "peg_cnn_fast_onpolicy"}) {
+    const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
+    ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
+  }
+  const CnnTrainConfig fast = load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast.yaml");
+  const CnnTrainConfig onpolicy = load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_onpolicy.yaml");
+  EXPECT_EQ(fast.sampling.epsilon, 0.95);
+  EXPECT_EQ(fast.cnn.precision_weighting, PrecisionWeighting::kController);
+  EXPECT_EQ(onpolicy.sampling.epsilon, 0.2);
+  EXPECT_EQ(onpolicy.cnn.precision_weighting, PrecisionWeighting::kIsotropic);
+  EXPECT_EQ(onpolicy.cnn.train_steps, 1000);
+  EXPECT_EQ(onpolicy.cnn.architecture.image_width, fast.cnn.architecture.image_width);
+  EXPECT_EQ(onpolicy.base.iterations, fast.base.iterations);
+}
+
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
   const std::string dir = unique_temp("gpsplace_cnn_cfg");
   std::string text = read_text(tiny_config(dir, 16));
