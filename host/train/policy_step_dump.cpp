@@ -45,15 +45,14 @@ void write_policy_step_dump(const std::string& dir, const PolicyStepRecord& reco
   }
   const size_t dU = s.target_action.size() / n;
   const size_t J = s.joint_info.size() / n;
-  if (s.precision.size() != n * dU * dU || s.images.size() % n != 0) {
+  if (s.precision.size() != n * dU * dU) {
     throw std::runtime_error("internal: the policy-step set's arrays disagree");
   }
-  // The images' H, W, C are not in the set; they come from the trainer's camera via the byte
-  // count, and are written as (count, bytes) unless the record names them.
-  const std::vector<size_t> image_shape = record.image_shape.empty()
-                                              ? std::vector<size_t>{n, s.images.size() / n}
-                                              : std::vector<size_t>{n, record.image_shape[0], record.image_shape[1],
-                                                                    record.image_shape[2]};
+  if (record.image_shape.size() != 3 ||
+      record.image_shape[0] * record.image_shape[1] * record.image_shape[2] * n != s.images.size()) {
+    throw std::runtime_error("internal: the policy-step record's image shape disagrees with its images");
+  }
+  const std::vector<size_t> image_shape = {n, record.image_shape[0], record.image_shape[1], record.image_shape[2]};
   std::string error;
   if (!io::write_npy_u8(out + "/images.npy", s.images.data(), image_shape, &error)) throw std::runtime_error(error);
   write_floats(out + "/joint_info.npy", s.joint_info, {n, J});

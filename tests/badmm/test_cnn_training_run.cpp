@@ -239,12 +239,17 @@ TEST(CnnTraining, NonFiniteLossStopsWithAMessageAndKeepsTheLastGoodBlob) {
 
 // replay_iterations: 2 — the policy step trains on this round's and the previous round's kept
 // samples: 4 conditions × (N − 1 = 2) × T = 20 steps = 160 time steps a round.
-TEST(CnnTraining, ReplayWindowSetsThePolicyStepsTrainingSet) {
-  const std::string dir = unique_temp("gpsplace_cnn_replay");
-  CnnTrainConfig config = load_cnn_train_config(tiny_config(dir, 16));
-  config.base.iterations = 3;
+// The tiny config with short policy steps over this round and the previous one.
+CnnTrainConfig two_round_replay_config(const std::string& name, int iterations) {
+  CnnTrainConfig config = load_cnn_train_config(tiny_config(unique_temp(name), 16));
+  config.base.iterations = iterations;
   config.cnn.train_steps = 5;
   config.cnn.replay_iterations = 2;
+  return config;
+}
+
+TEST(CnnTraining, ReplayWindowSetsThePolicyStepsTrainingSet) {
+  const CnnTrainConfig config = two_round_replay_config("gpsplace_cnn_replay", 3);
   const CnnTrainResult result = train_cnn_badmm(config, {});
   ASSERT_TRUE(result.error.empty()) << result.error;
   ASSERT_EQ(result.history.size(), 3u);
@@ -261,11 +266,7 @@ TEST(CnnTraining, ReplayWindowSetsThePolicyStepsTrainingSet) {
 // The policy step's record names every sample's condition, sample, time step and round; with
 // precision_weighting: isotropic every precision is the same multiple of the identity.
 TEST(CnnTraining, PolicyStepRecordAndIsotropicWeighting) {
-  const std::string dir = unique_temp("gpsplace_cnn_record");
-  CnnTrainConfig config = load_cnn_train_config(tiny_config(dir, 16));
-  config.base.iterations = 2;
-  config.cnn.train_steps = 5;
-  config.cnn.replay_iterations = 2;
+  CnnTrainConfig config = two_round_replay_config("gpsplace_cnn_record", 2);
   config.cnn.precision_weighting = PrecisionWeighting::kIsotropic;
   std::vector<int> iterations;
   CnnTrainCallbacks callbacks;
