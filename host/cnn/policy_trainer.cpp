@@ -142,15 +142,9 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set) {
     ++report.iterations;
   }
   if (report.status == PolicyTrainStatus::kOk) {
-    const std::vector<float> mean = net_->forward(set.images.data(), set.joint_info.data(), set.count);
-    double err2 = 0.0, tgt2 = 0.0;
-    for (size_t i = 0; i < mean.size(); ++i) {
-      const double d = static_cast<double>(set.target_action[i]) - mean[i];
-      err2 += d * d;
-      tgt2 += static_cast<double>(set.target_action[i]) * set.target_action[i];
-    }
-    report.action_rms_error = std::sqrt(err2 / static_cast<double>(mean.size()));
-    report.target_rms = std::sqrt(tgt2 / static_cast<double>(mean.size()));
+    const ActionRms rms = action_rms(*net_, set, set.count);
+    report.action_rms_error = rms.error;
+    report.target_rms = rms.target;
   }
   if (report.status != PolicyTrainStatus::kOk) {
     net_->set_weights(before);
@@ -165,6 +159,34 @@ double PolicyTrainer::loss(const PolicyTrainingSet& set) const {
   if (set.count == 0 || !sizes_match(module->arch, set)) return std::nan("");
   torch::NoGradGuard no_grad;
   return eq11_loss(module, set, {}, config_.weight_decay).item<double>();
+}
+
+ActionRms action_rms(const CnnPolicyNet& net, const PolicyTrainingSet& set, size_t count) {
+  ActionRms rms;
+  count = std::min(count, set.count);
+  if (count == 0) return rms;
+  const std::vector<float> mean = net.forward(set.images.data(), set.joint_info.data(), count);
+  double err2 = 0.0, tgt2 = 0.0;
+  for (size_t i = 0; i < mean.size(); ++i) {
+    const double d = static_cast<double>(set.target_action[i]) - mean[i];
+    err2 += d * d;
+    tgt2 += static_cast<double>(set.target_action[i]) * set.target_action[i];
+  }
+  rms.error = std::sqrt(err2 / static_cast<double>(mean.size()));
+  rms.target = std::sqrt(tgt2 / static_cast<double>(mean.size()));
+  return rms;
+}
+
+void make_precisions_isotropic(PolicyTrainingSet* set, size_t action_dim) {
+  const size_t n = set->count, dU = action_dim;
+  if (n == 0 || set->precision.size() != n * dU * dU) return;
+  double trace_sum = 0.0;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t a = 0; a < dU; ++a) trace_sum += set->precision[(i * dU + a) * dU + a];
+  const float scale = static_cast<float>(trace_sum / (static_cast<double>(n) * dU));
+  for (size_t i = 0; i < n; ++i)
+    for (size_t a = 0; a < dU; ++a)
+      for (size_t b = 0; b < dU; ++b) set->precision[(i * dU + a) * dU + b] = a == b ? scale : 0.0f;
 }
 
 bool policy_covariance_from_precisions(const float* precision, size_t count, size_t action_dim,

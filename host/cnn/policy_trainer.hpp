@@ -76,6 +76,19 @@ class PolicyTrainer {
   std::unique_ptr<Optimiser> optimiser_;
 };
 
+// Over the first `count` samples of `set`, every action component, without the precision
+// weighting (rad): the RMS of mu_p - mu_pi(o) and the RMS of mu_p. Their ratio is the part of
+// the controllers' behaviour the network does not reproduce.
+struct ActionRms {
+  double error = 0.0;
+  double target = 0.0;
+};
+ActionRms action_rms(const CnnPolicyNet& net, const PolicyTrainingSet& set, size_t count);
+
+// cnn.precision_weighting: isotropic. Replaces every sample's precision by s*I with s the set's
+// mean tr(Quu)/dU: a plain squared action error at eq. 11's scale (so lambda keeps its meaning).
+void make_precisions_isotropic(PolicyTrainingSet* set, size_t action_dim);
+
 // The policy covariance of BADMM's policy step: the inverse of the mean precision,
 // Sigma_pi = (1/N sum_i Quu_i)^-1. precision: count x dU x dU row-major. Returns false (and
 // leaves *covariance unchanged) if count == 0 or the mean is not positive definite.

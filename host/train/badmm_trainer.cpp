@@ -318,7 +318,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           case PrecisionWeighting::kController: return 1.0;
           case PrecisionWeighting::kTaskCurvature: return L.eta + L.terms.policy_weight(t);
           case PrecisionWeighting::kUnitTrace: return static_cast<double>(dU) / L.precision[t].trace();
-          case PrecisionWeighting::kIsotropic: return 1.0;  // replaced by s·I once the set is built
+          case PrecisionWeighting::kIsotropic: return 1.0;  // Quu as is: made s·I once the set is built
         }
         return 1.0;
       };
@@ -361,13 +361,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         }
       }
       if (config.cnn.precision_weighting == PrecisionWeighting::kIsotropic) {
-        double trace_sum = 0.0;
-        for (size_t i = 0; i < set.count; ++i)
-          for (int a = 0; a < dU; ++a) trace_sum += controller_precisions[(i * dU + a) * dU + a];
-        const float scale = static_cast<float>(trace_sum / (static_cast<double>(set.count) * dU));
-        for (size_t i = 0; i < set.count; ++i)
-          for (int a = 0; a < dU; ++a)
-            for (int b = 0; b < dU; ++b) set.precision[(i * dU + a) * dU + b] = a == b ? scale : 0.0f;
+        cnn::make_precisions_isotropic(&set, static_cast<size_t>(dU));
       }
       if (itr == 0 && inner == 0) {
         net.set_normalisation(cnn::fit_observation_normalisation(arch, set.images.data(), set.joint_info.data(),
@@ -380,15 +374,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           break;
         }
       }
-      if (inner == 0) {
-        const std::vector<float> before = net.forward(set.images.data(), set.joint_info.data(), fresh_count);
-        double err2 = 0.0;
-        for (size_t i = 0; i < before.size(); ++i) {
-          const double d = static_cast<double>(set.target_action[i]) - before[i];
-          err2 += d * d;
-        }
-        stats.policy_fresh_rms = before.empty() ? 0.0 : std::sqrt(err2 / static_cast<double>(before.size()));
-      }
+      if (inner == 0) stats.policy_fresh_rms = cnn::action_rms(net, set, fresh_count).error;
       if (callbacks.on_policy_step) {
         record.set = &set;
         callbacks.on_policy_step(record);

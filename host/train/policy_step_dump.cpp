@@ -17,16 +17,12 @@ std::string step_directory(const std::string& dir, int iteration) {
   return dir + sub;
 }
 
-void write_floats(const std::string& path, const std::vector<float>& v, const std::vector<size_t>& shape) {
+// Floats and integers alike as float64 (the dump's one numeric dtype besides the images).
+template <typename T>
+void write_as_float64(const std::string& path, const std::vector<T>& v, const std::vector<size_t>& shape) {
   const std::vector<double> d(v.begin(), v.end());
   std::string error;
   if (!io::write_npy(path, d.data(), shape, &error)) throw std::runtime_error(error);
-}
-
-void write_ints(const std::string& path, const std::vector<int>& v) {
-  const std::vector<double> d(v.begin(), v.end());
-  std::string error;
-  if (!io::write_npy(path, d.data(), {v.size()}, &error)) throw std::runtime_error(error);
 }
 
 }  // namespace
@@ -55,13 +51,13 @@ void write_policy_step_dump(const std::string& dir, const PolicyStepRecord& reco
   const std::vector<size_t> image_shape = {n, record.image_shape[0], record.image_shape[1], record.image_shape[2]};
   std::string error;
   if (!io::write_npy_u8(out + "/images.npy", s.images.data(), image_shape, &error)) throw std::runtime_error(error);
-  write_floats(out + "/joint_info.npy", s.joint_info, {n, J});
-  write_floats(out + "/target_action.npy", s.target_action, {n, dU});
-  write_floats(out + "/precision.npy", s.precision, {n, dU, dU});
-  write_ints(out + "/condition.npy", record.condition);
-  write_ints(out + "/sample.npy", record.sample);
-  write_ints(out + "/time_step.npy", record.time_step);
-  write_ints(out + "/round.npy", record.round);
+  write_as_float64(out + "/joint_info.npy", s.joint_info, {n, J});
+  write_as_float64(out + "/target_action.npy", s.target_action, {n, dU});
+  write_as_float64(out + "/precision.npy", s.precision, {n, dU, dU});
+  write_as_float64(out + "/condition.npy", record.condition, {n});
+  write_as_float64(out + "/sample.npy", record.sample, {n});
+  write_as_float64(out + "/time_step.npy", record.time_step, {n});
+  write_as_float64(out + "/round.npy", record.round, {n});
 }
 
 bool read_policy_step_dump(const std::string& step_dir, PolicyStepDump* out, std::string* error) {

@@ -46,19 +46,6 @@ void append(const PolicyTrainingSet& from, size_t i, PolicyTrainingSet* to) {
   ++to->count;
 }
 
-// RMS over every sample and component of target − network (rad), and of the target.
-std::pair<double, double> action_rms(const gpsplace::cnn::CnnPolicyNet& net, const PolicyTrainingSet& s) {
-  const std::vector<float> a = net.forward(s.images.data(), s.joint_info.data(), s.count);
-  double e2 = 0.0, t2 = 0.0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    const double d = static_cast<double>(s.target_action[i]) - a[i];
-    e2 += d * d;
-    t2 += static_cast<double>(s.target_action[i]) * s.target_action[i];
-  }
-  const double n = a.empty() ? 1.0 : static_cast<double>(a.size());
-  return {std::sqrt(e2 / n), std::sqrt(t2 / n)};
-}
-
 std::vector<double> parse_list(const std::string& text) {
   std::vector<double> v;
   std::stringstream in(text);
@@ -117,16 +104,8 @@ int main(int argc, char** argv) {
                  dump_dir.c_str());
     return 2;
   }
-  if (isotropic) {
-    double trace = 0.0;
-    for (size_t i = 0; i < train.count; ++i)
-      for (size_t a = 0; a < dU; ++a) trace += train.precision[(i * dU + a) * dU + a];
-    const float s = static_cast<float>(trace / (train.count * dU));
-    for (PolicyTrainingSet* set : {&train, &test})
-      for (size_t i = 0; i < set->count; ++i)
-        for (size_t a = 0; a < dU; ++a)
-          for (size_t b = 0; b < dU; ++b) set->precision[(i * dU + a) * dU + b] = a == b ? s : 0.0f;
-  }
+  // Only the training part's weights matter: the held-out error is unweighted.
+  if (isotropic) gpsplace::cnn::make_precisions_isotropic(&train, dU);
   // Open-loop reference: the mean training target of this round at (condition, time step).
   std::map<std::pair<int, int>, std::pair<std::vector<double>, int>> mean_target;
   for (size_t i = 0; i < dump.set.count; ++i) {
@@ -167,9 +146,9 @@ int main(int argc, char** argv) {
                      gpsplace::cnn::policy_train_status_name(report.status));
         return 1;
       }
-      const auto held = action_rms(net, test);
-      std::printf("%g,%d,%.5f,%.5f,%.5f,%.5f,%zu,%zu\n", lambda, r * steps, report.action_rms_error, held.first,
-                  held.second, open_loop, train.count, test.count);
+      const gpsplace::cnn::ActionRms held = gpsplace::cnn::action_rms(net, test, test.count);
+      std::printf("%g,%d,%.5f,%.5f,%.5f,%.5f,%zu,%zu\n", lambda, r * steps, report.action_rms_error, held.error,
+                  held.target, open_loop, train.count, test.count);
       std::fflush(stdout);
     }
   }
