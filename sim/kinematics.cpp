@@ -70,4 +70,20 @@ Eigen::Matrix3Xd point_jacobian(const ChainModel& model, const Eigen::VectorXd& 
   return jac;
 }
 
+Eigen::Vector3d segment_angular_velocity(const ChainModel& model, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& qd, int segment) {
+  check_size(model, q);
+  check_size(model, qd);
+  if (segment < 0 || segment > model.dofs()) {
+    throw std::invalid_argument("segment_angular_velocity: segment index out of range");
+  }
+  const std::vector<Eigen::Isometry3d> poses = segment_poses(model, q);
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();
+  for (int j = 0; j < segment; ++j) {
+    const Eigen::Isometry3d frame = joint_frame(model, poses[static_cast<size_t>(j)], j);
+    w += frame.linear() * model.joints[static_cast<size_t>(j)].axis * qd[j];
+  }
+  return w;
+}
+
 }  // namespace gpsplace::sim

@@ -26,4 +26,9 @@ Eigen::Isometry3d link_pose(const ChainModel& model, const Eigen::VectorXd& q,
 Eigen::Matrix3Xd point_jacobian(const ChainModel& model, const Eigen::VectorXd& q, int link_index,
                                 const Eigen::Vector3d& point_in_link);
 
+// Angular velocity (rad/s, base frame) of segment `segment` (0..n) at joint rates qd (rad/s):
+// ω = Σ_{j < segment} w_j qd_j, w_j the world axis of revolute joint j.
+Eigen::Vector3d segment_angular_velocity(const ChainModel& model, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& qd, int segment);
+
 }  // namespace gpsplace::sim

@@ -93,6 +93,7 @@ struct Plant::State {
   SegmentInertial object_inertial_in_segment;
   double yaw_ref = 0.0, surface_layer = 0.0;
   int substeps = 1;
+  int tip_link = 0;  // index of PlantConfig::tip_link (the flange) in model.links
   Camera camera;
 
   // Per episode.
@@ -109,6 +110,32 @@ struct Plant::State {
     return world->segment_pose(n()) * segment_from_flange;
   }
   Eigen::Isometry3d object_pose() const { return flange_pose() * flange_from_object; }
+
+  // The camera image of this episode's scene with the arm's segments at `poses` (base <-
+  // segment, s = 0..n): the physics state's (render) or forward kinematics' (render_at).
+  void render_with_segments(const std::vector<Eigen::Isometry3d>& poses, Image* out) const {
+    std::vector<ColouredShape> scene;
+    Eigen::Isometry3d floor = Eigen::Isometry3d::Identity();
+    floor.translation() = Eigen::Vector3d(0.0, 0.0, -0.005);
+    scene.push_back({make_box(Eigen::Vector3d(4.0, 4.0, 0.01), floor), Colour{0.30, 0.33, 0.30}});
+    scene.insert(scene.end(), fixture_base.begin(), fixture_base.end());
+    const Colour arm{0.75, 0.78, 0.82}, joint_colour{0.25, 0.35, 0.55};
+    for (int seg = 0; seg <= n(); ++seg) {
+      const Eigen::Isometry3d& pose = poses[static_cast<size_t>(seg)];
+      for (const SegmentShape& ss : model.shapes[static_cast<size_t>(seg)]) {
+        Shape shape = ss.shape;
+        shape.pose = pose * shape.pose;
+        scene.push_back({shape, seg % 2 == 0 ? joint_colour : arm});
+      }
+    }
+    const Eigen::Isometry3d object = poses[static_cast<size_t>(n())] * segment_from_flange * flange_from_object;
+    for (const ColouredShape& p : object_parts) {
+      ColouredShape c = p;
+      c.shape.pose = object * c.shape.pose;
+      scene.push_back(c);
+    }
+    render_scene(camera, scene, out);
+  }
 
   void update_geometric_penetration() {
     const Eigen::Isometry3d pose = object_pose();
@@ -201,6 +228,7 @@ Plant::Plant(const PlantConfig& pc, const TaskConfig& tc) : s_(std::make_unique<
     }
   }
   const int tip = find_link(s.model, pc.tip_link);
+  s.tip_link = tip;
   s.segment_from_flange = s.model.links[static_cast<size_t>(tip)].in_segment;
   s.flange_from_object = s.task->flange_from_object();
   s.object_parts = s.task->object_parts();
@@ -278,6 +306,28 @@ Observation Plant::observe() const {
   return o;
 }
 
+Observation Plant::observe_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
+  const State& s = *s_;
+  if (q.size() != s.n() || qd.size() != s.n() || !q.allFinite() || !qd.allFinite()) {
+    throw std::invalid_argument("Plant::observe_at: q and qd must have " + std::to_string(s.n()) +
+                                " finite entries");
+  }
+  Observation o;
+  o.q = q;
+  o.qd = qd;
+  const Eigen::Isometry3d flange = segment_poses(s.model, q)[static_cast<size_t>(s.n())] * s.segment_from_flange;
+  o.flange_pos = flange.translation();
+  o.flange_rot = flange.linear();
+  // v(x) = J(x) qd for a point fixed to the flange (the tip link's frame).
+  o.flange_lin_vel = point_jacobian(s.model, q, s.tip_link, Eigen::Vector3d::Zero()) * qd;
+  o.flange_ang_vel = segment_angular_velocity(s.model, q, qd, s.n());
+  for (const Eigen::Vector3d& p : s.points_flange) {
+    o.points.push_back(flange * p);
+    o.point_vels.push_back(point_jacobian(s.model, q, s.tip_link, p) * qd);
+  }
+  return o;
+}
+
 Metrics Plant::metrics() const {
   const State& s = *s_;
   Metrics m;
@@ -302,27 +352,17 @@ Metrics Plant::metrics() const {
 
 void Plant::render(Image& out) const {
   const State& s = *s_;
-  std::vector<ColouredShape> scene;
-  Eigen::Isometry3d floor = Eigen::Isometry3d::Identity();
-  floor.translation() = Eigen::Vector3d(0.0, 0.0, -0.005);
-  scene.push_back({make_box(Eigen::Vector3d(4.0, 4.0, 0.01), floor), Colour{0.30, 0.33, 0.30}});
-  scene.insert(scene.end(), s.fixture_base.begin(), s.fixture_base.end());
-  const Colour arm{0.75, 0.78, 0.82}, joint_colour{0.25, 0.35, 0.55};
-  for (int seg = 0; seg <= s.n(); ++seg) {
-    const Eigen::Isometry3d pose = s.world->segment_pose(seg);
-    for (const SegmentShape& ss : s.model.shapes[static_cast<size_t>(seg)]) {
-      Shape shape = ss.shape;
-      shape.pose = pose * shape.pose;
-      scene.push_back({shape, seg % 2 == 0 ? joint_colour : arm});
-    }
+  std::vector<Eigen::Isometry3d> poses;
+  for (int seg = 0; seg <= s.n(); ++seg) poses.push_back(s.world->segment_pose(seg));
+  s.render_with_segments(poses, &out);
+}
+
+void Plant::render_at(const Eigen::VectorXd& q, Image& out) const {
+  const State& s = *s_;
+  if (q.size() != s.n() || !q.allFinite()) {
+    throw std::invalid_argument("Plant::render_at: q must have " + std::to_string(s.n()) + " finite entries");
   }
-  const Eigen::Isometry3d object = s.object_pose();
-  for (const ColouredShape& p : s.object_parts) {
-    ColouredShape c = p;
-    c.shape.pose = object * c.shape.pose;
-    scene.push_back(c);
-  }
-  render_scene(s.camera, scene, &out);
+  s.render_with_segments(segment_poses(s.model, q), &out);
 }
 
 const std::vector<Eigen::Vector3d>& Plant::object_points_in_flange() const { return s_->points_flange; }

@@ -66,8 +66,15 @@ class Plant {
   void step(const Eigen::VectorXd& q_cmd);
 
   Observation observe() const;
+  // What observe() would report with the arm at joint angles q (rad) and rates qd (rad/s), by
+  // forward kinematics; the physics state is untouched. Throws std::invalid_argument for a
+  // wrong size or a non-finite entry. For labelling states near a trajectory (CNN training).
+  Observation observe_at(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const;
   Metrics metrics() const;  // valid at any time; evaluated on the current state
   void render(Image& out) const;  // camera image of the current scene (PlantConfig::camera)
+  // The same scene (fixture, object in the grasp) with the arm posed at q (rad) by forward
+  // kinematics; throws std::invalid_argument for a wrong size or a non-finite entry.
+  void render_at(const Eigen::VectorXd& q, Image& out) const;
 
   const std::vector<Eigen::Vector3d>& object_points_in_flange() const;  // P points, flange frame
   std::vector<Eigen::Vector3d> target_points() const;  // of the current condition, base frame

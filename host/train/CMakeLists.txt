@@ -18,6 +18,7 @@ add_library(gpsplace_train STATIC
   controller_export.cpp
   evaluate.cpp
   iteration_dump.cpp
+  perturbed_states.cpp
   policy_step_dump.cpp
   lg_trainer.cpp
   rollout.cpp

@@ -38,11 +38,13 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// One kept trajectory with its observations.
+// One kept trajectory with its observations (and the simulator's states around them, with
+// cnn.perturbed_states).
 struct KeptSample {
   Rollout rollout;
   ObservationLog observations;
   SampleMethod method = SampleMethod::kController;
+  PerturbedStates perturbed;
 };
 
 struct ConditionLearner {
@@ -238,6 +240,13 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         batch.X.push_back(k.rollout.X);
         batch.U.push_back(k.rollout.U);
       }
+      if (config.cnn.perturbed_states.per_step > 0) {
+        for (size_t s = 0; s < L.samples.size(); ++s) {
+          L.samples[s].perturbed = perturb_visited_states(plant, view.layout, L.samples[s].observations, T,
+                                                          config.cnn.perturbed_states,
+                                                          seed_of((1 << 17) + static_cast<int>(s)));
+        }
+      }
       out.seconds_sampling = seconds_since(t0);
 
       t0 = Clock::now();
@@ -325,30 +334,43 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       PolicyStepRecord record;
       record.iteration = itr;
       record.image_shape = {arch.image_height, arch.image_width, arch.image_channels};
-      auto add_samples = [&](int m, int round, const std::vector<KeptSample>& samples) {
+      // One state of condition m's sample s at time step t, labelled by the new controller.
+      auto add_state = [&](int m, int s, int t, int round, bool perturbed, const Eigen::VectorXd& x,
+                           const uint8_t* image, const float* joint_info) {
         const ConditionLearner& L = learners[m];
+        record.condition.push_back(m);
+        record.sample.push_back(s);
+        record.time_step.push_back(t);
+        record.round.push_back(round);
+        record.perturbed.push_back(perturbed ? 1 : 0);
+        const Eigen::VectorXd mu = L.policy.K[t] * x + L.policy.k[t];
+        const Eigen::VectorXd target = executable_policy_target(mu, L.precision[t], L.terms.lambda_mean[t],
+                                                                L.terms.policy_weight(t), info.max_increment);
+        set.images.insert(set.images.end(), image, image + image_bytes);
+        set.joint_info.insert(set.joint_info.end(), joint_info, joint_info + J);
+        for (int i = 0; i < dU; ++i) set.target_action.push_back(static_cast<float>(target(i)));
+        for (int i = 0; i < dU; ++i)
+          for (int j = 0; j < dU; ++j) {
+            set.precision.push_back(static_cast<float>(precision_scale(L, t) * L.precision[t](i, j)));
+            controller_precisions.push_back(static_cast<float>(L.precision[t](i, j)));
+          }
+        ++set.count;
+      };
+      auto add_samples = [&](int m, int round, const std::vector<KeptSample>& samples) {
         for (size_t s = 0; s < samples.size(); ++s) {
           const KeptSample& k = samples[s];
           for (int t = 0; t < T; ++t) {
-            record.condition.push_back(m);
-            record.sample.push_back(static_cast<int>(s));
-            record.time_step.push_back(t);
-            record.round.push_back(round);
-            const Eigen::VectorXd x = k.rollout.X.row(t).transpose();
-            const Eigen::VectorXd mu = L.policy.K[t] * x + L.policy.k[t];
-            const Eigen::VectorXd target = executable_policy_target(
-                mu, L.precision[t], L.terms.lambda_mean[t], L.terms.policy_weight(t), info.max_increment);
-            set.images.insert(set.images.end(), k.observations.images.begin() + t * image_bytes,
-                              k.observations.images.begin() + (t + 1) * image_bytes);
-            set.joint_info.insert(set.joint_info.end(), k.observations.joint_info.begin() + t * J,
-                                  k.observations.joint_info.begin() + (t + 1) * J);
-            for (int i = 0; i < dU; ++i) set.target_action.push_back(static_cast<float>(target(i)));
-            for (int i = 0; i < dU; ++i)
-              for (int j = 0; j < dU; ++j) {
-                set.precision.push_back(static_cast<float>(precision_scale(L, t) * L.precision[t](i, j)));
-                controller_precisions.push_back(static_cast<float>(L.precision[t](i, j)));
-              }
-            ++set.count;
+            add_state(m, static_cast<int>(s), t, round, false, k.rollout.X.row(t).transpose(),
+                      k.observations.images.data() + t * image_bytes, k.observations.joint_info.data() + t * J);
+          }
+        }
+      };
+      auto add_perturbed = [&](int m, int round, const std::vector<KeptSample>& samples) {
+        for (size_t s = 0; s < samples.size(); ++s) {
+          const PerturbedStates& p = samples[s].perturbed;
+          for (size_t i = 0; i < p.count(); ++i) {
+            add_state(m, static_cast<int>(s), p.time_step[i], round, true, p.X.row(static_cast<Eigen::Index>(i)).transpose(),
+                      p.observations.images.data() + i * image_bytes, p.observations.joint_info.data() + i * J);
           }
         }
       };
@@ -358,6 +380,13 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         const ConditionLearner& L = learners[m];
         for (size_t r = 0; r + 1 < L.replay.size(); ++r) {
           add_samples(m, static_cast<int>(L.replay.size() - 1 - r), L.replay[r]);
+        }
+      }
+      // The simulator's states after every visited one (the dual step reads only the visited).
+      for (int m = 0; m < M; ++m) {
+        const ConditionLearner& L = learners[m];
+        for (size_t r = 0; r < L.replay.size(); ++r) {
+          add_perturbed(m, static_cast<int>(L.replay.size() - 1 - r), L.replay[r]);
         }
       }
       if (config.cnn.precision_weighting == PrecisionWeighting::kIsotropic) {

@@ -72,11 +72,12 @@ struct CnnTrainResult {
 
 // What the policy step trained on, for dumps and offline studies: per sample of `set`, its
 // condition, its sample index within its round, its time step and its round (0 = this
-// iteration's samples, r = r rounds earlier, with cnn.replay_iterations > 1).
+// iteration's samples, r = r rounds earlier, with cnn.replay_iterations > 1) and whether it is
+// a visited state (0) or one the simulator placed near it (1, cnn.perturbed_states).
 struct PolicyStepRecord {
   int iteration = 0;
   const cnn::PolicyTrainingSet* set = nullptr;  // valid during the callback only
-  std::vector<int> condition, sample, time_step, round;
+  std::vector<int> condition, sample, time_step, round, perturbed;
   std::vector<size_t> image_shape;              // H, W, C of set->images
 };
 

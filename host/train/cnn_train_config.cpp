@@ -62,6 +62,12 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     cnn.fail("precision_weighting",
              "controller, task_curvature, unit_trace or isotropic, got '" + weighting + "'");
   }
+  YamlSection perturbed = cnn.section("perturbed_states");
+  PerturbedStateConfig& ps = c.cnn.perturbed_states;
+  ps.per_step = perturbed.integer("per_step", ps.per_step, 0, 1000);
+  ps.joint_sigma = perturbed.number("joint_sigma", ps.joint_sigma, 0.0, 1.0);
+  ps.velocity_sigma = perturbed.number("velocity_sigma", ps.velocity_sigma, 0.0, 100.0);
+  perturbed.reject_unknown_keys();
   cnn.reject_unknown_keys();
   if (a.image_width < 4 || a.image_height < 4 || (a.pool_after_conv2 && (a.image_width < 4 || a.image_height < 4))) {
     throw ConfigError(path + ": key 'plant.camera': the CNN needs images of at least 4x4 pixels");

@@ -11,7 +11,8 @@
 //            calibration_samples (observations for the int8 post-training quantisation),
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
 //            precision_weighting (controller | task_curvature | unit_trace | isotropic),
-//            refit_joint_normalisation (true | false).
+//            refit_joint_normalisation (true | false), perturbed_states {per_step,
+//            joint_sigma, velocity_sigma} (perturbed_states.hpp; per_step 0 = off, the paper).
 // badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
 //            initial_weight, max_weight (badmm_dual.hpp), linearisation {prior_mean_strength,
 //            prior_pseudo_counts, regularization} (badmm_policy_linearisation.hpp).
@@ -24,6 +25,7 @@
 #include "train/badmm_dual.hpp"
 #include "train/badmm_policy_linearisation.hpp"
 #include "train/badmm_sampling.hpp"
+#include "train/perturbed_states.hpp"
 #include "train/train_config.hpp"
 
 namespace gpsplace::host {
@@ -59,6 +61,10 @@ struct CnnTrainingSettings {
   // function is kept: CnnPolicyNet::rescale_joint_normalisation). false = fitted once, on the
   // first iteration's observations, as the images always are.
   bool refit_joint_normalisation = false;
+  // Simulator-rendered states around every kept sample's visited states, labelled by the
+  // controllers in the policy step (perturbed_states.hpp). Off by default: the paper's robot
+  // has only the states it visited.
+  PerturbedStateConfig perturbed_states;
 };
 
 struct BadmmSettings {

@@ -36,7 +36,7 @@ void write_policy_step_dump(const std::string& dir, const PolicyStepRecord& reco
   if (ec) throw std::runtime_error(out + ": cannot create dump directory: " + ec.message());
   const size_t n = s.count;
   if (n == 0 || record.condition.size() != n || record.sample.size() != n || record.time_step.size() != n ||
-      record.round.size() != n || s.target_action.size() % n != 0 || s.joint_info.size() % n != 0) {
+      record.round.size() != n || record.perturbed.size() != n || s.target_action.size() % n != 0 || s.joint_info.size() % n != 0) {
     throw std::runtime_error("internal: the policy-step record disagrees with its set");
   }
   const size_t dU = s.target_action.size() / n;
@@ -58,6 +58,7 @@ void write_policy_step_dump(const std::string& dir, const PolicyStepRecord& reco
   write_as_float64(out + "/sample.npy", record.sample, {n});
   write_as_float64(out + "/time_step.npy", record.time_step, {n});
   write_as_float64(out + "/round.npy", record.round, {n});
+  write_as_float64(out + "/perturbed.npy", record.perturbed, {n});
 }
 
 bool read_policy_step_dump(const std::string& step_dir, PolicyStepDump* out, std::string* error) {
@@ -111,7 +112,7 @@ bool read_policy_step_dump(const std::string& step_dir, PolicyStepDump* out, std
     return true;
   };
   if (!ints("condition.npy", &d.condition) || !ints("sample.npy", &d.sample) || !ints("time_step.npy", &d.time_step) ||
-      !ints("round.npy", &d.round)) {
+      !ints("round.npy", &d.round) || !ints("perturbed.npy", &d.perturbed)) {
     return fail(e);
   }
   *out = std::move(d);

@@ -6,7 +6,9 @@
 //   joint_info.npy    count × J           joint angles (rad) and velocities (rad/s)
 //   target_action.npy count × dU          the controllers' (shifted, clamped) mean action (rad)
 //   precision.npy     count × dU × dU     the weight of eq. 11 (after cnn.precision_weighting)
-//   condition.npy, sample.npy, time_step.npy, round.npy   count each (integers as float64)
+//   condition.npy, sample.npy, time_step.npy, round.npy, perturbed.npy
+//                     count each (integers as float64; perturbed: 1 = a state the simulator
+//                     placed near sample `sample`'s visited state, cnn.perturbed_states)
 // The reader loads such a directory back for offline studies (tests/badmm/experiments).
 #include <string>
 #include <vector>
@@ -21,7 +23,7 @@ void write_policy_step_dump(const std::string& dir, const PolicyStepRecord& reco
 
 struct PolicyStepDump {
   cnn::PolicyTrainingSet set;
-  std::vector<int> condition, sample, time_step, round;
+  std::vector<int> condition, sample, time_step, round, perturbed;
   int image_height = 0, image_width = 0, image_channels = 0;
 };
 

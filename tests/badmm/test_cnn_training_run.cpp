@@ -310,6 +310,46 @@ TEST(CnnTraining, PolicyStepRecordAndIsotropicWeighting) {
   }
 }
 
+// cnn.perturbed_states: per_step simulator states after every visited one join the policy
+// step, after all visited states (the dual step reads the visited ones by offset), flagged in
+// the record, with the sample and time step they were drawn around.
+TEST(CnnTraining, PerturbedStatesJoinThePolicyStepAfterTheVisitedOnes) {
+  CnnTrainConfig config = two_round_replay_config("gpsplace_cnn_perturbed", 2);
+  config.cnn.perturbed_states = PerturbedStateConfig{2, 0.01, 0.05};
+  int steps = 0;
+  CnnTrainCallbacks callbacks;
+  callbacks.on_policy_step = [&](const PolicyStepRecord& r) {
+    ++steps;
+    ASSERT_NE(r.set, nullptr);
+    ASSERT_EQ(r.perturbed.size(), r.set->count);
+    const size_t visited = r.iteration == 0 ? 160 : 320;  // rounds in the replay window × 160
+    ASSERT_EQ(r.set->count, 3 * visited);
+    for (size_t i = 0; i < r.set->count; ++i) {
+      ASSERT_EQ(r.perturbed[i], i < visited ? 0 : 1) << i;
+      if (i >= visited) {
+        // Per condition, per round (oldest first), per sample: T = 20 steps × 2 copies.
+        const size_t k = i - visited, rounds = visited / 160, within_round = k % 80;
+        EXPECT_EQ(r.condition[i], static_cast<int>(k / (80 * rounds))) << i;
+        EXPECT_EQ(r.round[i], static_cast<int>(rounds - 1 - k / 80 % rounds)) << i;
+        EXPECT_EQ(r.sample[i], static_cast<int>(within_round / 40)) << i;
+        EXPECT_EQ(r.time_step[i], static_cast<int>(within_round % 40 / 2)) << i;
+      }
+    }
+    // The network sees a perturbed state's own image, not its visited state's.
+    const size_t image_bytes = 16 * 16 * 3;
+    const uint8_t* first_visited = r.set->images.data();
+    const uint8_t* first_perturbed = r.set->images.data() + visited * image_bytes;
+    EXPECT_NE(std::vector<uint8_t>(first_visited, first_visited + image_bytes),
+              std::vector<uint8_t>(first_perturbed, first_perturbed + image_bytes));
+  };
+  const CnnTrainResult result = train_cnn_badmm(config, callbacks);
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  EXPECT_EQ(steps, 2);
+  ASSERT_EQ(result.history.size(), 2u);
+  EXPECT_EQ(result.history[0].policy_set_size, 480);
+  EXPECT_EQ(result.history[1].policy_set_size, 960);
+}
+
 TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
   const std::string dir = unique_temp("gpsplace_cnn_keys");
   const std::string text = read_text(tiny_config(dir, 16));
@@ -329,6 +369,21 @@ TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
             PrecisionWeighting::kUnitTrace);
   EXPECT_EQ(load_cnn_train_config(with_cnn_key("  precision_weighting: isotropic")).cnn.precision_weighting,
             PrecisionWeighting::kIsotropic);
+  EXPECT_EQ(ok.cnn.perturbed_states.per_step, 0);  // off unless asked for
+  const CnnTrainConfig perturbed = load_cnn_train_config(
+      with_cnn_key("  perturbed_states: {per_step: 3, joint_sigma: 0.02, velocity_sigma: 0.1}"));
+  EXPECT_EQ(perturbed.cnn.perturbed_states.per_step, 3);
+  EXPECT_EQ(perturbed.cnn.perturbed_states.joint_sigma, 0.02);
+  EXPECT_EQ(perturbed.cnn.perturbed_states.velocity_sigma, 0.1);
+  for (const char* bad : {"  perturbed_states: {per_step: -1}", "  perturbed_states: {joint_sigma: -0.1}",
+                          "  perturbed_states: {copies: 2}"}) {
+    try {
+      load_cnn_train_config(with_cnn_key(bad));
+      FAIL() << "accepted " << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("cnn.perturbed_states."), std::string::npos) << e.what();
+    }
+  }
   for (const char* bad : {"  replay_iterations: 0", "  precision_weighting: median"}) {
     try {
       load_cnn_train_config(with_cnn_key(bad));

@@ -207,6 +207,40 @@ TEST(Plant, ObservationIsConsistentWithKinematics) {
   EXPECT_EQ(plant.num_conditions(), 4);
 }
 
+TEST(Plant, ObserveAtTheCurrentJointsMatchesTheObservation) {
+  Plant plant(PlantConfig{}, make_default_task_config(TaskKind::kPeg));
+  plant.reset(1, 1);
+  Eigen::VectorXd cmd = plant.start_pose();
+  cmd[1] += 0.08;
+  cmd[3] -= 0.05;
+  plant.step(cmd);
+  const Observation o = plant.observe();
+  const Observation k = plant.observe_at(o.q, o.qd);
+  EXPECT_EQ(k.q, o.q);
+  EXPECT_EQ(k.qd, o.qd);
+  EXPECT_LT((k.flange_pos - o.flange_pos).norm(), 1e-6);
+  EXPECT_LT((k.flange_rot - o.flange_rot).norm(), 1e-6);
+  EXPECT_LT((k.flange_lin_vel - o.flange_lin_vel).norm(), 1e-5);
+  EXPECT_LT((k.flange_ang_vel - o.flange_ang_vel).norm(), 1e-5);
+  ASSERT_EQ(k.points.size(), o.points.size());
+  for (size_t i = 0; i < k.points.size(); ++i) {
+    EXPECT_LT((k.points[i] - o.points[i]).norm(), 1e-6) << i;
+    EXPECT_LT((k.point_vels[i] - o.point_vels[i]).norm(), 1e-5) << i;
+  }
+  // Elsewhere it is the kinematics of the requested joints, and the plant has not moved.
+  Eigen::VectorXd q = o.q, qd = Eigen::VectorXd::Zero(o.q.size());
+  q[0] += 0.05;
+  qd[5] = 0.3;
+  const Observation moved = plant.observe_at(q, qd);
+  EXPECT_LT((moved.flange_pos - link_pose(plant.model(), q, plant.model().tip_link).translation()).norm(), 1e-12);
+  EXPECT_GT((moved.flange_pos - o.flange_pos).norm(), 0.02);
+  EXPECT_NEAR(moved.flange_ang_vel.norm(), 0.3, 1e-9);  // one joint turning: |ω| = |qd_5|
+  EXPECT_EQ(plant.observe().q, o.q);
+  EXPECT_THROW(plant.observe_at(q.head(3), qd), std::invalid_argument);
+  q[2] = NAN;
+  EXPECT_THROW(plant.observe_at(q, qd), std::invalid_argument);
+}
+
 TEST(Plant, ResetToAnyTargetMovesTheFixture) {
   Plant plant(PlantConfig{}, make_default_task_config(TaskKind::kPeg));
   const Eigen::Vector3d target(-0.68, -0.12, 0.17);

@@ -1,5 +1,6 @@
 // The camera: deterministic images (hash), the object and the fixture are visible, PNG output.
 #include <cstdint>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 
@@ -56,6 +57,39 @@ TEST(Renderer, ImagesAreDeterministic) {
   Image other;
   a.render(other);
   EXPECT_NE(fnv1a(ia.rgb), fnv1a(other.rgb));  // the block moved
+}
+
+TEST(Renderer, RenderAtTheCurrentJointsShowsTheSameScene) {
+  Plant plant(PlantConfig{}, make_default_task_config(TaskKind::kPeg));
+  plant.reset(0, 2);
+  Eigen::VectorXd cmd = plant.start_pose();
+  cmd[0] += 0.05;
+  plant.step(cmd);
+  Image physics, kinematic;
+  plant.render(physics);
+  plant.render_at(plant.observe().q, kinematic);
+  ASSERT_EQ(physics.rgb.size(), kinematic.rgb.size());
+  // Forward kinematics and ODE's bodies agree to ~1e-6 m; what differs is where two of the
+  // arm's shapes are coplanar and the nearer one flips (measured: 112 of 40 000 pixels, all in
+  // one 26 x 10 patch at the shoulder).
+  const auto differing_pixels = [](const Image& a, const Image& b) {
+    size_t count = 0;
+    for (size_t i = 0; i + 2 < a.rgb.size(); i += 3) {
+      count += a.rgb[i] != b.rgb[i] || a.rgb[i + 1] != b.rgb[i + 1] || a.rgb[i + 2] != b.rgb[i + 2];
+    }
+    return count;
+  };
+  const size_t pixels = physics.rgb.size() / 3;
+  EXPECT_LT(differing_pixels(physics, kinematic), pixels / 200);
+  // Another pose moves the arm and the peg in the image; the fixture stays.
+  Eigen::VectorXd q = plant.observe().q;
+  q[0] += 0.1;
+  Image moved;
+  plant.render_at(q, moved);
+  EXPECT_GT(differing_pixels(physics, moved), pixels / 50);
+  const Colour fixture = plant.task().fixture(plant.condition(0))[0].colour;
+  EXPECT_GT(count_pixels_of(moved, fixture), 100);
+  EXPECT_THROW(plant.render_at(q.head(2), moved), std::invalid_argument);
 }
 
 TEST(Renderer, ObjectAndFixtureAreVisibleInEveryTask) {

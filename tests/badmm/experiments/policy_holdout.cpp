@@ -96,8 +96,16 @@ int main(int argc, char** argv) {
   const size_t dU = arch.action_dim;
   if (blank_images) std::fill(dump.set.images.begin(), dump.set.images.end(), uint8_t{0});
   auto used = [&](size_t i) { return only_condition < 0 || dump.condition[i] == only_condition; };
+  // The held-out trajectory's visited states are the test set; the states the simulator placed
+  // around it (cnn.perturbed_states) are in neither.
   for (size_t i = 0; i < dump.set.count; ++i) {
-    if (used(i)) append(dump.set, i, dump.round[i] == 0 && dump.sample[i] == holdout ? &test : &train);
+    if (!used(i)) continue;
+    const bool held_out = dump.round[i] == 0 && dump.sample[i] == holdout;
+    if (!held_out) {
+      append(dump.set, i, &train);
+    } else if (dump.perturbed[i] == 0) {
+      append(dump.set, i, &test);
+    }
   }
   if (test.count == 0 || train.count == 0) {
     std::fprintf(stderr, "gpsplace_policy_holdout: sample %d of this round is not in %s (or is all of it)\n", holdout,
@@ -109,7 +117,7 @@ int main(int argc, char** argv) {
   // Open-loop reference: the mean training target of this round at (condition, time step).
   std::map<std::pair<int, int>, std::pair<std::vector<double>, int>> mean_target;
   for (size_t i = 0; i < dump.set.count; ++i) {
-    if (!used(i) || dump.round[i] != 0 || dump.sample[i] == holdout) continue;
+    if (!used(i) || dump.round[i] != 0 || dump.perturbed[i] != 0 || dump.sample[i] == holdout) continue;
     auto& [sum, n] = mean_target[{dump.condition[i], dump.time_step[i]}];
     sum.resize(dU, 0.0);
     for (size_t a = 0; a < dU; ++a) sum[a] += dump.set.target_action[i * dU + a];
@@ -118,7 +126,7 @@ int main(int argc, char** argv) {
   double open_loop2 = 0.0;
   size_t open_loop_n = 0;
   for (size_t i = 0; i < dump.set.count; ++i) {
-    if (!used(i) || dump.round[i] != 0 || dump.sample[i] != holdout) continue;
+    if (!used(i) || dump.round[i] != 0 || dump.perturbed[i] != 0 || dump.sample[i] != holdout) continue;
     const auto& [sum, n] = mean_target[{dump.condition[i], dump.time_step[i]}];
     for (size_t a = 0; a < dU && n > 0; ++a) {
       const double d = dump.set.target_action[i * dU + a] - sum[a] / n;

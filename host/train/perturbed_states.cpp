@@ -1,0 +1,70 @@
+#include "train/perturbed_states.hpp"
+
+#include <algorithm>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "gpsplace/state.hpp"
+#include "sim/image.hpp"
+#include "train/rollout.hpp"
+
+namespace gpsplace::host {
+
+PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayoutView& layout,
+                                       const ObservationLog& visited, int T, const PerturbedStateConfig& config,
+                                       uint64_t seed) {
+  const int n = plant.dofs();
+  const sim::CameraConfig& cam = plant.plant_config().camera;
+  const size_t image_bytes = static_cast<size_t>(cam.width) * cam.height * 3;
+  if (visited.joint_dim != 2 * n || visited.joint_info.size() != static_cast<size_t>(T) * 2 * n ||
+      visited.width != cam.width || visited.height != cam.height || visited.channels != 3 ||
+      visited.images.size() != static_cast<size_t>(T) * image_bytes) {
+    throw std::invalid_argument("perturbed states: the observation log (" + std::to_string(visited.width) + "x" +
+                                std::to_string(visited.height) + " images, " + std::to_string(visited.joint_dim) +
+                                " joint values) does not match the plant's camera and arm or T = " +
+                                std::to_string(T));
+  }
+  if (config.per_step < 0 || !(config.joint_sigma >= 0.0) || !(config.velocity_sigma >= 0.0)) {
+    throw std::invalid_argument("perturbed states: per_step and the sigmas must be >= 0");
+  }
+  PerturbedStates out;
+  const size_t count = static_cast<size_t>(T) * static_cast<size_t>(config.per_step);
+  const int dX = static_cast<int>(layout.state_dim);
+  out.X.setZero(static_cast<Eigen::Index>(count), dX);
+  out.observations.width = cam.width;
+  out.observations.height = cam.height;
+  out.observations.channels = 3;
+  out.observations.joint_dim = 2 * n;
+  out.observations.images.reserve(count * image_bytes);
+  out.observations.joint_info.reserve(count * 2 * n);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const Eigen::VectorXd lower = plant.joint_lower(), upper = plant.joint_upper();
+  Eigen::VectorXd q(n), qd(n);
+  std::vector<float> x(static_cast<size_t>(dX));
+  SensorFrame frame;
+  sim::Image image;
+  for (int t = 0; t < T; ++t) {
+    const float* info = visited.joint_info.data() + static_cast<size_t>(t) * 2 * n;
+    for (int c = 0; c < config.per_step; ++c) {
+      for (int j = 0; j < n; ++j) {
+        q[j] = std::min(upper[j], std::max(lower[j], info[j] + config.joint_sigma * normal(rng)));
+        qd[j] = info[n + j] + config.velocity_sigma * normal(rng);
+      }
+      fill_sensor_frame(plant.observe_at(q, qd), &frame);
+      build_state(layout, frame, x.data());
+      const Eigen::Index row = static_cast<Eigen::Index>(out.time_step.size());
+      for (int i = 0; i < dX; ++i) out.X(row, i) = x[static_cast<size_t>(i)];
+      plant.render_at(q, image);
+      out.observations.images.insert(out.observations.images.end(), image.rgb.begin(), image.rgb.end());
+      // The joint info as the runtime reads it: the sensor frame's floats.
+      for (int j = 0; j < n; ++j) out.observations.joint_info.push_back(frame.q[j]);
+      for (int j = 0; j < n; ++j) out.observations.joint_info.push_back(frame.qd[j]);
+      out.time_step.push_back(t);
+    }
+  }
+  return out;
+}
+
+}  // namespace gpsplace::host

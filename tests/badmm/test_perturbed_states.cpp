@@ -1,0 +1,128 @@
+// States the simulator places around a visited trajectory for the policy step
+// (perturbed_states.hpp): with σ = 0 they are the visited states themselves, as the runtime
+// built them; with σ > 0 the joints spread by σ; same seed, same states; a log that does not
+// fit the plant is refused.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "gpsplace/state.hpp"
+#include "sim/plant.hpp"
+#include "train/perturbed_states.hpp"
+#include "train/rollout.hpp"
+
+namespace gpsplace::host {
+namespace {
+
+constexpr int kSteps = 3;
+
+struct VisitedEpisode {
+  std::vector<float> offsets;  // P x 3, the layout's point offsets
+  StateLayoutView layout{};
+  ObservationLog log;
+  Eigen::MatrixXd X;           // kSteps x dX, as build_state made them
+};
+
+sim::PlantConfig small_camera() {
+  sim::PlantConfig pc;
+  pc.camera.width = 32;
+  pc.camera.height = 32;
+  pc.camera.fx = pc.camera.fy = 41.6;
+  pc.camera.cx = pc.camera.cy = 16.0;
+  return pc;
+}
+
+// kSteps observed steps of the arm moving away from its start pose.
+VisitedEpisode visit(sim::Plant& plant) {
+  VisitedEpisode e;
+  for (const Eigen::Vector3d& p : plant.object_points_in_flange())
+    for (int r = 0; r < 3; ++r) e.offsets.push_back(static_cast<float>(p[r]));
+  const int n = plant.dofs();
+  e.layout = StateLayoutView{static_cast<uint32_t>(n), 3u, static_cast<uint32_t>(2 * n + 18), e.offsets.data()};
+  e.log.width = e.log.height = 32;
+  e.log.joint_dim = 2 * n;
+  e.X.setZero(kSteps, e.layout.state_dim);
+  plant.reset(1, 4);
+  Eigen::VectorXd cmd = plant.start_pose();
+  SensorFrame frame;
+  std::vector<float> x(e.layout.state_dim);
+  sim::Image image;
+  for (int t = 0; t < kSteps; ++t) {
+    cmd[0] += 0.03;
+    cmd[2] -= 0.02;
+    plant.step(cmd);
+    fill_sensor_frame(plant.observe(), &frame);
+    build_state(e.layout, frame, x.data());
+    for (size_t i = 0; i < x.size(); ++i) e.X(t, static_cast<Eigen::Index>(i)) = x[i];
+    for (int j = 0; j < n; ++j) e.log.joint_info.push_back(frame.q[j]);
+    for (int j = 0; j < n; ++j) e.log.joint_info.push_back(frame.qd[j]);
+    plant.render(image);
+    e.log.images.insert(e.log.images.end(), image.rgb.begin(), image.rgb.end());
+  }
+  return e;
+}
+
+TEST(PerturbedStates, ZeroSigmaGivesTheVisitedStates) {
+  sim::Plant plant(small_camera(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  const VisitedEpisode e = visit(plant);
+  const PerturbedStates p =
+      perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{2, 0.0, 0.0}, 7);
+  ASSERT_EQ(p.count(), 2u * kSteps);
+  ASSERT_EQ(p.X.rows(), 2 * kSteps);
+  ASSERT_EQ(p.observations.images.size(), e.log.images.size() * 2);
+  ASSERT_EQ(p.observations.joint_info.size(), e.log.joint_info.size() * 2);
+  const size_t J = 12, image_bytes = 32 * 32 * 3;
+  for (size_t i = 0; i < p.count(); ++i) {
+    const int t = p.time_step[i];
+    EXPECT_EQ(t, static_cast<int>(i / 2));
+    // Kinematics against ODE's bodies: the points agree to ~1e-6 m, their velocities to ~1e-5.
+    EXPECT_LT((p.X.row(static_cast<Eigen::Index>(i)) - e.X.row(t)).cwiseAbs().maxCoeff(), 1e-4) << i;
+    for (size_t j = 0; j < J; ++j) EXPECT_EQ(p.observations.joint_info[i * J + j], e.log.joint_info[t * J + j]);
+    size_t differing = 0;
+    for (size_t b = 0; b < image_bytes; ++b) {
+      differing += p.observations.images[i * image_bytes + b] != e.log.images[t * image_bytes + b];
+    }
+    EXPECT_LT(differing, image_bytes / 50) << i;
+  }
+}
+
+TEST(PerturbedStates, JointsSpreadBySigmaAndTheSeedFixesThem) {
+  sim::Plant plant(small_camera(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  const VisitedEpisode e = visit(plant);
+  const PerturbedStateConfig config{100, 0.02, 0.1};
+  const PerturbedStates p = perturb_visited_states(plant, e.layout, e.log, kSteps, config, 11);
+  const int n = 6;
+  double sq = 0.0, sqd = 0.0;
+  for (size_t i = 0; i < p.count(); ++i) {
+    const int t = p.time_step[i];
+    for (int j = 0; j < n; ++j) {
+      const double dq = p.observations.joint_info[i * 2 * n + j] - e.log.joint_info[t * 2 * n + j];
+      const double dqd = p.observations.joint_info[i * 2 * n + n + j] - e.log.joint_info[t * 2 * n + n + j];
+      sq += dq * dq;
+      sqd += dqd * dqd;
+      // The state is the kinematics of the perturbed joints: x starts with [q'; qd'].
+      EXPECT_FLOAT_EQ(static_cast<float>(p.X(static_cast<Eigen::Index>(i), j)), p.observations.joint_info[i * 2 * n + j]);
+    }
+  }
+  const double draws = static_cast<double>(p.count()) * n;  // 1800
+  EXPECT_NEAR(std::sqrt(sq / draws), 0.02, 0.002);
+  EXPECT_NEAR(std::sqrt(sqd / draws), 0.1, 0.01);
+  const PerturbedStates again = perturb_visited_states(plant, e.layout, e.log, kSteps, config, 11);
+  EXPECT_EQ(again.observations.joint_info, p.observations.joint_info);
+  EXPECT_EQ(again.observations.images, p.observations.images);
+  const PerturbedStates other = perturb_visited_states(plant, e.layout, e.log, kSteps, config, 12);
+  EXPECT_NE(other.observations.joint_info, p.observations.joint_info);
+}
+
+TEST(PerturbedStates, ALogThatDoesNotFitThePlantIsRefused) {
+  sim::Plant plant(small_camera(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  VisitedEpisode e = visit(plant);
+  EXPECT_THROW(perturb_visited_states(plant, e.layout, e.log, kSteps + 1, PerturbedStateConfig{1, 0.01, 0.05}, 1),
+               std::invalid_argument);
+  e.log.width = 16;
+  EXPECT_THROW(perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{1, 0.01, 0.05}, 1),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace gpsplace::host
