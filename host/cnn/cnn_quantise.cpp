@@ -52,15 +52,29 @@ float max_weight_scale(const Int8Layer& layer) {
   return *std::max_element(layer.weight_scale.begin(), layer.weight_scale.end());
 }
 
-// Biases at scale s_in * s_w[c] and, when s_out > 0, the requantisation multipliers.
-bool finish_layer(Int8Layer* layer, const std::vector<float>& bias, float s_in, float s_out,
-                  const char* name, std::string* error) {
+// Biases at scale s_in * s_w[c] and, when s_out > 0, the requantisation multipliers. A channel
+// whose weights have all but vanished (weight decay) while its bias has not would need a bias
+// beyond int32 at s_in * max|w_c| / 127: its scale is raised to |b_c| / (s_in 2^30) and its
+// weights (`w`, the float row-major weights) re-rounded at it — they are then mostly 0, which is
+// what they nearly are.
+bool finish_layer(Int8Layer* layer, const std::vector<float>& w, const std::vector<float>& bias, float s_in,
+                  float s_out, const char* name, std::string* error) {
   const size_t n_out = bias.size();
+  const size_t row = w.size() / n_out;
   layer->bias.resize(n_out);
   for (size_t o = 0; o < n_out; ++o) {
     float& s_w = layer->weight_scale[o];
     if (s_w == 0.0f) {
       s_w = s_out > 0.0f ? std::min(1.0f / 127.0f, 0.5f * s_out / s_in) : 1.0f / 127.0f;
+    }
+    const double bias_limit = 1073741824.0;  // 2^30: half of int32, room for the accumulation
+    const double at_scale = static_cast<double>(bias[o]) / (static_cast<double>(s_in) * static_cast<double>(s_w));
+    if (std::isfinite(at_scale) && std::fabs(at_scale) >= bias_limit) {
+      s_w = static_cast<float>(std::fabs(static_cast<double>(bias[o])) / (static_cast<double>(s_in) * bias_limit));
+      for (size_t k = 0; k < row; ++k) {
+        const double q = std::round(static_cast<double>(w[o * row + k]) / s_w);
+        layer->weight[o * row + k] = static_cast<int8_t>(std::clamp(q, -127.0, 127.0));
+      }
     }
     const double b = std::round(static_cast<double>(bias[o]) /
                                 (static_cast<double>(s_in) * static_cast<double>(s_w)));
@@ -142,7 +156,7 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
   const float s_in = t[kCnnQuantInput].scale;
   t[kCnnQuantConv1Out] = tensor_quantisation_from_range(
       conv1.lo, conv1.hi, static_cast<float>(s_in * max_weight_scale(m.conv1) * kMultiplierMargin));
-  if (!finish_layer(&m.conv1, weights.conv1_bias, s_in, t[kCnnQuantConv1Out].scale, "conv1",
+  if (!finish_layer(&m.conv1, weights.conv1_weight, weights.conv1_bias, s_in, t[kCnnQuantConv1Out].scale, "conv1",
                     error)) {
     return false;
   }
@@ -159,7 +173,7 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     t[kCnnQuantConv2Out] = tensor_quantisation_from_range(concat.lo, concat.hi, conv2_min_scale);
     t[kCnnQuantConcat] = t[kCnnQuantConv2Out];
   }
-  if (!finish_layer(&m.conv2, weights.conv2_bias, s_c1, t[kCnnQuantConv2Out].scale, "conv2",
+  if (!finish_layer(&m.conv2, weights.conv2_weight, weights.conv2_bias, s_c1, t[kCnnQuantConv2Out].scale, "conv2",
                     error)) {
     return false;
   }
@@ -172,7 +186,7 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     t[kCnnQuantConcat] = tensor_quantisation_from_range(
         concat.lo, concat.hi,
         static_cast<float>(s_c2 * max_weight_scale(m.fc1) * kMultiplierMargin));
-    if (!finish_layer(&m.fc1, weights.fc1_bias, s_c2, t[kCnnQuantConcat].scale, "fc1", error)) {
+    if (!finish_layer(&m.fc1, weights.fc1_weight, weights.fc1_bias, s_c2, t[kCnnQuantConcat].scale, "fc1", error)) {
       return false;
     }
   }
@@ -181,13 +195,13 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
   const float s_cat = t[kCnnQuantConcat].scale;
   t[kCnnQuantFc2Out] = tensor_quantisation_from_range(
       fc2.lo, fc2.hi, static_cast<float>(s_cat * max_weight_scale(m.fc2) * kMultiplierMargin));
-  if (!finish_layer(&m.fc2, weights.fc2_bias, s_cat, t[kCnnQuantFc2Out].scale, "fc2", error)) {
+  if (!finish_layer(&m.fc2, weights.fc2_weight, weights.fc2_bias, s_cat, t[kCnnQuantFc2Out].scale, "fc2", error)) {
     return false;
   }
 
   m.fc3 = quantise_weights(weights.fc3_weight, a.action_dim);
   const float s_f2 = t[kCnnQuantFc2Out].scale;
-  if (!finish_layer(&m.fc3, weights.fc3_bias, s_f2, 0.0f, "fc3", error)) return false;
+  if (!finish_layer(&m.fc3, weights.fc3_weight, weights.fc3_bias, s_f2, 0.0f, "fc3", error)) return false;
   m.fc3.output_scale.resize(a.action_dim);
   for (size_t o = 0; o < a.action_dim; ++o) {
     m.fc3.output_scale[o] = static_cast<float>(static_cast<double>(s_f2) * m.fc3.weight_scale[o]);

@@ -396,7 +396,8 @@ TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
 }
 
 TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
-  for (const char* name : {"peg_cnn", "peg_cnn_fast", "peg_cnn_iva3", "peg_cnn_nofc1", "peg_cnn_fast_onpolicy"}) {
+  for (const char* name : {"peg_cnn", "peg_cnn_fast", "peg_cnn_iva3", "peg_cnn_nofc1", "peg_cnn_fast_onpolicy",
+                           "peg_cnn_fast_perturbed"}) {
     const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
     ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
   }
@@ -409,6 +410,11 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(onpolicy.cnn.train_steps, 1000);
   EXPECT_EQ(onpolicy.cnn.architecture.image_width, fast.cnn.architecture.image_width);
   EXPECT_EQ(onpolicy.base.iterations, fast.base.iterations);
+  const CnnTrainConfig perturbed = load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_perturbed.yaml");
+  EXPECT_EQ(perturbed.sampling.epsilon, 0.95);  // the paper's sampling
+  EXPECT_EQ(perturbed.cnn.perturbed_states.per_step, 4);
+  EXPECT_EQ(perturbed.cnn.precision_weighting, PrecisionWeighting::kIsotropic);
+  EXPECT_EQ(fast.cnn.perturbed_states.per_step, 0);
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {

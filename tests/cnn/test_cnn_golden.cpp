@@ -97,6 +97,43 @@ TEST_P(CnnGolden, FloatRuntimeMatchesLibtorchAndInt8MatchesIntegerReference) {
   EXPECT_LE(q_err, 0.05) << c.name;
 }
 
+// Weight decay can leave a channel with (almost) no weights but a bias: at s_w = max|w| / 127
+// its bias would not fit int32. The quantiser raises that channel's scale instead of failing,
+// and the int8 network still matches its integer reference and stays near float.
+TEST(CnnQuantise, AChannelWithVanishedWeightsAndABiasStillQuantises) {
+  const CnnArchitecture a = small_architecture(32, false, 26);
+  CnnPolicyNet net(a, 5);
+  const size_t samples = 6;
+  const std::vector<uint8_t> images = random_images(a, samples, 3);
+  const std::vector<float> joints = random_joints(a, samples, 4);
+  const ObservationNormalisation norm = fit_observation_normalisation(
+      a, images.data(), joints.data(), samples, ImageNormalisation::kPerChannel);
+  CnnFloatWeights weights = net.weights();
+  const size_t conv1_row = weights.conv1_weight.size() / a.conv1_channels;
+  for (size_t k = 0; k < conv1_row; ++k) weights.conv1_weight[k] *= 1e-12f;  // channel 0
+  weights.conv1_bias[0] = 0.3f;
+  const size_t fc2_row = weights.fc2_weight.size() / a.fc2_outputs;
+  for (size_t k = 0; k < fc2_row; ++k) weights.fc2_weight[fc2_row + k] *= 1e-12f;  // output 1
+  weights.fc2_bias[1] = 0.2f;
+  CnnInt8Model q;
+  std::string error;
+  ASSERT_TRUE(quantise_cnn(weights, norm, images.data(), joints.data(), samples, &q, &error)) << error;
+  for (int32_t b : {q.conv1.bias[0], q.fc2.bias[1]}) EXPECT_LT(std::abs(static_cast<double>(b)), 2147483647.0);
+  const RuntimeModel rt_f(export_cnn_section_float32(weights), export_observation_normalisation_section(norm));
+  const RuntimeModel rt_q(export_cnn_section_int8(q, &error), export_observation_normalisation_section(norm));
+  ASSERT_EQ(rt_f.status, CnnStatus::kOk);
+  ASSERT_EQ(rt_q.status, CnnStatus::kOk) << cnn_status_name(rt_q.status);
+  const std::vector<float> float_actions = runtime_actions(rt_f, a, images, joints, samples);
+  const std::vector<float> int8_actions = runtime_actions(rt_q, a, images, joints, samples);
+  for (size_t s = 0; s < samples; ++s) {
+    const CnnInt8Activations r = cnn_int8_reference(q, norm, images.data() + s * a.image_bytes(),
+                                                    joints.data() + s * a.joint_dim);
+    ASSERT_EQ(std::memcmp(r.action.data(), int8_actions.data() + s * a.action_dim, a.action_dim * sizeof(float)), 0)
+        << "sample " << s;
+  }
+  EXPECT_LE(relative_error(int8_actions, float_actions), 0.05);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Architectures, CnnGolden,
     ::testing::Values(Case{"TableI_32", small_architecture(32, false, 26), 8},

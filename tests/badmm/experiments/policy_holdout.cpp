@@ -9,10 +9,11 @@
 //
 //   gpsplace_policy_holdout --dump DUMP/itr_002/policy_step --config host/configs/peg_cnn_fast.yaml
 //       [--holdout-sample 3] [--weight-decay 0.005,0.5,2] [--steps 1000] [--rounds 3] [--isotropic]
-//       [--condition M] [--blank-images]
+//       [--condition M] [--blank-images] [--visited-only]
 // --condition keeps one condition's samples only; --blank-images sets every pixel to 0 (the
 // network then sees the joints alone): together they separate what the image path and the
-// joint path of the network can learn.
+// joint path of the network can learn. With a dump of a run with cnn.perturbed_states the
+// held-out sample's perturbed states are left out, and --visited-only leaves out all of them.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Held-out generalisation of the CNN policy step on a dumped training set"};
   std::string dump_dir, config_path, decays = "0.005";
   int holdout = 3, steps = 1000, rounds = 3;
-  bool isotropic = false, blank_images = false;
+  bool isotropic = false, blank_images = false, visited_only = false;
   int only_condition = -1;
   app.add_option("--dump", dump_dir, "DIR/itr_<iii>/policy_step written by gpsplace train --dump DIR")->required();
   app.add_option("--config", config_path, "the CNN training config of the run (architecture, seed, Adam)")->required();
@@ -71,6 +72,7 @@ int main(int argc, char** argv) {
   app.add_flag("--isotropic", isotropic, "weight every sample by s·I (precision_weighting: isotropic)");
   app.add_option("--condition", only_condition, "use this condition's samples only");
   app.add_flag("--blank-images", blank_images, "set every pixel to 0 (joints only)");
+  app.add_flag("--visited-only", visited_only, "train on visited states only (leave out cnn.perturbed_states)");
   CLI11_PARSE(app, argc, argv);
 
   gpsplace::host::CnnTrainConfig config;
@@ -102,7 +104,7 @@ int main(int argc, char** argv) {
     if (!used(i)) continue;
     const bool held_out = dump.round[i] == 0 && dump.sample[i] == holdout;
     if (!held_out) {
-      append(dump.set, i, &train);
+      if (!visited_only || dump.perturbed[i] == 0) append(dump.set, i, &train);
     } else if (dump.perturbed[i] == 0) {
       append(dump.set, i, &test);
     }
