@@ -5,6 +5,8 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -186,14 +188,19 @@ TEST(Determinism, QuickStepIsDeterministicWhenSeeded) {
   EXPECT_EQ(0, std::memcmp(first.data(), again.data(), first.size() * sizeof(double)));
 }
 
+// Resets to `condition` and takes one control step towards the start pose plus `offsets` (rad
+// per joint index), so that the arm is moving when observed.
+Observation step_away_from_start(Plant& plant, int condition, const std::vector<std::pair<int, double>>& offsets) {
+  plant.reset(condition, 1);
+  Eigen::VectorXd cmd = plant.start_pose();
+  for (const auto& [joint, offset] : offsets) cmd[joint] += offset;
+  plant.step(cmd);
+  return plant.observe();
+}
+
 TEST(Plant, ObservationIsConsistentWithKinematics) {
   Plant plant(PlantConfig{}, make_default_task_config(TaskKind::kPeg));
-  plant.reset(2, 1);
-  Eigen::VectorXd cmd = plant.start_pose();
-  cmd[0] += 0.1;
-  cmd[4] -= 0.1;
-  plant.step(cmd);
-  const Observation o = plant.observe();
+  const Observation o = step_away_from_start(plant, 2, {{0, 0.1}, {4, -0.1}});
   const ChainModel& model = plant.model();
   const Eigen::Isometry3d fk = link_pose(model, o.q, model.tip_link);
   EXPECT_LT((fk.translation() - o.flange_pos).norm(), 1e-6);
@@ -209,12 +216,7 @@ TEST(Plant, ObservationIsConsistentWithKinematics) {
 
 TEST(Plant, ObserveAtTheCurrentJointsMatchesTheObservation) {
   Plant plant(PlantConfig{}, make_default_task_config(TaskKind::kPeg));
-  plant.reset(1, 1);
-  Eigen::VectorXd cmd = plant.start_pose();
-  cmd[1] += 0.08;
-  cmd[3] -= 0.05;
-  plant.step(cmd);
-  const Observation o = plant.observe();
+  const Observation o = step_away_from_start(plant, 1, {{1, 0.08}, {3, -0.05}});
   const Observation k = plant.observe_at(o.q, o.qd);
   EXPECT_EQ(k.q, o.q);
   EXPECT_EQ(k.qd, o.qd);
