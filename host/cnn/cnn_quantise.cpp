@@ -52,11 +52,12 @@ float max_weight_scale(const Int8Layer& layer) {
   return *std::max_element(layer.weight_scale.begin(), layer.weight_scale.end());
 }
 
-// Biases at scale s_in * s_w[c] and, when s_out > 0, the requantisation multipliers. A channel
-// whose weights have all but vanished (weight decay) while its bias has not would need a bias
-// beyond int32 at s_in * max|w_c| / 127: its scale is raised to |b_c| / (s_in 2^30) and its
-// weights (`w`, the float row-major weights) re-rounded at it — they are then mostly 0, which is
-// what they nearly are.
+// Biases at scale s_in * s_w[c] and, when s_out > 0, the requantisation multipliers. Weight
+// decay can all but zero a channel's weights: at s_w = max|w_c| / 127 its bias may then not fit
+// int32, or its multiplier s_in s_w / s_out fall below what quantise_multiplier represents. Such
+// a channel's scale is raised to the smallest that avoids both — |b_c| / (s_in 2^30) and
+// 2^-31 s_out / s_in — and its weights (`w`, float, row-major) re-rounded at it: they are then
+// mostly 0, which is what they nearly are.
 bool finish_layer(Int8Layer* layer, const std::vector<float>& w, const std::vector<float>& bias, float s_in,
                   float s_out, const char* name, std::string* error) {
   const size_t n_out = bias.size();
@@ -68,9 +69,10 @@ bool finish_layer(Int8Layer* layer, const std::vector<float>& w, const std::vect
       s_w = s_out > 0.0f ? std::min(1.0f / 127.0f, 0.5f * s_out / s_in) : 1.0f / 127.0f;
     }
     const double bias_limit = 1073741824.0;  // 2^30: half of int32, room for the accumulation
-    const double at_scale = static_cast<double>(bias[o]) / (static_cast<double>(s_in) * static_cast<double>(s_w));
-    if (std::isfinite(at_scale) && std::fabs(at_scale) >= bias_limit) {
-      s_w = static_cast<float>(std::fabs(static_cast<double>(bias[o])) / (static_cast<double>(s_in) * bias_limit));
+    double floor = std::fabs(static_cast<double>(bias[o])) / (static_cast<double>(s_in) * bias_limit);
+    if (s_out > 0.0f) floor = std::max(floor, std::ldexp(static_cast<double>(s_out), -31) / s_in);
+    if (std::isfinite(floor) && static_cast<double>(s_w) < floor) {
+      s_w = static_cast<float>(floor);
       for (size_t k = 0; k < row; ++k) {
         const double q = std::round(static_cast<double>(w[o * row + k]) / s_w);
         layer->weight[o * row + k] = static_cast<int8_t>(std::clamp(q, -127.0, 127.0));

@@ -97,8 +97,9 @@ TEST_P(CnnGolden, FloatRuntimeMatchesLibtorchAndInt8MatchesIntegerReference) {
   EXPECT_LE(q_err, 0.05) << c.name;
 }
 
-// Weight decay can leave a channel with (almost) no weights but a bias: at s_w = max|w| / 127
-// its bias would not fit int32. The quantiser raises that channel's scale instead of failing,
+// Weight decay can leave a channel with (almost) no weights: at s_w = max|w| / 127 its bias
+// would not fit int32 or its requantisation multiplier would underflow. The quantiser raises
+// that channel's scale instead of failing,
 // and the int8 network still matches its integer reference and stays near float.
 TEST(CnnQuantise, AChannelWithVanishedWeightsAndABiasStillQuantises) {
   const CnnArchitecture a = small_architecture(32, false, 26);
@@ -115,6 +116,9 @@ TEST(CnnQuantise, AChannelWithVanishedWeightsAndABiasStillQuantises) {
   const size_t fc2_row = weights.fc2_weight.size() / a.fc2_outputs;
   for (size_t k = 0; k < fc2_row; ++k) weights.fc2_weight[fc2_row + k] *= 1e-12f;  // output 1
   weights.fc2_bias[1] = 0.2f;
+  const size_t conv2_row = weights.conv2_weight.size() / a.conv2_channels;
+  for (size_t k = 0; k < conv2_row; ++k) weights.conv2_weight[k] *= 1e-30f;  // channel 0: s_in s_w / s_out < 2^-32
+  weights.conv2_bias[0] = 0.0f;
   CnnInt8Model q;
   std::string error;
   ASSERT_TRUE(quantise_cnn(weights, norm, images.data(), joints.data(), samples, &q, &error)) << error;
