@@ -1,9 +1,10 @@
 # peg_cnn_fast.yaml (the paper's sampling, epsilon 0.95) with the policy step that measured best
 # (tests/badmm/experiments/README.md, "Perturbed states"): 4 simulator-rendered states around
 # every visited state, labelled by the controllers (cnn.perturbed_states; the paper's robot has
-# only the states it visited), a plain squared action error (isotropic weighting) and 1000 Adam
-# steps per policy step. Three seeds: the final CNN 3.9 cm from the training vertices on average
-# (peg_cnn_fast.yaml: 15.0; without the perturbed states 12.6), the controllers 0.3-4.6 cm.
+# only the states it visited), a plain squared action error (isotropic weighting) and 3000 Adam
+# steps per policy step. Three seeds: the final CNN 2.7 cm from the training vertices on average
+# (peg_cnn_fast.yaml: 15.0; without the perturbed states, 1000 steps: 12.6), the controllers
+# 0.2-3.4 cm; about 8 minutes on two cores.
 #   gpsplace train --config host/configs/peg_cnn_fast_perturbed.yaml --out DIR
 policy: cnn
 task:
@@ -43,7 +44,7 @@ cnn:
   learning_rate: 1.0e-3          # Adam
   weight_decay: 0.005            # λ of eq. 11
   batch_size: 25
-  train_steps: 1000              # Adam steps per policy step
+  train_steps: 3000              # Adam steps per policy step
   seed: 1
   image_normalisation: per_channel   # fitted on the first iteration's observations
   precision_weighting: isotropic # s·I: every time step and joint counts the same
