@@ -320,8 +320,10 @@ Status validate_container(const uint8_t* bytes, size_t capacity, BlobView* v, Bl
     if (s.offset % kSectionAlignment != 0) {
       return fail(error, Status::kSectionMisaligned, entry_field(i, entry_offset::kOffset), "section.offset");
     }
-    // offset + length <= total, written so that it cannot wrap around.
-    if (s.offset > total || s.length > total - s.offset) {
+    // offset < total and offset + length <= total, written so that it cannot wrap around. A
+    // section must start inside the blob: an empty one at the very end would otherwise reach
+    // its validator and be reported at a byte past the blob.
+    if (s.offset >= total || s.length > total - s.offset) {
       return fail(error, Status::kSectionOutOfRange, entry_field(i, entry_offset::kLength), "section.length");
     }
     if (s.offset < table_end) {

@@ -149,6 +149,7 @@ TEST(BadBlobs, SectionPlacement) {
       {"misaligned by 8", kSafety + 8, 40, {Status::kSectionMisaligned, safety_off, "section.offset"}},
       {"past the end", kTotal + 16, 40, {Status::kSectionOutOfRange, safety_len, "section.length"}},
       {"starting at the end", kTotal, 40, {Status::kSectionOutOfRange, safety_len, "section.length"}},
+      {"empty, starting at the end", kTotal, 0, {Status::kSectionOutOfRange, safety_len, "section.length"}},
       {"ending one past the end", kTotal - 32, 33, {Status::kSectionOutOfRange, safety_len, "section.length"}},
       {"offset + length wraps 2^32", 0xfffffff0u, 0x20, {Status::kSectionOutOfRange, safety_len, "section.length"}},
       {"length wraps 2^32", kSafety, 0xffffffffu, {Status::kSectionOutOfRange, safety_len, "section.length"}},
