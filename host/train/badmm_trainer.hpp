@@ -12,7 +12,9 @@
 //   (b) policy step: supervised CNN training on all conditions' samples, targets the new
 //       controllers' means K x + k at the samples' states (shifted by the multipliers,
 //       badmm_dual.hpp), weights their precisions Quu (eq. 11, λ = 0.005), by Adam; the policy
-//       covariance is the inverse mean precision;
+//       covariance is the inverse mean precision; with cnn.perturbed_states the set also holds
+//       simulator-rendered states around every visited one (perturbed_states.hpp), labelled
+//       the same way;
 //   (c) dual step per condition: refit the CNN's linearisation on the samples, update the
 //       multipliers and the policy weights (badmm_dual.hpp).
 // The observation normalisation is fitted on the first iteration's observations (and exported).
