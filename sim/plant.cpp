@@ -318,12 +318,14 @@ Observation Plant::observe_at(const Eigen::VectorXd& q, const Eigen::VectorXd& q
   const Eigen::Isometry3d flange = segment_poses(s.model, q)[static_cast<size_t>(s.n())] * s.segment_from_flange;
   o.flange_pos = flange.translation();
   o.flange_rot = flange.linear();
-  // v(x) = J(x) qd for a point fixed to the flange (the tip link's frame).
+  // The flange origin's velocity J(0) qd and the flange's ω; every other point fixed to the
+  // flange moves rigidly with it: v(x) = v + ω × (x − p).
   o.flange_lin_vel = point_jacobian(s.model, q, s.tip_link, Eigen::Vector3d::Zero()) * qd;
   o.flange_ang_vel = segment_angular_velocity(s.model, q, qd, s.n());
   for (const Eigen::Vector3d& p : s.points_flange) {
-    o.points.push_back(flange * p);
-    o.point_vels.push_back(point_jacobian(s.model, q, s.tip_link, p) * qd);
+    const Eigen::Vector3d x = flange * p;
+    o.points.push_back(x);
+    o.point_vels.push_back(o.flange_lin_vel + o.flange_ang_vel.cross(x - o.flange_pos));
   }
   return o;
 }
