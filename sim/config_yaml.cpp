@@ -213,6 +213,7 @@ void read_plant(Section s, PlantConfig* p) {
     c.vector3("up", &cam.up);
     c.vector3("default_offset", &cam.default_offset);
     c.number("near_clip", &cam.near_clip, 1e-6, 100.0);
+    c.integer("supersampling", &cam.supersampling, 1, 8);
     c.reject_unknown_keys();
   }
   s.reject_unknown_keys();

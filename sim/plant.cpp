@@ -201,6 +201,9 @@ Plant::Plant(const PlantConfig& pc, const TaskConfig& tc) : s_(std::make_unique<
   check(cam.width > 0 && cam.height > 0 && cam.width <= 4096 && cam.height <= 4096, "camera.width/height",
         "must be in [1, 4096]");
   check(cam.fx > 0.0 && cam.fy > 0.0 && cam.near_clip > 0.0, "camera.fx/fy/near_clip", "must be > 0");
+  check(cam.supersampling >= 1 && cam.supersampling <= 8 && cam.width * cam.supersampling <= 8192 &&
+            cam.height * cam.supersampling <= 8192,
+        "camera.supersampling", "must be in [1, 8], with width and height times it at most 8192");
 
   s.model = load_chain_model_file(pc.urdf_path, pc.base_link, pc.tip_link, pc.model_options);
   s.task = make_task(tc);

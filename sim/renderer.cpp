@@ -99,6 +99,7 @@ Camera make_camera(const CameraConfig& config, const Eigen::Vector3d& default_lo
   cam.cx = config.cx;
   cam.cy = config.cy;
   cam.near_clip = config.near_clip;
+  cam.supersampling = config.supersampling;
   const Eigen::Vector3d look_at = config.look_at.value_or(default_look_at);
   cam.position = config.position.value_or(look_at + config.default_offset);
   const Eigen::Vector3d forward = look_at - cam.position;
@@ -124,7 +125,10 @@ bool project(const Camera& camera, const Eigen::Vector3d& base_point, double* u,
   return true;
 }
 
-void render_scene(const Camera& camera, const std::vector<ColouredShape>& shapes, Image* out) {
+namespace {
+
+// One sample at each pixel centre: the aliased image render_scene returns for supersampling 1.
+void rasterise(const Camera& camera, const std::vector<ColouredShape>& shapes, Image* out) {
   out->width = camera.width;
   out->height = camera.height;
   const size_t pixels = static_cast<size_t>(camera.width) * static_cast<size_t>(camera.height);
@@ -159,6 +163,47 @@ void render_scene(const Camera& camera, const std::vector<ColouredShape>& shapes
       const uint8_t rgb[3] = {to_byte(t.colour.r * shade), to_byte(t.colour.g * shade),
                               to_byte(t.colour.b * shade)};
       raster.clipped(v, rgb);
+    }
+  }
+}
+
+}  // namespace
+
+void render_scene(const Camera& camera, const std::vector<ColouredShape>& shapes, Image* out) {
+  const int s = camera.supersampling;
+  if (s <= 1) {
+    rasterise(camera, shapes, out);
+    return;
+  }
+  // The same pinhole at s times the resolution: pixel (i, j) of the output covers the s × s
+  // fine pixels (s·i + a, s·j + b), each sampled at its own centre; the output is their mean,
+  // rounded half up in integers (so it stays bit-identical everywhere).
+  Camera fine = camera;
+  fine.supersampling = 1;
+  fine.width = camera.width * s;
+  fine.height = camera.height * s;
+  fine.fx = camera.fx * s;
+  fine.fy = camera.fy * s;
+  fine.cx = camera.cx * s;
+  fine.cy = camera.cy * s;
+  thread_local Image fine_image;
+  rasterise(fine, shapes, &fine_image);
+  out->width = camera.width;
+  out->height = camera.height;
+  out->rgb.assign(static_cast<size_t>(camera.width) * static_cast<size_t>(camera.height) * 3, 0);
+  const unsigned count = static_cast<unsigned>(s * s);
+  const size_t fine_row = static_cast<size_t>(fine.width) * 3;
+  for (int j = 0; j < camera.height; ++j) {
+    for (int i = 0; i < camera.width; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        unsigned sum = 0;
+        for (int b = 0; b < s; ++b) {
+          const uint8_t* row = fine_image.rgb.data() + static_cast<size_t>(j * s + b) * fine_row;
+          for (int a = 0; a < s; ++a) sum += row[static_cast<size_t>(i * s + a) * 3 + static_cast<size_t>(c)];
+        }
+        out->rgb[(static_cast<size_t>(j) * static_cast<size_t>(camera.width) + static_cast<size_t>(i)) * 3 +
+                 static_cast<size_t>(c)] = static_cast<uint8_t>((sum + count / 2) / count);
+      }
     }
   }
 }

@@ -16,6 +16,7 @@ namespace gpsplace::sim {
 struct Camera {
   int width = 200, height = 200;
   double fx = 260.0, fy = 260.0, cx = 100.0, cy = 100.0, near_clip = 0.05;
+  int supersampling = 1;  // samples per pixel along each axis (CameraConfig::supersampling)
   Eigen::Matrix3d camera_from_base = Eigen::Matrix3d::Identity();  // rows: x, y, z axes
   Eigen::Vector3d position = Eigen::Vector3d::Zero();              // base frame, m
 };
@@ -27,6 +28,7 @@ Camera make_camera(const CameraConfig& config, const Eigen::Vector3d& default_lo
 
 // Renders the shapes (poses in the base frame) into `out` (resized to the camera's size).
 // Background: a dark grey; light: fixed direction in the base frame, ambient 0.35 + diffuse 0.65.
+// With camera.supersampling = s > 1 every pixel is the rounded mean of s × s samples.
 void render_scene(const Camera& camera, const std::vector<ColouredShape>& shapes, Image* out);
 
 // Pixel coordinates (u right, v down; pixel (i, j) covers [i, i+1) × [j, j+1)) of a base-frame

@@ -49,6 +49,10 @@ struct CameraConfig {
   Eigen::Vector3d up = Eigen::Vector3d(0.0, 0.0, 1.0);
   Eigen::Vector3d default_offset = Eigen::Vector3d(-0.75, -0.55, 0.45);
   double near_clip = 0.05;  // m
+  // Samples per pixel along each axis: 1 samples each pixel at its centre (an edge jumps a whole
+  // pixel at once); s > 1 averages s × s samples, so the image of an object moving by a fraction
+  // of a pixel changes by a fraction too, as a real sensor's pixel integrates light over its area.
+  int supersampling = 1;
 };
 
 struct PlantConfig {

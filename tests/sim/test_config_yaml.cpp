@@ -37,7 +37,7 @@ plant:
   step_method: quick_step
   servo: {gain: 20}
   contact: {friction: 0.6}
-  camera: {width: 64, height: 48, look_at: [-0.7, -0.1, 0.2]}
+  camera: {width: 64, height: 48, look_at: [-0.7, -0.1, 0.2], supersampling: 4}
 task:
   name: book
   targets: [[-0.7, -0.16, 0.02], [-0.6, -0.2, 0.02]]
@@ -50,6 +50,7 @@ task:
   EXPECT_DOUBLE_EQ(s.plant.servo.gain, 20.0);
   EXPECT_DOUBLE_EQ(s.plant.contact.friction, 0.6);
   EXPECT_EQ(s.plant.camera.width, 64);
+  EXPECT_EQ(s.plant.camera.supersampling, 4);
   ASSERT_TRUE(s.plant.camera.look_at.has_value());
   EXPECT_EQ(s.task.kind, TaskKind::kBook);
   ASSERT_EQ(s.task.targets.size(), 2u);
@@ -90,6 +91,8 @@ TEST(ConfigYaml, WrongTypesAndRangesAreNamed) {
   EXPECT_NE(msg.find("task.targets"), std::string::npos) << msg;
   msg = error_of("task:\n  name: book\n  attitudes_deg: [30]\n");
   EXPECT_NE(msg.find("task.attitudes_deg"), std::string::npos) << msg;
+  msg = error_of("plant:\n  camera: {supersampling: 9}\n");
+  EXPECT_NE(msg.find("plant.camera.supersampling"), std::string::npos) << msg;
   msg = error_of("plant: 3\n");
   EXPECT_NE(msg.find("plant"), std::string::npos) << msg;
 }
@@ -97,6 +100,9 @@ TEST(ConfigYaml, WrongTypesAndRangesAreNamed) {
 TEST(ConfigYaml, PlantRejectsInconsistentValues) {
   SceneConfig s = parse("plant: {control_period: 0.0105}\n");
   EXPECT_THROW(Plant(s.plant, s.task), ConfigError);  // not a multiple of physics_dt
+  s = parse("other: 1\n");
+  s.plant.camera.supersampling = 0;
+  EXPECT_THROW(Plant(s.plant, s.task), ConfigError);
   s = parse("task: {start_q: [0, 1, 2]}\n");
   try {
     Plant plant(s.plant, s.task);

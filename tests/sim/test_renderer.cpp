@@ -131,6 +131,97 @@ TEST(Renderer, ProjectsTheTargetsInsideTheImage) {
   EXPECT_GT(count_pixels_of(image, Colour{1.0, 1.0, 0.0}), 20);
 }
 
+// Supersampling s: each pixel is the rounded mean of the s × s pixels of the same camera at s
+// times the resolution, and the image of a box moving by a fraction of a pixel moves by a
+// fraction too (at one sample per pixel it moves in whole-pixel jumps).
+Camera small_camera(int supersampling) {
+  CameraConfig cc;
+  cc.width = 32;
+  cc.height = 24;
+  cc.fx = cc.fy = 40.0;
+  cc.cx = 16.0;
+  cc.cy = 12.0;
+  cc.position = Eigen::Vector3d(0.0, 0.0, 1.0);
+  cc.look_at = Eigen::Vector3d::Zero();
+  cc.up = Eigen::Vector3d(0.0, 1.0, 0.0);
+  cc.supersampling = supersampling;
+  return make_camera(cc, Eigen::Vector3d::Zero());
+}
+
+std::vector<ColouredShape> white_box_at(double x) {
+  Eigen::Isometry3d at = Eigen::Isometry3d::Identity();
+  at.translation() = Eigen::Vector3d(x, 0.0, 0.0);
+  return {{make_box(Eigen::Vector3d(0.2, 0.2, 0.01), at), Colour{1.0, 1.0, 1.0}}};
+}
+
+// Column of the red channel's centroid above the background (pixels).
+double red_centroid_u(const Image& image) {
+  double sum = 0.0, weighted = 0.0;
+  for (int j = 0; j < image.height; ++j) {
+    for (int i = 0; i < image.width; ++i) {
+      const double r = image.rgb[3 * (static_cast<size_t>(j) * image.width + i)] - 40.0;
+      sum += r;
+      weighted += r * (i + 0.5);
+    }
+  }
+  return weighted / sum;
+}
+
+TEST(Renderer, SupersamplingAveragesTheFineImage) {
+  for (int s : {2, 3, 4}) {
+    Camera fine = small_camera(1);
+    fine.width *= s;
+    fine.height *= s;
+    fine.fx *= s;
+    fine.fy *= s;
+    fine.cx *= s;
+    fine.cy *= s;
+    Image reference, image;
+    render_scene(fine, white_box_at(0.013), &reference);
+    render_scene(small_camera(s), white_box_at(0.013), &image);
+    ASSERT_EQ(image.width, 32);
+    ASSERT_EQ(image.height, 24);
+    ASSERT_EQ(image.rgb.size(), 32u * 24u * 3u);
+    for (int j = 0; j < 24; ++j) {
+      for (int i = 0; i < 32; ++i) {
+        for (int c = 0; c < 3; ++c) {
+          unsigned sum = 0;
+          for (int b = 0; b < s; ++b) {
+            for (int a = 0; a < s; ++a) {
+              sum += reference.rgb[3 * (static_cast<size_t>(j * s + b) * fine.width + (i * s + a)) + c];
+            }
+          }
+          const unsigned n = static_cast<unsigned>(s * s);
+          ASSERT_EQ(image.rgb[3 * (static_cast<size_t>(j) * 32 + i) + c], (sum + n / 2) / n)
+              << "s " << s << " pixel " << i << "," << j << " channel " << c;
+        }
+      }
+    }
+  }
+}
+
+TEST(Renderer, SupersampledImagesFollowSubPixelMotion) {
+  // 40 px/m at 1 m: a 2.5 mm step is a tenth of a pixel.
+  double previous_aliased = 0.0, previous_smooth = 0.0;
+  int aliased_changes = 0;
+  for (int k = 0; k <= 10; ++k) {
+    const double x = 0.0025 * k;
+    Image aliased, smooth;
+    render_scene(small_camera(1), white_box_at(x), &aliased);
+    render_scene(small_camera(8), white_box_at(x), &smooth);
+    const double ua = red_centroid_u(aliased), us = red_centroid_u(smooth);
+    // The box's centre is at u = 16 + 40 x; the supersampled centroid tracks it within 1/16 px.
+    EXPECT_NEAR(us, 16.0 + 40.0 * x, 1.0 / 16.0) << "x " << x;
+    if (k > 0) {
+      EXPECT_GT(us, previous_smooth) << "x " << x;  // every tenth of a pixel shows
+      if (ua != previous_aliased) ++aliased_changes;
+    }
+    previous_aliased = ua;
+    previous_smooth = us;
+  }
+  EXPECT_LE(aliased_changes, 2);  // one sample a pixel: the edges cross a pixel centre once over the pixel
+}
+
 TEST(Renderer, CircleDirectionsAreUnitAndEvenlySpaced) {
   double c[kCircleSegments], s[kCircleSegments];
   circle_directions(c, s);
