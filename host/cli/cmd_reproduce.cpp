@@ -101,7 +101,7 @@ void write_cnn_sections(const host::ReproduceOptions& o, const std::vector<host:
     report.paragraph("CNN experiments: `host/configs/peg_cnn_fast.yaml` (Table I layers on a 64×64 camera image "
                      "instead of 200×200, for time on two cores; `peg_cnn.yaml` is the 200×200 configuration), "
                      "trained by BADMM guided policy search at the 4 vertices of a 20 cm square, " +
-                     std::string(o.quick ? "1 seed, 2 iterations" : "3 seeds") +
+                     std::string(o.quick ? "1 seed, 2 iterations of 25 Adam steps per policy step" : "3 seeds") +
                      "; distances are the CNN policy's noise-free final distance at the training vertices.");
   }
   if (host::experiment_selected(o, "table3")) {
@@ -198,7 +198,7 @@ int run_reproduce(int argc, char** argv) {
   std::string only;
   o.config_dir = GPSPLACE_CONFIG_DIR;
   app.add_option("--out", o.out_dir, "output directory: report.md, <table>.csv, <figure>.png/.svg")->required();
-  app.add_flag("--quick", o.quick, "reduced protocol (1 seed, 3 iterations) for CI");
+  app.add_flag("--quick", o.quick, "reduced protocol (1 seed, 2-3 iterations, 25 Adam steps per CNN policy step) for CI");
   app.add_option("--only", only, "comma-separated subset: table2,table3,table4,table5,table6,table7,fig3,fig4,fig9");
   app.add_option("--jobs", o.jobs, "training runs in parallel (processes)")->check(CLI::Range(1, 64));
   app.add_option("--configs", o.config_dir, "folder of the task configs (default: the source tree's host/configs)");

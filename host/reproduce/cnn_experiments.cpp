@@ -18,6 +18,7 @@ constexpr int kTable7TestPoints = 5;
 constexpr uint64_t kTable7PointSeed = 7;
 
 int seeds_for(const ReproduceOptions& o) { return o.quick ? 1 : 3; }
+constexpr int kQuickCnnTrainSteps = 25;  // Adam steps per policy step in --quick (configs: 200)
 
 std::vector<std::string> split(const std::string& line, char sep) {
   std::vector<std::string> out;
@@ -32,6 +33,9 @@ void write_run_config(const ReproduceOptions& o, const CnnRun& run) {
   doc["train"]["seed"] = run.seed;
   doc["train"]["threads"] = 1;
   if (run.iterations > 0) doc["train"]["iterations"] = run.iterations;
+  // The quick protocol checks that every table and figure is produced, not what the network
+  // learns: a few Adam steps per policy step exercise the same code at a fraction of the cost.
+  if (o.quick) doc["cnn"]["train_steps"] = kQuickCnnTrainSteps;
   std::filesystem::create_directories(run.dir);
   std::ofstream(run.dir + "/config.yaml") << doc << "\n";
 }
