@@ -69,6 +69,23 @@ void BM_Render200(benchmark::State& state) {
 }
 BENCHMARK(BM_Render200)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
+// The CNN experiments' 64×64 camera (peg), one sample per pixel or s × s (camera.supersampling).
+void BM_Render64Supersampled(benchmark::State& state) {
+  PlantConfig pc;
+  pc.camera.width = pc.camera.height = 64;
+  pc.camera.fx = pc.camera.fy = 83.2;
+  pc.camera.cx = pc.camera.cy = 32.0;
+  pc.camera.supersampling = static_cast<int>(state.range(0));
+  Plant plant(pc, make_default_task_config(TaskKind::kPeg));
+  plant.reset(0, 0);
+  Image image;
+  for (auto _ : state) {
+    plant.render(image);
+    benchmark::DoNotOptimize(image.rgb.data());
+  }
+}
+BENCHMARK(BM_Render64Supersampled)->Arg(1)->Arg(4)->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 }  // namespace gpsplace::sim
 
