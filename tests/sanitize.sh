@@ -46,7 +46,10 @@ if command -v arm-none-eabi-gcc >/dev/null; then
   firmware=(-DGPSPLACE_FIRMWARE_PREBUILT_DIR="$root/$release/firmware/arm/bin")
 fi
 
+# -O1, as the sanitizers' authors recommend: instrumented Eigen code compiles in about half the
+# time it takes at -O3, which is most of this stage's build.
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DGPSPLACE_SANITIZE=ON "${firmware[@]}" \
+  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELEASE=-O1 -DNDEBUG" \
   >"$build.configure.log" 2>&1 ||
   { cat "$build.configure.log" >&2; exit 1; }
 cmake --build "$build" -j"$jobs"
