@@ -10,6 +10,8 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "gpsplace/safety_clamp.hpp"
+
 namespace gpsplace {
 namespace {
 
@@ -384,18 +386,7 @@ __attribute__((noinline)) void step_generic(const BlobView& blob, const TvlgWork
   }
 
   // Safety: the increment first, then the absolute position (eq. 6 plus the safety section).
-  const SafetyView& safety = blob.safety;
-  for (uint32_t i = 0; i < du; ++i) {
-    const float m = safety.max_increment[i];
-    float step = u[i];
-    step = step > m ? m : step;
-    step = step < -m ? -m : step;
-    float target = theta[i] + step;
-    target = target > safety.upper[i] ? safety.upper[i] : target;
-    target = target < safety.lower[i] ? safety.lower[i] : target;
-    setpoint[i] = target;
-    increment[i] = target - theta[i];
-  }
+  safety_clamp(blob.safety, u, theta, du, increment, setpoint);
 }
 
 }  // namespace

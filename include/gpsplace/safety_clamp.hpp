@@ -5,8 +5,8 @@
 //   step_i     = clamp(u_i, -m_i, m_i)
 //   setpoint_i = clamp(theta_i + step_i, lower_i, upper_i)
 //   increment_i = setpoint_i - theta_i   (the action the trainer records)
-// The same comparisons and selections as the TVLG executor's loop (tvlg.hpp), so a TVLG and a
-// CNN action of the same value give the same setpoint bits.
+// The TVLG executor (tvlg.cpp) and the CNN step (cnn_step.cpp) both call it, so a TVLG and a CNN
+// action of the same value give the same setpoint bits.
 #include <stdint.h>
 
 #include "gpsplace/blob_view.hpp"
