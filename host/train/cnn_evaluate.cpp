@@ -76,30 +76,16 @@ EvalReport evaluate_cnn(const BlobView& blob, const sim::PlantConfig& plant_conf
   EvalReport report;
   report.task = sim::task_name(task_config.kind);
   report.policy = "cnn";
-  int successes = 0;
   for (size_t i = 0; i < starts.size(); ++i) {
     for (int r = 0; r < options.runs; ++r) {
       const Rollout ro = run_cnn_episode(plant, blob, runtime, starts[i], {},
                                          episode_seed(options.seed, 0, static_cast<int>(i), r), nullptr);
-      EvalRun run;
-      run.condition = starts[i].condition;
-      run.target = starts[i].has_target ? starts[i].target : plant.condition(starts[i].condition).target;
-      run.placement_error_cm = 100.0 * ro.final_metrics.placement_error_m;
-      run.has_attitude = ro.final_metrics.attitude_error_rad.has_value();
-      if (run.has_attitude) run.attitude_error_deg = std::fabs(*ro.final_metrics.attitude_error_rad) * 180.0 / M_PI;
-      run.success = ro.final_metrics.success && ro.finite;
-      run.constraint_ok = ro.final_metrics.constraint_ok;
-      run.setpoints = ro.setpoints;
-      successes += run.success ? 1 : 0;
-      report.mean_placement_error_cm += run.placement_error_cm;
-      report.runs.push_back(std::move(run));
+      report.runs.push_back(eval_run_of(
+          starts[i].condition, starts[i].has_target ? starts[i].target : plant.condition(starts[i].condition).target,
+          ro));
     }
   }
-  const double count = static_cast<double>(report.runs.size());
-  if (count > 0) {
-    report.mean_placement_error_cm /= count;
-    report.success_rate = successes / count;
-  }
+  finish_eval_report(&report);
   return report;
 }
 

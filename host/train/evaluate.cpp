@@ -68,31 +68,45 @@ EvalReport evaluate_tvlg(const BlobView& blob, const sim::PlantConfig& plant_con
                                std::to_string(plant.num_conditions() - 1) + "]");
     }
   }
-  int successes = 0;
   for (int m : conditions) {
     for (int r = 0; r < options.runs; ++r) {
       EpisodeStart start;
       start.condition = m;
       const Rollout ro = run_tvlg_episode(plant, blob, start, static_cast<uint32_t>(m), options.noise,
                                           episode_seed(options.seed, 0, m, r));
-      EvalRun run;
-      run.condition = m;
-      run.target = plant.condition(m).target;
-      run.placement_error_cm = 100.0 * ro.final_metrics.placement_error_m;
-      run.has_attitude = ro.final_metrics.attitude_error_rad.has_value();
-      if (run.has_attitude) run.attitude_error_deg = std::fabs(*ro.final_metrics.attitude_error_rad) * 180.0 / M_PI;
-      run.success = ro.final_metrics.success && ro.finite;
-      run.constraint_ok = ro.final_metrics.constraint_ok;
-      run.setpoints = ro.setpoints;
-      successes += run.success ? 1 : 0;
-      report.mean_placement_error_cm += run.placement_error_cm;
-      report.runs.push_back(std::move(run));
+      report.runs.push_back(eval_run_of(m, plant.condition(m).target, ro));
     }
   }
-  const double count = static_cast<double>(report.runs.size());
-  report.mean_placement_error_cm /= count;
-  report.success_rate = successes / count;
+  finish_eval_report(&report);
   return report;
+}
+
+EvalRun eval_run_of(int condition, const Eigen::Vector3d& target, const Rollout& rollout) {
+  const sim::Metrics& m = rollout.final_metrics;
+  EvalRun run;
+  run.condition = condition;
+  run.target = target;
+  run.placement_error_cm = 100.0 * m.placement_error_m;
+  run.has_attitude = m.attitude_error_rad.has_value();
+  if (run.has_attitude) run.attitude_error_deg = std::fabs(*m.attitude_error_rad) * 180.0 / M_PI;
+  run.success = m.success && rollout.finite;
+  run.constraint_ok = m.constraint_ok;
+  run.setpoints = rollout.setpoints;
+  return run;
+}
+
+void finish_eval_report(EvalReport* report) {
+  report->mean_placement_error_cm = 0.0;
+  report->success_rate = 0.0;
+  if (report->runs.empty()) return;
+  int successes = 0;
+  for (const EvalRun& run : report->runs) {
+    report->mean_placement_error_cm += run.placement_error_cm;
+    successes += run.success ? 1 : 0;
+  }
+  const double count = static_cast<double>(report->runs.size());
+  report->mean_placement_error_cm /= count;
+  report->success_rate = successes / count;
 }
 
 std::string eval_report_json(const EvalReport& report) {

@@ -44,6 +44,15 @@ struct EvalOptions {
 EvalReport evaluate_tvlg(const BlobView& blob, const sim::PlantConfig& plant_config,
                          const sim::TaskConfig& task_config, const EvalOptions& options);
 
+struct Rollout;  // train/rollout.hpp
+
+// The report's entry for one episode: final error (cm) and attitude error (deg), success only
+// when every value of the episode was finite, and the setpoints as commanded.
+EvalRun eval_run_of(int condition, const Eigen::Vector3d& target, const Rollout& rollout);
+
+// Fills the report's mean placement error and success rate from its runs (0 when it has none).
+void finish_eval_report(EvalReport* report);
+
 // The JSON object of the report (schema in the README).
 std::string eval_report_json(const EvalReport& report);
 

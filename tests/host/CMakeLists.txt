@@ -1,6 +1,7 @@
 # Host trainer, evaluator and CLI tests.
 add_executable(test_host
   test_controller_export.cpp
+  test_eval_report.cpp
   test_train_config.cpp
   test_training_run.cpp
 )

@@ -1,0 +1,60 @@
+// The evaluator's per-run entry and report summary (train/evaluate.hpp), shared by the TVLG and
+// the CNN evaluators: what counts as a success, the units, the mean and rate over runs.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "train/evaluate.hpp"
+#include "train/rollout.hpp"
+
+namespace gpsplace::host {
+namespace {
+
+Rollout finished_episode(double error_m, bool success, bool finite) {
+  Rollout r;
+  r.final_metrics.placement_error_m = error_m;
+  r.final_metrics.success = success;
+  r.final_metrics.constraint_ok = success;
+  r.finite = finite;
+  r.setpoints = Eigen::MatrixXd::Constant(3, 2, 0.25);
+  return r;
+}
+
+TEST(EvalReport, RunEntryInCentimetresAndDegrees) {
+  Rollout r = finished_episode(0.0042, true, true);
+  r.final_metrics.attitude_error_rad = -M_PI / 6;
+  const Eigen::Vector3d target(-0.7, -0.16, 0.17);
+  const EvalRun run = eval_run_of(3, target, r);
+  EXPECT_EQ(run.condition, 3);
+  EXPECT_EQ(run.target, target);
+  EXPECT_DOUBLE_EQ(run.placement_error_cm, 0.42);
+  ASSERT_TRUE(run.has_attitude);
+  EXPECT_NEAR(run.attitude_error_deg, 30.0, 1e-12);  // magnitude
+  EXPECT_TRUE(run.success);
+  EXPECT_TRUE(run.constraint_ok);
+  EXPECT_EQ(run.setpoints, r.setpoints);
+  EXPECT_FALSE(eval_run_of(0, target, finished_episode(0.001, true, true)).has_attitude);
+}
+
+TEST(EvalReport, AnEpisodeWithNonFiniteValuesIsNoSuccess) {
+  const EvalRun run = eval_run_of(0, Eigen::Vector3d::Zero(), finished_episode(0.001, true, false));
+  EXPECT_FALSE(run.success);
+}
+
+TEST(EvalReport, MeanAndSuccessRateOverTheRuns) {
+  EvalReport report;
+  finish_eval_report(&report);
+  EXPECT_EQ(report.mean_placement_error_cm, 0.0);  // no runs: zeros, not NaN
+  EXPECT_EQ(report.success_rate, 0.0);
+  for (double e : {0.002, 0.004, 0.03, 0.006}) {
+    report.runs.push_back(eval_run_of(0, Eigen::Vector3d::Zero(), finished_episode(e, e < 0.01, true)));
+  }
+  finish_eval_report(&report);
+  EXPECT_NEAR(report.mean_placement_error_cm, 1.05, 1e-12);
+  EXPECT_DOUBLE_EQ(report.success_rate, 0.75);
+  finish_eval_report(&report);  // idempotent
+  EXPECT_NEAR(report.mean_placement_error_cm, 1.05, 1e-12);
+}
+
+}  // namespace
+}  // namespace gpsplace::host
