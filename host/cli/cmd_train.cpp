@@ -83,7 +83,9 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
   }
   std::printf("final CNN distance (cm):");
   for (double d : result.final_cnn_distance_cm) std::printf(" %.3f", d);
-  std::printf("\ntrajectories: controller %d, cnn %d\n", result.counts.controller, result.counts.cnn);
+  std::printf("\ntrajectories: controller %d, cnn %d", result.counts.controller, result.counts.cnn);
+  if (result.label_only > 0) std::printf(", label-only cnn %d", result.label_only);
+  std::printf("\n");
   std::printf("wrote %s (%.1f s)\n", run.blob_path().c_str(), wall);
   if (!result.blob_int8.empty()) {
     std::printf("wrote %s\n", run.int8_blob_path().c_str());

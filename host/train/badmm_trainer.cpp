@@ -47,6 +47,13 @@ struct KeptSample {
   PerturbedStates perturbed;
 };
 
+// One sampling round of a condition: the kept trajectories (dynamics, cost, dual step, policy
+// step) and the CNN episodes only the policy step learns from (sampling.label_runs).
+struct SamplingRound {
+  std::vector<KeptSample> kept;
+  std::vector<KeptSample> label_only;
+};
+
 struct ConditionLearner {
   gps::PlacementCostConfig cost;
   gps::LinearGaussianPolicy policy;  // the controller sampled this iteration (T + 1 steps)
@@ -59,9 +66,10 @@ struct ConditionLearner {
   BadmmPolicyTerms terms;
   // This iteration.
   std::vector<KeptSample> samples;
-  // The kept samples of the last cnn.replay_iterations rounds, newest last (this round's
-  // included once the round is sampled): the policy step's states for this condition.
-  std::deque<std::vector<KeptSample>> replay;
+  std::vector<KeptSample> label_only;
+  // The last cnn.replay_iterations rounds, newest last (this round's included once the round
+  // is sampled): the policy step's states for this condition.
+  std::deque<SamplingRound> replay;
   gps::LinearGaussianDynamics dynamics;
   gps::QuadraticCost cost_now;
   gps::LinearGaussianPolicy sampled_policy;  // the controller that was sampled (trust region centre)
@@ -205,7 +213,9 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       };
       auto t0 = Clock::now();
       L.samples.clear();
+      L.label_only.clear();
       KeptSample ctrl, cnn_run;
+      bool cnn_run_kept = false;
       run_method(SampleMethod::kController, false, 0, &ctrl);
       run_method(SampleMethod::kCnn, false, 1, &cnn_run);
       out.stats.controller_distance_cm = 100.0 * ctrl.rollout.final_metrics.placement_error_m;
@@ -217,7 +227,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         const EpsilonGreedyPlan plan =
             plan_epsilon_greedy(c_ctrl, c_cnn, N, config.sampling.epsilon, seed_of(1 << 18));
         out.stats.main = plan.main;
-        L.samples.push_back(plan.main == SampleMethod::kController ? std::move(ctrl) : std::move(cnn_run));
+        cnn_run_kept = plan.main == SampleMethod::kCnn;
+        L.samples.push_back(cnn_run_kept ? std::move(cnn_run) : std::move(ctrl));
         for (size_t i = 0; i < plan.noisy.size(); ++i) {
           KeptSample k;
           run_method(plan.noisy[i], true, 2 + static_cast<int>(i), &k);
@@ -230,6 +241,18 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           L.samples.push_back(std::move(k));
         }
       }
+      // The CNN's own episodes for the policy step only: the dropped noiseless run first.
+      for (int i = 0; i < config.sampling.label_runs; ++i) {
+        KeptSample k;
+        if (i == 0 && !cnn_run_kept) {
+          k = std::move(cnn_run);
+        } else {
+          run_method(SampleMethod::kCnn, true, (1 << 16) + i, &k);
+        }
+        // A diverging CNN episode has nothing to teach: its states are not labelled.
+        if (k.rollout.finite) L.label_only.push_back(std::move(k));
+      }
+      out.stats.label_only = static_cast<int>(L.label_only.size());
       gps::SampleBatch batch;
       for (const KeptSample& k : L.samples) {
         if (!k.rollout.finite) {
@@ -245,6 +268,11 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           L.samples[s].perturbed = perturb_visited_states(plant, view.layout, L.samples[s].observations, T,
                                                           config.cnn.perturbed_states,
                                                           seed_of((1 << 17) + static_cast<int>(s)));
+        }
+        for (size_t i = 0; i < L.label_only.size(); ++i) {
+          L.label_only[i].perturbed = perturb_visited_states(plant, view.layout, L.label_only[i].observations, T,
+                                                             config.cnn.perturbed_states,
+                                                             seed_of((1 << 17) + (1 << 12) + static_cast<int>(i)));
         }
       }
       out.seconds_sampling = seconds_since(t0);
@@ -267,7 +295,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         }
       }
       L.sampled_policy = L.policy;
-      L.replay.push_back(L.samples);
+      L.replay.push_back(SamplingRound{L.samples, L.label_only});
       while (static_cast<int>(L.replay.size()) > config.cnn.replay_iterations) L.replay.pop_front();
     };
     auto parallel = [&](const std::function<void(int)>& body) {
@@ -356,37 +384,47 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           }
         ++set.count;
       };
-      auto add_samples = [&](int m, int round, const std::vector<KeptSample>& samples) {
+      // `first_index`: the sample index of samples[0] in the record (label-only episodes are
+      // numbered after the kept ones of their round).
+      auto add_samples = [&](int m, int round, const std::vector<KeptSample>& samples, size_t first_index) {
         for (size_t s = 0; s < samples.size(); ++s) {
           const KeptSample& k = samples[s];
           for (int t = 0; t < T; ++t) {
-            add_state(m, static_cast<int>(s), t, round, false, k.rollout.X.row(t).transpose(),
+            add_state(m, static_cast<int>(first_index + s), t, round, false, k.rollout.X.row(t).transpose(),
                       k.observations.images.data() + t * image_bytes, k.observations.joint_info.data() + t * J);
           }
         }
       };
-      auto add_perturbed = [&](int m, int round, const std::vector<KeptSample>& samples) {
+      auto add_perturbed = [&](int m, int round, const std::vector<KeptSample>& samples, size_t first_index) {
         for (size_t s = 0; s < samples.size(); ++s) {
           const PerturbedStates& p = samples[s].perturbed;
           for (size_t i = 0; i < p.count(); ++i) {
-            add_state(m, static_cast<int>(s), p.time_step[i], round, true, p.X.row(static_cast<Eigen::Index>(i)).transpose(),
-                      p.observations.images.data() + i * image_bytes, p.observations.joint_info.data() + i * J);
+            add_state(m, static_cast<int>(first_index + s), p.time_step[i], round, true,
+                      p.X.row(static_cast<Eigen::Index>(i)).transpose(), p.observations.images.data() + i * image_bytes,
+                      p.observations.joint_info.data() + i * J);
           }
         }
       };
-      for (int m = 0; m < M; ++m) add_samples(m, 0, learners[m].samples);
+      auto round_age = [](const ConditionLearner& L, size_t r) { return static_cast<int>(L.replay.size() - 1 - r); };
+      for (int m = 0; m < M; ++m) add_samples(m, 0, learners[m].samples, 0);
       const size_t fresh_count = set.count;
       for (int m = 0; m < M; ++m) {
         const ConditionLearner& L = learners[m];
-        for (size_t r = 0; r + 1 < L.replay.size(); ++r) {
-          add_samples(m, static_cast<int>(L.replay.size() - 1 - r), L.replay[r]);
+        for (size_t r = 0; r + 1 < L.replay.size(); ++r) add_samples(m, round_age(L, r), L.replay[r].kept, 0);
+      }
+      // The CNN's own episodes (sampling.label_runs), visited states, all rounds.
+      for (int m = 0; m < M; ++m) {
+        const ConditionLearner& L = learners[m];
+        for (size_t r = 0; r < L.replay.size(); ++r) {
+          add_samples(m, round_age(L, r), L.replay[r].label_only, L.replay[r].kept.size());
         }
       }
       // The simulator's states after every visited one (the dual step reads only the visited).
       for (int m = 0; m < M; ++m) {
         const ConditionLearner& L = learners[m];
         for (size_t r = 0; r < L.replay.size(); ++r) {
-          add_perturbed(m, static_cast<int>(L.replay.size() - 1 - r), L.replay[r]);
+          add_perturbed(m, round_age(L, r), L.replay[r].kept, 0);
+          add_perturbed(m, round_age(L, r), L.replay[r].label_only, L.replay[r].kept.size());
         }
       }
       if (config.cnn.precision_weighting == PrecisionWeighting::kIsotropic) {
@@ -469,6 +507,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       stats.conditions.push_back(outcomes[m].stats);
       stats.counts.controller += outcomes[m].stats.counts.controller;
       stats.counts.cnn += outcomes[m].stats.counts.cnn;
+      stats.label_only += outcomes[m].stats.label_only;
       stats.seconds_sampling += outcomes[m].seconds_sampling;
       stats.seconds_dynamics += outcomes[m].seconds_dynamics;
       stats.seconds_traj_opt += outcomes[m].seconds_traj_opt;
@@ -484,10 +523,11 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       L.previous_policy = L.sampled_policy;
       L.has_previous = true;
     }
-    trajectories += stats.counts.total();
+    trajectories += stats.counts.total() + stats.label_only;
     stats.trajectories_after = trajectories;
     result.counts.controller += stats.counts.controller;
     result.counts.cnn += stats.counts.cnn;
+    result.label_only += stats.label_only;
     result.blob = cnn_blob_of(controllers(), T, info, net);
     stats.wall_seconds = seconds_since(wall_start);
     result.history.push_back(stats);

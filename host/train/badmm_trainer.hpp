@@ -9,7 +9,8 @@
 //   then `inner_iterations` times:
 //   (a) trajectory step per condition: the KL-constrained LQG step on the BADMM cost
 //       (badmm_cost.hpp: task cost + multipliers + KL to the CNN's linearisation);
-//   (b) policy step: supervised CNN training on all conditions' samples, targets the new
+//   (b) policy step: supervised CNN training on all conditions' samples (and, with
+//       sampling.label_runs, on CNN episodes run for that alone), targets the new
 //       controllers' means K x + k at the samples' states (shifted by the multipliers,
 //       badmm_dual.hpp), weights their precisions Quu (eq. 11, λ = 0.005), by Adam; the policy
 //       covariance is the inverse mean precision; with cnn.perturbed_states the set also holds
@@ -37,6 +38,7 @@ struct CnnConditionIterationStats {
   bool cnn_success = false;
   SampleMethod main = SampleMethod::kController;  // ε-greedy main method
   MethodCounts counts;                     // kept trajectories by method
+  int label_only = 0;                      // CNN episodes for the policy step only (label_runs)
   double kl = 0.0, eta = 0.0, step_mult = 0.0;
   double mean_policy_weight = 0.0;         // mean_t ν_t after the dual step
   double policy_kl = 0.0;                  // Σ_t KL(p ‖ π̂) after the policy step
@@ -44,9 +46,12 @@ struct CnnConditionIterationStats {
 
 struct CnnIterationStats {
   int iteration = 0;
-  int trajectories_before = 0;  // kept trajectories of all conditions before this iteration
+  // Trajectories sampled before / after this iteration, all conditions: the kept ones and the
+  // label-only CNN episodes (sampling.label_runs) — every episode the trainer learns from.
+  int trajectories_before = 0;
   int trajectories_after = 0;
-  MethodCounts counts;          // this iteration, all conditions
+  MethodCounts counts;          // kept trajectories this iteration, all conditions
+  int label_only = 0;           // label-only CNN episodes this iteration, all conditions
   double policy_loss_first = 0.0, policy_loss_last = 0.0;  // eq. 11 minibatch losses
   // After the last policy step, on its whole training set (rad, unweighted): RMS of the
   // controllers' mean action minus the network's, and RMS of the controllers' mean action.
@@ -67,6 +72,7 @@ struct CnnTrainResult {
   std::string int8_error;
   std::vector<CnnIterationStats> history;
   MethodCounts counts;             // every kept trajectory of the run (Table IV)
+  int label_only = 0;              // label-only CNN episodes of the run (sampling.label_runs)
   std::vector<double> final_cnn_distance_cm;  // the final float CNN, noiseless, per condition
   bool stopped_early = false;
   std::string error;               // non-empty if an iteration was aborted (NaN loss, solver)
@@ -75,7 +81,8 @@ struct CnnTrainResult {
 // What the policy step trained on, for dumps and offline studies: per sample of `set`, its
 // condition, its sample index within its round, its time step and its round (0 = this
 // iteration's samples, r = r rounds earlier, with cnn.replay_iterations > 1) and whether it is
-// a visited state (0) or one the simulator placed near it (1, cnn.perturbed_states).
+// a visited state (0) or one the simulator placed near it (1, cnn.perturbed_states). A round's
+// label-only CNN episodes (sampling.label_runs) have the sample indices after its kept ones.
 struct PolicyStepRecord {
   int iteration = 0;
   const cnn::PolicyTrainingSet* set = nullptr;  // valid during the callback only

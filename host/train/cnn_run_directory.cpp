@@ -19,7 +19,8 @@ CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::mo
   log_.open(dir_ + "/log.csv", std::ios::trunc);
   if (!log_) throw std::runtime_error(dir_ + "/log.csv: cannot write");
   log_ << "iteration,trajectories_before,trajectories_after,controller_trajectories,cnn_trajectories,"
-          "policy_loss_first,policy_loss_last,policy_action_rms,policy_target_rms,policy_set_size,policy_fresh_rms";
+          "label_only_trajectories,policy_loss_first,policy_loss_last,policy_action_rms,policy_target_rms,policy_set_size,"
+          "policy_fresh_rms";
   for (int m = 0; m < conditions; ++m) {
     log_ << ",main_" << m << ",controller_dist_cm_" << m << ",cnn_dist_cm_" << m << ",kl_" << m << ",eta_" << m
          << ",step_mult_" << m << ",policy_weight_" << m << ",policy_kl_" << m;
@@ -31,8 +32,9 @@ CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::mo
 void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::vector<uint8_t>& blob) {
   write_blob_file_atomic(blob_path_, blob);
   char buf[320];
-  std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%.9g,%.9g,%.6g,%.6g,%d,%.6g", s.iteration, s.trajectories_before,
-                s.trajectories_after, s.counts.controller, s.counts.cnn, s.policy_loss_first, s.policy_loss_last,
+  std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%d,%.9g,%.9g,%.6g,%.6g,%d,%.6g", s.iteration, s.trajectories_before,
+                s.trajectories_after, s.counts.controller, s.counts.cnn, s.label_only, s.policy_loss_first,
+                s.policy_loss_last,
                 s.policy_action_rms, s.policy_target_rms, s.policy_set_size, s.policy_fresh_rms);
   log_ << buf;
   for (const auto& c : s.conditions) {
@@ -56,6 +58,7 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["seed"] = config.base.seed;
   j["sampling"] = sampling_scheme_name(config.sampling.scheme);
   j["epsilon"] = config.sampling.epsilon;
+  j["label_runs"] = config.sampling.label_runs;
   j["iterations_completed"] = result.history.size();
   j["stopped_early"] = result.stopped_early;
   j["error"] = result.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(result.error);
@@ -66,7 +69,8 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["trajectories"] = {{"controller", result.counts.controller},
                        {"cnn", result.counts.cnn},
                        {"total", total},
-                       {"cnn_ratio", total > 0 ? static_cast<double>(result.counts.cnn) / total : 0.0}};
+                       {"cnn_ratio", total > 0 ? static_cast<double>(result.counts.cnn) / total : 0.0},
+                       {"label_only", result.label_only}};
   j["final_cnn_distance_cm"] = result.final_cnn_distance_cm;
   const auto& a = config.cnn.architecture;
   j["architecture"] = {{"image", {a.image_height, a.image_width, a.image_channels}},

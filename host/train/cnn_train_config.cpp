@@ -96,6 +96,7 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     sampling.fail("scheme", "epsilon_greedy or controller, got '" + scheme + "'");
   }
   c.sampling.epsilon = sampling.number("epsilon", c.sampling.epsilon, 0.0, 1.0);
+  c.sampling.label_runs = sampling.integer("label_runs", c.sampling.label_runs, 0, 100);
   sampling.reject_unknown_keys();
   if (c.sampling.scheme == SamplingScheme::kEpsilonGreedy && c.base.samples_per_condition < 2) {
     throw ConfigError(path + ": key 'train.samples_per_condition': epsilon_greedy sampling needs N >= 2");

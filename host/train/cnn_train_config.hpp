@@ -16,7 +16,8 @@
 // badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
 //            initial_weight, max_weight (badmm_dual.hpp), linearisation {prior_mean_strength,
 //            prior_pseudo_counts, regularization} (badmm_policy_linearisation.hpp).
-// sampling:  scheme (epsilon_greedy | controller), epsilon (section II.C).
+// sampling:  scheme (epsilon_greedy | controller), epsilon (section II.C), label_runs (CNN
+//            episodes a condition and iteration that only the policy step learns from).
 #include <cstdint>
 #include <string>
 
@@ -76,6 +77,13 @@ struct BadmmSettings {
 struct SamplingSettings {
   SamplingScheme scheme = SamplingScheme::kEpsilonGreedy;
   double epsilon = 0.95;  // section II.C
+  // Per condition and iteration, this many more CNN episodes whose states only the policy step
+  // trains on, labelled by the controllers like every other state (DAgger, Ross et al. 2011:
+  // the network learns the controllers' answer where it goes itself). The first is the noiseless
+  // CNN run of the iteration when ε-greedy dropped it, the others run with the policy's noise.
+  // They do not enter the dynamics fit, the cost or the dual step, and are not among the kept
+  // trajectories of Table IV (counted apart). 0 = off, the paper.
+  int label_runs = 0;
 };
 
 struct CnnTrainConfig {

@@ -114,6 +114,7 @@ TEST_F(CnnTrainingRun, SummaryCountsTrajectoriesByMethod) {
   // ε-greedy with N = 3: N − 1 = 2 kept per condition per iteration, 4 conditions, 2 iterations.
   EXPECT_EQ(s["trajectories"]["total"], 16);
   EXPECT_EQ(s["trajectories"]["controller"].get<int>() + s["trajectories"]["cnn"].get<int>(), 16);
+  EXPECT_EQ(s["trajectories"]["label_only"], 0);  // sampling.label_runs is off in the shipped configs
   EXPECT_EQ(s["final_cnn_distance_cm"].size(), 4u);
   for (const auto& d : s["final_cnn_distance_cm"]) EXPECT_TRUE(std::isfinite(d.get<double>()));
   const std::string log = read_text(dir_ + "/run/log.csv");
@@ -348,6 +349,81 @@ TEST(CnnTraining, PerturbedStatesJoinThePolicyStepAfterTheVisitedOnes) {
   ASSERT_EQ(result.history.size(), 2u);
   EXPECT_EQ(result.history[0].policy_set_size, 480);
   EXPECT_EQ(result.history[1].policy_set_size, 960);
+}
+
+// sampling.label_runs: per condition and round that many more CNN episodes join the policy
+// step only: after the kept visited states of every round (the dual step reads this round's by
+// offset) and before the perturbed states, numbered after the round's kept samples; the kept
+// trajectories (Table IV) do not change, the sample count of the learning curve includes them.
+TEST(CnnTraining, LabelOnlyCnnRunsJoinOnlyThePolicyStep) {
+  CnnTrainConfig config = two_round_replay_config("gpsplace_cnn_label_runs", 2);
+  config.sampling.label_runs = 2;
+  config.cnn.perturbed_states = PerturbedStateConfig{1, 0.01, 0.05};
+  const int kept_per_condition = config.base.samples_per_condition - 1;  // ε-greedy keeps N − 1
+  ASSERT_EQ(kept_per_condition, 2);
+  int steps = 0;
+  CnnTrainCallbacks callbacks;
+  callbacks.on_policy_step = [&](const PolicyStepRecord& r) {
+    ++steps;
+    ASSERT_NE(r.set, nullptr);
+    const size_t rounds = r.iteration == 0 ? 1 : 2;
+    const size_t kept = 160 * rounds, label = 160 * rounds;  // 4 conditions × 2 episodes × T = 20
+    ASSERT_EQ(r.set->count, 2 * (kept + label));             // one perturbed state per visited one
+    for (size_t i = 0; i < kept + label; ++i) {
+      ASSERT_EQ(r.perturbed[i], 0) << i;
+      if (i < kept) {
+        EXPECT_LT(r.sample[i], kept_per_condition) << i;
+      } else {
+        // Per condition, per round (oldest first): 2 label-only episodes after the 2 kept ones.
+        const size_t k = i - kept;
+        EXPECT_EQ(r.condition[i], static_cast<int>(k / (40 * rounds))) << i;
+        EXPECT_EQ(r.round[i], static_cast<int>(rounds - 1 - k / 40 % rounds)) << i;
+        EXPECT_EQ(r.sample[i], kept_per_condition + static_cast<int>(k % 40 / 20)) << i;
+        EXPECT_EQ(r.time_step[i], static_cast<int>(k % 20)) << i;
+      }
+    }
+    for (size_t i = kept + label; i < r.set->count; ++i) ASSERT_EQ(r.perturbed[i], 1) << i;
+    // Label-only perturbed states are drawn around the label-only samples too.
+    int around_label_only = 0;
+    for (size_t i = kept + label; i < r.set->count; ++i) around_label_only += r.sample[i] >= kept_per_condition;
+    EXPECT_EQ(around_label_only, static_cast<int>(label));
+  };
+  const CnnTrainResult result = train_cnn_badmm(config, callbacks);
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  EXPECT_EQ(steps, 2);
+  ASSERT_EQ(result.history.size(), 2u);
+  for (const CnnIterationStats& s : result.history) {
+    EXPECT_EQ(s.counts.total(), 4 * kept_per_condition);  // Table IV's kept trajectories
+    EXPECT_EQ(s.label_only, 8);
+    for (const CnnConditionIterationStats& c : s.conditions) EXPECT_EQ(c.label_only, 2);
+  }
+  EXPECT_EQ(result.history[0].trajectories_after, 16);
+  EXPECT_EQ(result.history[1].trajectories_before, 16);
+  EXPECT_EQ(result.history[1].trajectories_after, 32);
+  EXPECT_EQ(result.label_only, 16);
+  EXPECT_EQ(result.counts.total(), 16);
+  EXPECT_EQ(result.history[0].policy_set_size, 640);
+  EXPECT_EQ(result.history[1].policy_set_size, 1280);
+}
+
+TEST(CnnTrainConfig, LabelRunsKey) {
+  const std::string dir = unique_temp("gpsplace_cnn_label_key");
+  const std::string text = read_text(tiny_config(dir, 16));
+  auto with_sampling_key = [&](const std::string& line) {
+    const std::string path = dir + "/l.yaml";
+    std::ofstream(path) << text << line << "\n";  // appended to the last section, sampling
+    return path;
+  };
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).sampling.label_runs, 0);  // off unless asked for
+  EXPECT_EQ(load_cnn_train_config(with_sampling_key("  label_runs: 3")).sampling.label_runs, 3);
+  for (const char* bad : {"  label_runs: -1", "  label_runs: 1000", "  label_runs: two"}) {
+    try {
+      load_cnn_train_config(with_sampling_key(bad));
+      FAIL() << "accepted " << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("sampling.label_runs"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
