@@ -30,6 +30,13 @@ if(GPSPLACE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Host targets compile their files in batches (CMake unity build): the Eigen, gtest and libtorch
+# headers are parsed, and their common templates instantiated, once a batch instead of once a
+# file. Six GPS files under the sanitizers: 34.5 s of compiler time alone, 18.6 s as one batch.
+# Each file still builds on its own (OFF, e.g. for quick incremental rebuilds).
+option(GPSPLACE_UNITY_BUILD "Compile each host target's files in batches" ON)
+set(CMAKE_UNITY_BUILD ${GPSPLACE_UNITY_BUILD})
+
 enable_testing()
 add_subdirectory(firmware)
 add_subdirectory(sim)

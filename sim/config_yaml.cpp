@@ -5,11 +5,10 @@
 #include <sstream>
 
 #include "sim/errors.hpp"
+#include "sim/math_constants.hpp"
 
 namespace gpsplace::sim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // One YAML map being read: remembers which keys were consumed so the rest can be rejected.
 class Section {

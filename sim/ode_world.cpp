@@ -8,18 +8,19 @@
 #include <ode/ode.h>
 
 #include "sim/kinematics.hpp"
+#include "sim/math_constants.hpp"
 
 namespace gpsplace::sim {
-namespace {
+// What an ODE geom belongs to, read back through dGeomGetData in the contact callback. Not in
+// the anonymous namespace: ArmWorld::Impl stores the tags.
+enum class OdeGeomKind { kArm, kObject, kFixture, kFloor };
 
-constexpr double kPi = 3.14159265358979323846;
-
-enum class GeomKind { kArm, kObject, kFixture, kFloor };
-
-struct GeomTag {
-  GeomKind kind;
+struct OdeGeomTag {
+  OdeGeomKind kind;
   int segment;  // arm: segment index (0 = static base)
 };
+
+namespace {
 
 std::mutex& ode_step_mutex() {
   static std::mutex m;
@@ -78,7 +79,7 @@ struct ArmWorld::Impl {
   std::vector<dBodyID> bodies;      // index s-1 for segment s
   std::vector<dJointID> hinges;
   std::vector<Eigen::Vector3d> coms;  // segment frame -> body frame offsets (body at the com)
-  std::vector<GeomTag> tags;          // stable storage for dGeomSetData
+  std::vector<OdeGeomTag> tags;       // stable storage for dGeomSetData
   std::vector<dContact> buffer;
   std::vector<double> velocity_limit;
   int object_contacts = 0;
@@ -89,21 +90,21 @@ struct ArmWorld::Impl {
   }
 
   void collide(dGeomID a, dGeomID b) {
-    const GeomTag& ta = *static_cast<const GeomTag*>(dGeomGetData(a));
-    const GeomTag& tb = *static_cast<const GeomTag*>(dGeomGetData(b));
+    const OdeGeomTag& ta = *static_cast<const OdeGeomTag*>(dGeomGetData(a));
+    const OdeGeomTag& tb = *static_cast<const OdeGeomTag*>(dGeomGetData(b));
     const dBodyID ba = dGeomGetBody(a), bb = dGeomGetBody(b);
     if (ba == nullptr && bb == nullptr) return;  // static against static
-    const bool arm_a = ta.kind == GeomKind::kArm, arm_b = tb.kind == GeomKind::kArm;
+    const bool arm_a = ta.kind == OdeGeomKind::kArm, arm_b = tb.kind == OdeGeomKind::kArm;
     if (arm_a && arm_b) {
       if (!cfg.self_collision || std::abs(ta.segment - tb.segment) <= 1) return;
     }
-    const bool obj_a = ta.kind == GeomKind::kObject, obj_b = tb.kind == GeomKind::kObject;
+    const bool obj_a = ta.kind == OdeGeomKind::kObject, obj_b = tb.kind == OdeGeomKind::kObject;
     if ((obj_a && arm_b) || (obj_b && arm_a)) return;  // the object is held by the arm
     const int n = dCollide(a, b, static_cast<int>(buffer.size()), &buffer[0].geom,
                            sizeof(dContact));
     if (n <= 0) return;
-    const bool object_fixture = (obj_a && tb.kind == GeomKind::kFixture) ||
-                                (obj_b && ta.kind == GeomKind::kFixture);
+    const bool object_fixture = (obj_a && tb.kind == OdeGeomKind::kFixture) ||
+                                (obj_b && ta.kind == OdeGeomKind::kFixture);
     for (int i = 0; i < n; ++i) {
       dContact& c = buffer[static_cast<size_t>(i)];
       c.surface.mode = dContactApprox1 | dContactSoftCFM | dContactSoftERP;
@@ -119,10 +120,10 @@ struct ArmWorld::Impl {
     }
   }
 
-  void add_geom(const Shape& s, GeomKind kind, int segment, dBodyID body,
+  void add_geom(const Shape& s, OdeGeomKind kind, int segment, dBodyID body,
                 const Eigen::Vector3d& body_com) {
     dGeomID g = create_geom(space, s);
-    tags.push_back(GeomTag{kind, segment});
+    tags.push_back(OdeGeomTag{kind, segment});
     dGeomSetData(g, &tags.back());
     dMatrix3 r;
     to_ode(s.pose.linear(), r);
@@ -223,15 +224,15 @@ ArmWorld::ArmWorld(const PlantConfig& config, const WorldSpec& spec, uint64_t se
   for (int s = 0; s <= n; ++s) {
     dBodyID body = s == 0 ? nullptr : w.bodies[static_cast<size_t>(s) - 1];
     for (const SegmentShape& ss : model.shapes[static_cast<size_t>(s)]) {
-      w.add_geom(ss.shape, GeomKind::kArm, s, body, w.coms[static_cast<size_t>(s)]);
+      w.add_geom(ss.shape, OdeGeomKind::kArm, s, body, w.coms[static_cast<size_t>(s)]);
     }
   }
   for (const Shape& s : spec.object) {
-    w.add_geom(s, GeomKind::kObject, n, w.bodies.back(), w.coms[static_cast<size_t>(n)]);
+    w.add_geom(s, OdeGeomKind::kObject, n, w.bodies.back(), w.coms[static_cast<size_t>(n)]);
   }
-  for (const Shape& s : spec.fixture) w.add_geom(s, GeomKind::kFixture, -1, nullptr, Eigen::Vector3d::Zero());
+  for (const Shape& s : spec.fixture) w.add_geom(s, OdeGeomKind::kFixture, -1, nullptr, Eigen::Vector3d::Zero());
   dGeomID floor = dCreatePlane(w.space, 0, 0, 1, 0);
-  w.tags.push_back(GeomTag{GeomKind::kFloor, -1});
+  w.tags.push_back(OdeGeomTag{OdeGeomKind::kFloor, -1});
   dGeomSetData(floor, &w.tags.back());
 
   q_start_ = spec.q_start;

@@ -6,14 +6,13 @@
 
 #include "sim/errors.hpp"
 #include "sim/kinematics.hpp"
+#include "sim/math_constants.hpp"
 #include "sim/ode_world.hpp"
 #include "sim/penetration.hpp"
 #include "sim/renderer.hpp"
 
 namespace gpsplace::sim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double wrap_angle(double a) {
   a = std::fmod(a, 2.0 * kPi);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sim/errors.hpp"
+#include "sim/math_constants.hpp"
 
 namespace gpsplace::sim {
 
@@ -16,7 +17,6 @@ const char* task_name(TaskKind kind) {
 }
 
 TaskConfig make_default_task_config(TaskKind kind) {
-  constexpr double kPi = 3.14159265358979323846;
   TaskConfig c;
   c.kind = kind;
   c.start_q = {0.0, -1.49, 1.84, -1.92079632679489656, -kPi / 2.0, 0.0};

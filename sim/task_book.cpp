@@ -5,15 +5,10 @@
 
 #include "sim/errors.hpp"
 #include "sim/task.hpp"
+#include "sim/translation_pose.hpp"
 
 namespace gpsplace::sim {
 namespace {
-
-Eigen::Isometry3d at(double x, double y, double z) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(x, y, z);
-  return t;
-}
 
 class BookTask final : public Task {
  public:
@@ -36,20 +31,20 @@ class BookTask final : public Task {
     const double ph = g_.partition_height;
     const Eigen::Vector3d partition(g_.partition_thickness, g_.partition_length, ph);
     std::vector<ColouredShape> out;
-    out.push_back({make_box(partition, at(px, 0, 0.5 * ph)), wood});
-    out.push_back({make_box(partition, at(-px, 0, 0.5 * ph)), wood});
+    out.push_back({make_box(partition, translation_pose(px, 0, 0.5 * ph)), wood});
+    out.push_back({make_box(partition, translation_pose(-px, 0, 0.5 * ph)), wood});
     const double bt = g_.board_thickness;
-    out.push_back({make_box({g_.board_size, g_.board_size, bt}, at(0, 0, -0.5 * bt)), wood});
+    out.push_back({make_box({g_.board_size, g_.board_size, bt}, translation_pose(0, 0, -0.5 * bt)), wood});
     const double h = condition.target.z() - bt;
     if (h > 1e-3) {
-      out.push_back({make_box({0.5 * g_.board_size, 0.5 * g_.board_size, h}, at(0, 0, -bt - 0.5 * h)),
+      out.push_back({make_box({0.5 * g_.board_size, 0.5 * g_.board_size, h}, translation_pose(0, 0, -bt - 0.5 * h)),
                      support});
     }
     return out;
   }
 
   std::vector<ColouredShape> object_parts() const override {
-    return {{make_box({g_.thickness, g_.length, g_.height}, at(0, 0, 0.5 * g_.height)),
+    return {{make_box({g_.thickness, g_.length, g_.height}, translation_pose(0, 0, 0.5 * g_.height)),
              {0.10, 0.30, 0.80}}};
   }
   double object_mass() const override { return g_.mass; }

@@ -7,15 +7,10 @@
 
 #include "sim/errors.hpp"
 #include "sim/task.hpp"
+#include "sim/translation_pose.hpp"
 
 namespace gpsplace::sim {
 namespace {
-
-Eigen::Isometry3d at(double x, double y, double z) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(x, y, z);
-  return t;
-}
 
 class HangerTask final : public Task {
  public:
@@ -35,7 +30,7 @@ class HangerTask final : public Task {
   std::vector<ColouredShape> fixture(const Condition& condition) const override {
     const Colour metal{0.70, 0.70, 0.75}, post{0.45, 0.45, 0.50};
     const double r = g_.rail_radius;
-    Eigen::Isometry3d rail = at(0, 0, -r);
+    Eigen::Isometry3d rail = translation_pose(0, 0, -r);
     rail.rotate(Eigen::AngleAxisd(0.5 * 3.14159265358979323846, Eigen::Vector3d::UnitX()));
     std::vector<ColouredShape> out;
     out.push_back({make_cylinder(r, g_.rail_length, rail), metal});
@@ -43,7 +38,7 @@ class HangerTask final : public Task {
     if (h > 1e-3) {
       const double y = 0.5 * g_.rail_length - 0.02;
       for (double s : {-1.0, 1.0}) {
-        out.push_back({make_box({0.03, 0.03, h}, at(0, s * y, -2.0 * r - 0.5 * h)), post});
+        out.push_back({make_box({0.03, 0.03, h}, translation_pose(0, s * y, -2.0 * r - 0.5 * h)), post});
       }
     }
     return out;
@@ -54,13 +49,13 @@ class HangerTask final : public Task {
     const double w = g_.wire, gap = gap_width();
     const double px = 0.5 * gap + 0.5 * w;
     return {
-        {make_box({gap + 2 * w, w, w}, at(0, 0, 0.5 * w)), c},                         // top bar
-        {make_box({w, w, g_.hook_depth}, at(-px, 0, -0.5 * g_.hook_depth)), c},         // back prong
-        {make_box({w, w, g_.stem_length}, at(px, 0, -0.5 * g_.stem_length)), c},        // stem
+        {make_box({gap + 2 * w, w, w}, translation_pose(0, 0, 0.5 * w)), c},                         // top bar
+        {make_box({w, w, g_.hook_depth}, translation_pose(-px, 0, -0.5 * g_.hook_depth)), c},         // back prong
+        {make_box({w, w, g_.stem_length}, translation_pose(px, 0, -0.5 * g_.stem_length)), c},        // stem
         // Shoulder bar: from the stem outwards (+x) only, so that the space below the hook's
         // opening stays free and the hook can come down onto the rail from above.
         {make_box({g_.shoulder_width, w, w},
-                  at(0.5 * gap + 0.5 * g_.shoulder_width, 0, -g_.stem_length - 0.5 * w)), c},
+                  translation_pose(0.5 * gap + 0.5 * g_.shoulder_width, 0, -g_.stem_length - 0.5 * w)), c},
     };
   }
   double object_mass() const override { return g_.mass; }

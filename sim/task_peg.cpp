@@ -5,15 +5,10 @@
 
 #include "sim/errors.hpp"
 #include "sim/task.hpp"
+#include "sim/translation_pose.hpp"
 
 namespace gpsplace::sim {
 namespace {
-
-Eigen::Isometry3d at(double x, double y, double z) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.translation() = Eigen::Vector3d(x, y, z);
-  return t;
-}
 
 class PegTask final : public Task {
  public:
@@ -35,21 +30,21 @@ class PegTask final : public Task {
     const Colour block{0.55, 0.35, 0.20}, table{0.45, 0.45, 0.50};
     std::vector<ColouredShape> out;
     // Walls: ±x span the full block width, ±y fill between them.
-    out.push_back({make_box({b - hh, 2 * b, d}, at(0.5 * (hh + b), 0, 0.5 * d)), block});
-    out.push_back({make_box({b - hh, 2 * b, d}, at(-0.5 * (hh + b), 0, 0.5 * d)), block});
-    out.push_back({make_box({2 * hh, b - hh, d}, at(0, 0.5 * (hh + b), 0.5 * d)), block});
-    out.push_back({make_box({2 * hh, b - hh, d}, at(0, -0.5 * (hh + b), 0.5 * d)), block});
+    out.push_back({make_box({b - hh, 2 * b, d}, translation_pose(0.5 * (hh + b), 0, 0.5 * d)), block});
+    out.push_back({make_box({b - hh, 2 * b, d}, translation_pose(-0.5 * (hh + b), 0, 0.5 * d)), block});
+    out.push_back({make_box({2 * hh, b - hh, d}, translation_pose(0, 0.5 * (hh + b), 0.5 * d)), block});
+    out.push_back({make_box({2 * hh, b - hh, d}, translation_pose(0, -0.5 * (hh + b), 0.5 * d)), block});
     const double ft = g_.floor_thickness;
-    out.push_back({make_box({2 * b, 2 * b, ft}, at(0, 0, -0.5 * ft)), block});
+    out.push_back({make_box({2 * b, 2 * b, ft}, translation_pose(0, 0, -0.5 * ft)), block});
     const double support = condition.target.z() - ft;  // from the floor z = 0 to the plate
     if (support > 1e-3) {
-      out.push_back({make_box({1.5 * b, 1.5 * b, support}, at(0, 0, -ft - 0.5 * support)), table});
+      out.push_back({make_box({1.5 * b, 1.5 * b, support}, translation_pose(0, 0, -ft - 0.5 * support)), table});
     }
     return out;
   }
 
   std::vector<ColouredShape> object_parts() const override {
-    return {{make_cylinder(g_.radius, g_.length, at(0, 0, 0.5 * g_.length)), {0.85, 0.10, 0.10}}};
+    return {{make_cylinder(g_.radius, g_.length, translation_pose(0, 0, 0.5 * g_.length)), {0.85, 0.10, 0.10}}};
   }
   double object_mass() const override { return g_.mass; }
   Eigen::Isometry3d flange_from_object() const override {

@@ -7,7 +7,7 @@
 namespace gpsplace::io {
 namespace {
 
-bool fail(std::string* error, const std::string& message) {
+bool refuse(std::string* error, const std::string& message) {
   if (error != nullptr) *error = message;
   return false;
 }
@@ -56,35 +56,35 @@ std::size_t NpyArray::count() const {
 }
 
 bool read_npy(const std::string& path, NpyArray* out, std::string* error) {
-  if (out == nullptr) return fail(error, path + ": no array to read into");
+  if (out == nullptr) return refuse(error, path + ": no array to read into");
   *out = NpyArray{};
   std::ifstream in(path, std::ios::binary);
-  if (!in) return fail(error, path + ": cannot open");
+  if (!in) return refuse(error, path + ": cannot open");
   const std::vector<char> file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (file.size() < 10 || std::memcmp(file.data(), "\x93NUMPY", 6) != 0) {
-    return fail(error, path + ": not a .npy file (bad magic in bytes 0-5)");
+    return refuse(error, path + ": not a .npy file (bad magic in bytes 0-5)");
   }
-  if (file[6] != 1 || file[7] != 0) return fail(error, path + ": .npy version is not 1.0 (bytes 6-7)");
+  if (file[6] != 1 || file[7] != 0) return refuse(error, path + ": .npy version is not 1.0 (bytes 6-7)");
   const std::size_t header_bytes =
       static_cast<unsigned char>(file[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(file[9])) << 8);
-  if (file.size() < 10 + header_bytes) return fail(error, path + ": header runs past the end of the file");
+  if (file.size() < 10 + header_bytes) return refuse(error, path + ": header runs past the end of the file");
   const std::string header(file.data() + 10, header_bytes);
   const std::string descr = dict_value(header, "descr");
   if (descr != "'<f8'" && descr != "'|u1'") {
-    return fail(error, path + ": header field 'descr' is " + (descr.empty() ? "missing" : descr) +
+    return refuse(error, path + ": header field 'descr' is " + (descr.empty() ? "missing" : descr) +
                            ", expected '<f8' or '|u1'");
   }
   const std::string order = dict_value(header, "fortran_order");
-  if (order != "False") return fail(error, path + ": header field 'fortran_order' is not False");
+  if (order != "False") return refuse(error, path + ": header field 'fortran_order' is not False");
   NpyArray a;
   if (!parse_shape(dict_value(header, "shape"), &a.shape)) {
-    return fail(error, path + ": header field 'shape' is not a tuple of sizes");
+    return refuse(error, path + ": header field 'shape' is not a tuple of sizes");
   }
   a.is_bytes = descr == "'|u1'";
   const std::size_t element = a.is_bytes ? 1 : 8;
   const std::size_t payload = file.size() - 10 - header_bytes;
   if (payload != a.count() * element) {
-    return fail(error, path + ": " + std::to_string(payload) + " data bytes, the shape needs " +
+    return refuse(error, path + ": " + std::to_string(payload) + " data bytes, the shape needs " +
                            std::to_string(a.count() * element));
   }
   const char* data = file.data() + 10 + header_bytes;

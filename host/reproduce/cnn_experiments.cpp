@@ -17,7 +17,7 @@ constexpr int kTable7Runs = 5;          // runs per position (paper)
 constexpr int kTable7TestPoints = 5;
 constexpr uint64_t kTable7PointSeed = 7;
 
-int seeds_for(const ReproduceOptions& o) { return o.quick ? 1 : 3; }
+int cnn_seeds_for(const ReproduceOptions& o) { return o.quick ? 1 : 3; }
 constexpr int kQuickCnnTrainSteps = 25;  // Adam steps per policy step in --quick (configs: 200)
 
 std::vector<std::string> split(const std::string& line, char sep) {
@@ -99,7 +99,7 @@ std::vector<std::vector<double>> table7_test_points(const ReproduceOptions& o, c
 std::vector<CnnRun> plan_cnn_runs(const ReproduceOptions& o) {
   std::vector<CnnRun> runs;
   auto add = [&](const std::string& config, const std::string& sampling, bool generalisation) {
-    for (int s = 1; s <= seeds_for(o); ++s) {
+    for (int s = 1; s <= cnn_seeds_for(o); ++s) {
       for (const CnnRun& r : runs) {
         if (r.config == config && r.sampling == sampling && r.seed == s) return;
       }

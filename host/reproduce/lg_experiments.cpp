@@ -13,7 +13,7 @@ namespace gpsplace::host {
 
 namespace {
 
-int seeds_for(const ReproduceOptions& o) { return o.quick ? 1 : 5; }
+int lg_seeds_for(const ReproduceOptions& o) { return o.quick ? 1 : 5; }
 
 std::string base_config(const ReproduceOptions& o, const std::string& task) {
   return o.config_dir + "/" + task + ".yaml";
@@ -108,7 +108,7 @@ std::vector<LgRun> plan_lg_runs(const ReproduceOptions& o) {
 
   std::vector<LgRun> runs;
   for (const auto& [task, weights] : variants) {
-    for (int s = 1; s <= seeds_for(o); ++s) {
+    for (int s = 1; s <= lg_seeds_for(o); ++s) {
       LgRun r;
       r.task = task;
       r.weights = weights;

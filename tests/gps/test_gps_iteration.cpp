@@ -19,27 +19,27 @@
 namespace gpsplace::gps {
 namespace {
 
-constexpr int kT = 10, kDX = 6, kDU = 3, kN = 5;
+constexpr int kHorizon = 10, kStateDim = 6, kActionDim = 3, kSamples = 5;
 constexpr double kDt = 0.1;
 
 // x = (p, ṗ): the commanded increment moves the point, p' = p + u, ṗ' = u/dt, plus noise.
 LinearGaussianDynamics servo_plant() {
   LinearGaussianDynamics d;
-  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(kDX, kDX + kDU);
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(kStateDim, kStateDim + kActionDim);
   F.topLeftCorner(3, 3).setIdentity();
-  F.block(0, kDX, 3, 3).setIdentity();
-  F.block(3, kDX, 3, 3) = Eigen::MatrixXd::Identity(3, 3) / kDt;
-  d.Fm.assign(kT, F);
-  d.fv.assign(kT, Eigen::VectorXd::Zero(kDX));
-  d.dyn_covar.assign(kT, 1e-6 * Eigen::MatrixXd::Identity(kDX, kDX));
-  d.x0mu = Eigen::VectorXd::Zero(kDX);
-  d.x0sigma = 1e-6 * Eigen::MatrixXd::Identity(kDX, kDX);
+  F.block(0, kStateDim, 3, 3).setIdentity();
+  F.block(3, kStateDim, 3, 3) = Eigen::MatrixXd::Identity(3, 3) / kDt;
+  d.Fm.assign(kHorizon, F);
+  d.fv.assign(kHorizon, Eigen::VectorXd::Zero(kStateDim));
+  d.dyn_covar.assign(kHorizon, 1e-6 * Eigen::MatrixXd::Identity(kStateDim, kStateDim));
+  d.x0mu = Eigen::VectorXd::Zero(kStateDim);
+  d.x0sigma = 1e-6 * Eigen::MatrixXd::Identity(kStateDim, kStateDim);
   return d;
 }
 
 double mean_final_distance(const SampleBatch& batch, const Eigen::Vector3d& target) {
   double sum = 0.0;
-  for (const Eigen::MatrixXd& X : batch.X) sum += (X.row(kT - 1).head<3>().transpose() - target).norm();
+  for (const Eigen::MatrixXd& X : batch.X) sum += (X.row(kHorizon - 1).head<3>().transpose() - target).norm();
   return sum / static_cast<double>(batch.X.size());
 }
 
@@ -51,11 +51,11 @@ TEST(GpsIteration, TrajectoryOptimisationLoopReachesTarget) {
   PlacementCostConfig cost_config;
   cost_config.point_offsets = {0};
   cost_config.targets = {target};
-  cost_config.time_weights = time_weights(TimeWeightMode::kPaper, kT, 10.0);
+  cost_config.time_weights = time_weights(TimeWeightMode::kPaper, kHorizon, 10.0);
 
   InitControllerConfig init;
-  init.T = kT;
-  init.dU = kDU;
+  init.T = kHorizon;
+  init.dU = kActionDim;
   init.dt = kDt;
   init.x0 = plant.x0mu;
   init.q_offset = 0;
@@ -64,7 +64,7 @@ TEST(GpsIteration, TrajectoryOptimisationLoopReachesTarget) {
   LinearGaussianPolicy policy;
   ASSERT_EQ(init_lqr_controller(init, &policy), Status::kOk);
 
-  DynamicsPriorGmm prior = make_dynamics_prior(DynamicsPriorGmmConfig{}, kDX, kDU);
+  DynamicsPriorGmm prior = make_dynamics_prior(DynamicsPriorGmmConfig{}, kStateDim, kActionDim);
   double step_mult = 1.0, eta = 1.0;
   LinearGaussianDynamics prev_dynamics;
   QuadraticCost prev_cost;
@@ -72,7 +72,7 @@ TEST(GpsIteration, TrajectoryOptimisationLoopReachesTarget) {
   double first_distance = 0.0, late_distance_sum = 0.0;  // late: the last three iterations
   const int iterations = 8;
   for (int it = 0; it < iterations; ++it) {
-    const SampleBatch batch = testing::rollouts(plant, policy, kN, rng);
+    const SampleBatch batch = testing::rollouts(plant, policy, kSamples, rng);
     const double distance = mean_final_distance(batch, target);
     if (it == 0) first_distance = distance;
     if (it >= iterations - 3) late_distance_sum += distance;
@@ -80,8 +80,8 @@ TEST(GpsIteration, TrajectoryOptimisationLoopReachesTarget) {
     ASSERT_EQ(update_dynamics_prior(batch, 1, &prior), Status::kOk);
     LinearGaussianDynamics dynamics;
     ASSERT_EQ(fit_dynamics(batch, &prior, DynamicsFitConfig{}, &dynamics), Status::kOk);
-    std::vector<CostDerivatives> derivs(kN);
-    for (int n = 0; n < kN; ++n) {
+    std::vector<CostDerivatives> derivs(kSamples);
+    for (int n = 0; n < kSamples; ++n) {
       ASSERT_EQ(placement_cost_derivatives(cost_config, batch.X[n], batch.U[n], &derivs[n]), Status::kOk);
     }
     QuadraticCost cost;

@@ -3,6 +3,9 @@
 file(GLOB portable_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/portable/*.cpp)
 
 add_executable(runtime_tests test_portable.cpp ${portable_sources})
+# The portable suites keep their fixtures in file-scope statics (the target image has no heap),
+# so each file stays its own translation unit.
+set_target_properties(runtime_tests PROPERTIES UNITY_BUILD OFF)
 target_include_directories(runtime_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(runtime_tests PRIVATE -Wall -Wextra -ffp-contract=off)
 target_link_libraries(runtime_tests PRIVATE gpsplace_runtime GTest::gtest_main)
