@@ -473,7 +473,7 @@ TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
 
 TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   for (const char* name : {"peg_cnn", "peg_cnn_fast", "peg_cnn_iva3", "peg_cnn_nofc1", "peg_cnn_fast_onpolicy",
-                           "peg_cnn_fast_perturbed"}) {
+                           "peg_cnn_fast_perturbed", "peg_cnn_fast_enlarged"}) {
     const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
     ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
   }
@@ -491,6 +491,19 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(perturbed.cnn.perturbed_states.per_step, 4);
   EXPECT_EQ(perturbed.cnn.precision_weighting, PrecisionWeighting::kIsotropic);
   EXPECT_EQ(fast.cnn.perturbed_states.per_step, 0);
+  // peg_cnn_fast_perturbed.yaml with the peg, hole and block enlarged and anti-aliased pixels.
+  const CnnTrainConfig enlarged = load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_enlarged.yaml");
+  EXPECT_EQ(enlarged.base.task.peg.radius, 0.03);
+  EXPECT_EQ(enlarged.base.task.peg.clearance, 0.0045);
+  EXPECT_EQ(enlarged.base.task.peg.block_size, 0.24);
+  EXPECT_EQ(enlarged.base.plant.camera.supersampling, 4);
+  EXPECT_EQ(perturbed.base.task.peg.radius, 0.02);
+  EXPECT_EQ(perturbed.base.plant.camera.supersampling, 1);
+  EXPECT_EQ(enlarged.sampling.epsilon, perturbed.sampling.epsilon);
+  EXPECT_EQ(enlarged.cnn.train_steps, perturbed.cnn.train_steps);
+  EXPECT_EQ(enlarged.cnn.weight_decay, perturbed.cnn.weight_decay);
+  EXPECT_EQ(enlarged.cnn.perturbed_states.per_step, perturbed.cnn.perturbed_states.per_step);
+  EXPECT_EQ(enlarged.cnn.precision_weighting, perturbed.cnn.precision_weighting);
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
