@@ -66,7 +66,6 @@ struct ConditionLearner {
   BadmmPolicyTerms terms;
   // This iteration.
   std::vector<KeptSample> samples;
-  std::vector<KeptSample> label_only;
   // The last cnn.replay_iterations rounds, newest last (this round's included once the round
   // is sampled): the policy step's states for this condition.
   std::deque<SamplingRound> replay;
@@ -213,7 +212,6 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       };
       auto t0 = Clock::now();
       L.samples.clear();
-      L.label_only.clear();
       KeptSample ctrl, cnn_run;
       bool cnn_run_kept = false;
       run_method(SampleMethod::kController, false, 0, &ctrl);
@@ -242,6 +240,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         }
       }
       // The CNN's own episodes for the policy step only: the dropped noiseless run first.
+      std::vector<KeptSample> label_only;
       for (int i = 0; i < config.sampling.label_runs; ++i) {
         KeptSample k;
         if (i == 0 && !cnn_run_kept) {
@@ -250,9 +249,9 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           run_method(SampleMethod::kCnn, true, (1 << 16) + i, &k);
         }
         // A diverging CNN episode has nothing to teach: its states are not labelled.
-        if (k.rollout.finite) L.label_only.push_back(std::move(k));
+        if (k.rollout.finite) label_only.push_back(std::move(k));
       }
-      out.stats.label_only = static_cast<int>(L.label_only.size());
+      out.stats.label_only = static_cast<int>(label_only.size());
       gps::SampleBatch batch;
       for (const KeptSample& k : L.samples) {
         if (!k.rollout.finite) {
@@ -264,16 +263,15 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         batch.U.push_back(k.rollout.U);
       }
       if (config.cnn.perturbed_states.per_step > 0) {
-        for (size_t s = 0; s < L.samples.size(); ++s) {
-          L.samples[s].perturbed = perturb_visited_states(plant, view.layout, L.samples[s].observations, T,
+        auto perturb_all = [&](std::vector<KeptSample>& samples, int seed_offset) {
+          for (size_t s = 0; s < samples.size(); ++s) {
+            samples[s].perturbed = perturb_visited_states(plant, view.layout, samples[s].observations, T,
                                                           config.cnn.perturbed_states,
-                                                          seed_of((1 << 17) + static_cast<int>(s)));
-        }
-        for (size_t i = 0; i < L.label_only.size(); ++i) {
-          L.label_only[i].perturbed = perturb_visited_states(plant, view.layout, L.label_only[i].observations, T,
-                                                             config.cnn.perturbed_states,
-                                                             seed_of((1 << 17) + (1 << 12) + static_cast<int>(i)));
-        }
+                                                          seed_of(seed_offset + static_cast<int>(s)));
+          }
+        };
+        perturb_all(L.samples, 1 << 17);
+        perturb_all(label_only, (1 << 17) + (1 << 12));
       }
       out.seconds_sampling = seconds_since(t0);
 
@@ -295,7 +293,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         }
       }
       L.sampled_policy = L.policy;
-      L.replay.push_back(SamplingRound{L.samples, L.label_only});
+      L.replay.push_back(SamplingRound{L.samples, std::move(label_only)});
       while (static_cast<int>(L.replay.size()) > config.cnn.replay_iterations) L.replay.pop_front();
     };
     auto parallel = [&](const std::function<void(int)>& body) {
