@@ -1,4 +1,4 @@
-// CNN policy forward pass (cnn.hpp): the Table I network on validated, prepared buffers. The
+// CNN policy forward pass (cnn.hpp): the Table I network (and its soft-argmax variant) on validated, prepared buffers. The
 // only check is the caller's image size; everything else was validated by validate_cnn_section
 // and cnn_prepare.
 #include "gpsplace/cnn.hpp"
@@ -35,12 +35,19 @@ void infer_f32(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pix
     features = ping;
   }
   const uint32_t flat = cnn_flat_features(d);
+  if (cnn_soft_argmax(d)) {
+    // Feature points: into FC1's input buffer, or straight into the concat.
+    float* points = d.fc1_outputs ? static_cast<float*>(ws.feature_points) : concat;
+    cnn_soft_argmax_f32(features, cnn_feature_height(d), cnn_feature_width(d), d.conv2_channels,
+                        *m.softmax_gain_f32, points);
+    features = points;
+  }
   uint32_t n_features = flat;
   if (d.fc1_outputs) {
     cnn_fully_connected_f32(features, flat, L[kCnnFc1].weights_f32, L[kCnnFc1].bias_f32,
                             d.fc1_outputs, true, concat);
     n_features = d.fc1_outputs;
-  } else {
+  } else if (features != concat) {
     for (uint32_t i = 0; i < flat; ++i) concat[i] = features[i];
   }
   const ObservationNormalisationView& n = m.normalisation;
@@ -103,6 +110,14 @@ void infer_s8(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pixe
     features = ping;
   }
   const uint32_t flat = cnn_flat_features(d);
+  if (cnn_soft_argmax(d)) {
+    // Feature points at their own quantisation (equal to the concat's without FC1, validated).
+    int8_t* points = d.fc1_outputs ? static_cast<int8_t*>(ws.feature_points) : concat;
+    const CnnQuantParams fp = q[kCnnQuantFeaturePoints];
+    cnn_soft_argmax_s8(features, cnn_feature_height(d), cnn_feature_width(d), d.conv2_channels,
+                       m.soft_argmax_table, fp.scale, fp.zero_point, points);
+    features = points;
+  }
   uint32_t n_features = flat;
   if (d.fc1_outputs) {
     // FC1 writes straight into the concat tensor's scale.
@@ -110,7 +125,7 @@ void infer_s8(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pixe
                            d.fc1_outputs, requantisation(L[kCnnFc1], q[kCnnQuantConcat]),
                            concat);
     n_features = d.fc1_outputs;
-  } else {
+  } else if (features != concat) {
     for (uint32_t i = 0; i < flat; ++i) concat[i] = features[i];  // same params (validated)
   }
   // Joint info: normalise, then quantise into the concat (FC2 input) scale.

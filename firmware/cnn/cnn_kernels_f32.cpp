@@ -209,4 +209,54 @@ void cnn_relu_f32(float* x, uint32_t count) {
   for (uint32_t i = 0; i < count; ++i) x[i] = x[i] > 0.0f ? x[i] : 0.0f;
 }
 
+float cnn_exp_nonpositive_f32(float x) {
+  if (!(x >= -80.0f)) return 0.0f;  // also NaN
+  if (x > 0.0f) x = 0.0f;
+  // k = nearest integer to x log2(e), in [-115, 0]: the cast truncates toward zero, which for
+  // x log2(e) - 1/2 <= 0 is the ceiling.
+  const int32_t k = static_cast<int32_t>(x * 1.44269504088896341f - 0.5f);
+  const float fk = static_cast<float>(k);
+  // r = x - k ln 2 in two steps (0.693359375 has 9 significant bits: k * it is exact).
+  float r = x - fk * 0.693359375f;
+  r = r - fk * -2.12194440e-4f;
+  float p = 1.9875691500e-4f;
+  p = p * r + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  const float exp_r = p * (r * r) + r + 1.0f;
+  const uint32_t bits = static_cast<uint32_t>(k + 127) << 23;  // 2^k, a normal float
+  float two_k;
+  __builtin_memcpy(&two_k, &bits, sizeof(two_k));
+  return exp_r * two_k;
+}
+
+void cnn_soft_argmax_f32(const float* in, uint32_t height, uint32_t width, uint32_t channels,
+                         float gain, float* out) {
+  const uint32_t pixels = height * width;
+  const int32_t x_span = static_cast<int32_t>(width) - 1;
+  const int32_t y_span = static_cast<int32_t>(height) - 1;
+  // One channel at a time (stride `channels` through the HWC map): its sums stay in registers.
+  for (uint32_t c = 0; c < channels; ++c) {
+    float peak = in[c];
+    for (uint32_t p = 1; p < pixels; ++p) peak = in[p * channels + c] > peak ? in[p * channels + c] : peak;
+    float sum = 0.0f, sum_x = 0.0f, sum_y = 0.0f;
+    for (uint32_t y = 0; y < height; ++y) {
+      const float* row = in + y * width * channels + c;
+      float row_sum = 0.0f, row_x = 0.0f;
+      for (uint32_t x = 0; x < width; ++x) {
+        const float e = cnn_exp_nonpositive_f32(gain * (row[x * channels] - peak));
+        row_sum = row_sum + e;
+        row_x = row_x + e * static_cast<float>(2 * static_cast<int32_t>(x) - x_span);
+      }
+      sum = sum + row_sum;
+      sum_x = sum_x + row_x;
+      sum_y = sum_y + row_sum * static_cast<float>(2 * static_cast<int32_t>(y) - y_span);
+    }
+    out[2 * c] = sum_x / (sum * static_cast<float>(x_span));
+    out[2 * c + 1] = sum_y / (sum * static_cast<float>(y_span));
+  }
+}
+
 }  // namespace gpsplace

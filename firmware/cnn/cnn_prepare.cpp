@@ -24,6 +24,8 @@ CnnStatus cnn_prepare(const CnnModelView& model, void* arena, size_t arena_bytes
   ws.pong = base + l.pong_offset;
   ws.concat = base + l.concat_offset;
   ws.fc2_out = base + l.fc2_offset;
+  ws.feature_points =
+      cnn_soft_argmax(model.dims) && model.dims.fc1_outputs ? base + l.points_offset : nullptr;
   ws.image_lut_f32 = nullptr;
   ws.image_lut_s8 = nullptr;
   ws.scratch = model.format == CnnNumericFormat::kInt8 ? base + l.scratch_offset : nullptr;

@@ -33,7 +33,14 @@ CnnStatus check_dims(const CnnDims& d) {
       d.action_dim > kCnnMaxActionDim) {
     return CnnStatus::kDimensionTooLarge;
   }
-  if (cnn_feature_height(d) == 0 || cnn_feature_width(d) == 0) return CnnStatus::kImageTooSmall;
+  if (d.image_features != kCnnFeaturesFlatten && d.image_features != kCnnFeaturesSoftArgmax) {
+    return CnnStatus::kUnknownImageFeatures;
+  }
+  // The soft-argmax's coordinates divide by Wf - 1 and Hf - 1.
+  const uint32_t min_side = cnn_soft_argmax(d) ? 2 : 1;
+  if (cnn_feature_height(d) < min_side || cnn_feature_width(d) < min_side) {
+    return CnnStatus::kImageTooSmall;
+  }
   return CnnStatus::kOk;
 }
 
@@ -89,6 +96,13 @@ CnnStatus read_float_model(SectionReader* reader, CnnModelView* m) {
                            &m->layers[kCnnConv1]));
   CNN_TRY(read_float_layer(reader, cnn_conv2_weight_count(d), d.conv2_channels,
                            &m->layers[kCnnConv2]));
+  if (cnn_soft_argmax(d)) {
+    CNN_TRY(reader->take_array(1, &m->softmax_gain_f32));
+    // beta > 0 (and finite) keeps every exponent beta (a - max a) <= 0: no overflow.
+    if (!is_finite_f32(*m->softmax_gain_f32) || !(*m->softmax_gain_f32 > 0.0f)) {
+      return CnnStatus::kBadSoftmaxGain;
+    }
+  }
   if (d.fc1_outputs) {
     CNN_TRY(read_float_layer(reader, cnn_fc1_weight_count(d), d.fc1_outputs,
                              &m->layers[kCnnFc1]));
@@ -100,9 +114,10 @@ CnnStatus read_float_model(SectionReader* reader, CnnModelView* m) {
 CnnStatus read_int8_model(SectionReader* reader, CnnModelView* m) {
   const CnnDims& d = m->dims;
   const void* table = nullptr;
-  CNN_TRY(reader->take(kCnnQuantTensorCount, kCnnQuantEntryBytes, &table));
+  const uint32_t tensors = cnn_quant_tensor_count(d);
+  CNN_TRY(reader->take(tensors, kCnnQuantEntryBytes, &table));
   const uint8_t* entry = static_cast<const uint8_t*>(table);
-  for (uint32_t t = 0; t < kCnnQuantTensorCount; ++t) {
+  for (uint32_t t = 0; t < tensors; ++t) {
     memcpy(&m->quant[t].scale, entry + t * kCnnQuantEntryBytes, 4);
     memcpy(&m->quant[t].zero_point, entry + t * kCnnQuantEntryBytes + 4, 4);
     if (!is_finite_f32(m->quant[t].scale) || !(m->quant[t].scale > 0.0f)) {
@@ -112,8 +127,10 @@ CnnStatus read_int8_model(SectionReader* reader, CnnModelView* m) {
       return CnnStatus::kZeroPointOutOfRange;
     }
   }
+  // Without FC1 the image features are written straight into the concat tensor.
+  const uint32_t features = cnn_soft_argmax(d) ? kCnnQuantFeaturePoints : kCnnQuantConv2Out;
   if (d.fc1_outputs == 0 &&
-      (memcmp(entry + kCnnQuantConv2Out * kCnnQuantEntryBytes,
+      (memcmp(entry + features * kCnnQuantEntryBytes,
               entry + kCnnQuantConcat * kCnnQuantEntryBytes, kCnnQuantEntryBytes) != 0)) {
     return CnnStatus::kConcatQuantisationMismatch;
   }
@@ -124,6 +141,17 @@ CnnStatus read_int8_model(SectionReader* reader, CnnModelView* m) {
   CNN_TRY(read_int8_weights(reader, d.conv2_channels, 9ull * d.conv1_channels, 255,
                             &m->layers[kCnnConv2]));
   CNN_TRY(read_requantisation(reader, d.conv2_channels, &m->layers[kCnnConv2]));
+  if (cnn_soft_argmax(d)) {
+    const uint32_t* e = nullptr;
+    CNN_TRY(reader->take_array(kCnnSoftArgmaxTableSize, &e));
+    // e[0] = one and non-increasing: every sum S >= 2^24 (no division by zero) and, with
+    // Hf*Wf <= 2^20 and |2x - (Wf-1)| < 2^11, |X|, |Y| < 2^55 (no 64-bit overflow).
+    if (e[0] != kCnnSoftArgmaxTableOne) return CnnStatus::kBadSoftArgmaxTable;
+    for (uint32_t k = 1; k < kCnnSoftArgmaxTableSize; ++k) {
+      if (e[k] > e[k - 1]) return CnnStatus::kBadSoftArgmaxTable;
+    }
+    m->soft_argmax_table = e;
+  }
   if (d.fc1_outputs) {
     CNN_TRY(read_int8_weights(reader, d.fc1_outputs, cnn_flat_features(d), 128,
                               &m->layers[kCnnFc1]));
@@ -154,7 +182,6 @@ CnnStatus validate_cnn_section(const uint8_t* payload, uint32_t length, CnnModel
   if (format != kCnnFormatFloat32 && format != kCnnFormatInt8) {
     return CnnStatus::kUnknownNumericFormat;
   }
-  if (read_u32(payload + cnn_header_offset::kReserved) != 0) return CnnStatus::kReservedNotZero;
   m.format = static_cast<CnnNumericFormat>(format);
   CnnDims& d = m.dims;
   d.image_height = read_u32(payload + cnn_header_offset::kImageHeight);
@@ -167,6 +194,7 @@ CnnStatus validate_cnn_section(const uint8_t* payload, uint32_t length, CnnModel
   d.joint_dim = read_u32(payload + cnn_header_offset::kJointDim);
   d.fc2_outputs = read_u32(payload + cnn_header_offset::kFc2Outputs);
   d.action_dim = read_u32(payload + cnn_header_offset::kActionDim);
+  d.image_features = read_u32(payload + cnn_header_offset::kImageFeatures);
   CNN_TRY(check_dims(d));
 
   const uint64_t expected = format == kCnnFormatFloat32 ? cnn_float_section_bytes(d)

@@ -30,6 +30,9 @@ const char* cnn_status_name(CnnStatus status) {
     case CnnStatus::kConcatQuantisationMismatch: return "kConcatQuantisationMismatch";
     case CnnStatus::kNonPositiveStd: return "kNonPositiveStd";
     case CnnStatus::kNormalisationMismatch: return "kNormalisationMismatch";
+    case CnnStatus::kUnknownImageFeatures: return "kUnknownImageFeatures";
+    case CnnStatus::kBadSoftmaxGain: return "kBadSoftmaxGain";
+    case CnnStatus::kBadSoftArgmaxTable: return "kBadSoftArgmaxTable";
     case CnnStatus::kStatusCount: break;
   }
   return "kUnknownCnnStatus";

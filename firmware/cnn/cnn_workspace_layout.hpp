@@ -5,6 +5,7 @@
 //   ping:   max(H*W*C, H1*W1*C1, Hf*Wf*C2 when pooled twice)  input, pool1, pool2 outputs
 //   pong:   max(H*W*C1, H1*W1*C2)                              conv1, conv2 outputs
 //   concat: (F1 or N) + J                                      FC2 input
+//   points: 2*C2 with soft-argmax and FC1, else 0              feature points (FC1 input)
 //   fc2:    F2
 //   lut:    C*256                                              input lookup table
 //   scratch (int8 only): max(conv scratch of Conv1 on H x W x C -> C1, of Conv2 on
@@ -20,7 +21,8 @@ namespace gpsplace {
 namespace cnn_detail {
 
 struct WorkspaceLayout {
-  size_t ping_offset, pong_offset, concat_offset, fc2_offset, lut_offset, scratch_offset;
+  size_t ping_offset, pong_offset, concat_offset, points_offset, fc2_offset, lut_offset,
+      scratch_offset;
   size_t total_bytes;  // from a 16-byte aligned base
 };
 
@@ -42,7 +44,9 @@ inline WorkspaceLayout workspace_layout(const CnnModelView& model) {
   l.ping_offset = 0;
   l.pong_offset = l.ping_offset + align_up(ping * element);
   l.concat_offset = l.pong_offset + align_up(pong * element);
-  l.fc2_offset = l.concat_offset + align_up(cnn_concat_inputs(d) * element);
+  l.points_offset = l.concat_offset + align_up(cnn_concat_inputs(d) * element);
+  const size_t points = cnn_soft_argmax(d) && d.fc1_outputs ? cnn_flat_features(d) : 0;
+  l.fc2_offset = l.points_offset + align_up(points * element);
   l.lut_offset = l.fc2_offset + align_up(d.fc2_outputs * element);
   l.scratch_offset = l.lut_offset + align_up(256u * d.image_channels * element);
   size_t scratch = 0;

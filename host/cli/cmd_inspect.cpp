@@ -133,10 +133,10 @@ void print_text(const nlohmann::json& raw, const host::ValidatedBlob& blob) {
     std::printf("conditions      %u with metadata\n", v.metadata.conditions);
     if (v.has_cnn) {
       const CnnDims& d = v.cnn.dims;
-      std::printf("cnn policy      %s, image %ux%ux%u, conv %u/%u%s, fc1 %u, joints %u, fc2 %u, actions %u\n",
+      std::printf("cnn policy      %s, image %ux%ux%u, conv %u/%u%s%s, fc1 %u, joints %u, fc2 %u, actions %u\n",
                   v.cnn.format == CnnNumericFormat::kInt8 ? "int8" : "float32", d.image_height, d.image_width,
                   d.image_channels, d.conv1_channels, d.conv2_channels, d.pool_after_conv2 ? " +pool2" : "",
-                  d.fc1_outputs, d.joint_dim, d.fc2_outputs, d.action_dim);
+                  cnn_soft_argmax(d) ? " +soft-argmax" : "", d.fc1_outputs, d.joint_dim, d.fc2_outputs, d.action_dim);
     }
     std::printf("validation      ok\n");
   } else {

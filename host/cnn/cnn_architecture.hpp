@@ -1,7 +1,8 @@
 #pragma once
 // The CNN policy's architecture (paper Table I) as a config: defaults are Table I; the
 // section IV.A.3 variant adds a max-pool after Conv2 and uses FC1 = 15; fc1_outputs = 0 is the
-// Fig. 3 variant without FC1 (flattened conv features feed FC2 directly).
+// Fig. 3 variant without FC1 (flattened conv features feed FC2 directly); soft_argmax replaces
+// the flattened map by feature points.
 #include <cstdint>
 
 #include "gpsplace/cnn_section.hpp"
@@ -19,6 +20,9 @@ struct CnnArchitecture {
   uint32_t joint_dim = 12;    // joint angles (6) and velocities (6)
   uint32_t fc2_outputs = 20;
   uint32_t action_dim = 6;    // joint increments, rad
+  // false: Table I's flattened feature map; true: spatial soft-argmax feature points
+  // (cnn_section.hpp), two per Conv2 channel, an option beyond Table I.
+  bool soft_argmax = false;
 
   static CnnArchitecture table_i() { return CnnArchitecture{}; }
   static CnnArchitecture section_iv_a3() {
@@ -32,7 +36,8 @@ struct CnnArchitecture {
   CnnDims dims() const {
     return CnnDims{image_height,   image_width, image_channels, conv1_channels,
                    conv2_channels, pool_after_conv2 ? 1u : 0u, fc1_outputs, joint_dim,
-                   fc2_outputs,    action_dim};
+                   fc2_outputs,    action_dim,
+                   soft_argmax ? kCnnFeaturesSoftArgmax : kCnnFeaturesFlatten};
   }
   uint32_t flat_features() const { return cnn_flat_features(dims()); }
   uint32_t concat_inputs() const { return cnn_concat_inputs(dims()); }

@@ -10,8 +10,8 @@
 namespace gpsplace::cnn {
 namespace {
 
-const char* kTensorNames[kCnnQuantTensorCount] = {"input", "conv1_out", "conv2_out", "concat",
-                                                  "fc2_out"};
+const char* kTensorNames[kCnnQuantTensorCount] = {"input",  "conv1_out", "conv2_out",
+                                                  "concat", "fc2_out",   "feature_points"};
 
 }  // namespace
 
@@ -38,6 +38,7 @@ std::string describe_cnn_section(const uint8_t* payload, uint32_t length) {
   const uint32_t wbytes = int8 ? 1 : 4;
   j["format"] = int8 ? "int8" : "float32";
   j["activation_layout"] = "HWC";
+  j["image_features"] = cnn_soft_argmax(d) ? "spatial_soft_argmax" : "flatten";
   j["image"] = {d.image_height, d.image_width, d.image_channels};
   const uint32_t h1 = cnn_pool1_height(d), w1 = cnn_pool1_width(d);
   const uint32_t hf = cnn_feature_height(d), wf = cnn_feature_width(d);
@@ -78,6 +79,17 @@ std::string describe_cnn_section(const uint8_t* payload, uint32_t length) {
           kCnnConv2);
   }
   const uint32_t flat = cnn_flat_features(d);
+  if (cnn_soft_argmax(d)) {
+    layer("soft_argmax", "spatial_soft_argmax", {hf, wf, d.conv2_channels}, {flat}, 0, 0,
+          kCnnConv2);
+    json& l = layers.back();
+    if (int8) {
+      l["exp_table_bytes"] = 4 * kCnnSoftArgmaxTableSize;
+      l["exp_table_last"] = m.soft_argmax_table[kCnnSoftArgmaxTableSize - 1];
+    } else {
+      l["softmax_gain"] = *m.softmax_gain_f32;
+    }
+  }
   if (d.fc1_outputs) {
     layer("fc1", "fully_connected", {flat}, {d.fc1_outputs}, cnn_fc1_weight_count(d),
           d.fc1_outputs, kCnnFc1);
@@ -91,7 +103,7 @@ std::string describe_cnn_section(const uint8_t* payload, uint32_t length) {
   j["layers"] = layers;
   if (int8) {
     json tensors = json::array();
-    for (uint32_t t = 0; t < kCnnQuantTensorCount; ++t) {
+    for (uint32_t t = 0; t < cnn_quant_tensor_count(d); ++t) {
       tensors.push_back({{"name", kTensorNames[t]},
                          {"scale", m.quant[t].scale},
                          {"zero_point", m.quant[t].zero_point}});

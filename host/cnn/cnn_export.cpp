@@ -2,6 +2,7 @@
 #include "cnn/cnn_export.hpp"
 
 #include <cstring>
+#include <string>
 
 namespace gpsplace::cnn {
 namespace {
@@ -40,13 +41,14 @@ void write_header(PayloadWriter* w, uint32_t format, const CnnArchitecture& a) {
   w->u32(a.joint_dim);
   w->u32(a.fc2_outputs);
   w->u32(a.action_dim);
-  w->u32(0);
+  w->u32(a.soft_argmax ? kCnnFeaturesSoftArgmax : kCnnFeaturesFlatten);
 }
 
 // Index in the runtime's input order of PyTorch FC input i: feature columns move to HWC order
-// when they come straight from the conv features; other columns (FC1 outputs, joints) stay.
+// when they come straight from the flattened conv features; other columns (feature points,
+// FC1 outputs, joints) stay.
 uint32_t fc_input_index(const CnnArchitecture& a, bool features_in, uint32_t i) {
-  if (features_in && i < a.flat_features()) return hwc_feature_index(a, i);
+  if (features_in && !a.soft_argmax && i < a.flat_features()) return hwc_feature_index(a, i);
   return i;
 }
 
@@ -123,6 +125,7 @@ std::vector<uint8_t> export_cnn_section_float32(const CnnFloatWeights& w) {
   const bool fc1 = a.fc1_outputs > 0;
   if (w.conv1_weight.size() != cnn_conv1_weight_count(d) || w.conv1_bias.size() != a.conv1_channels ||
       w.conv2_weight.size() != cnn_conv2_weight_count(d) || w.conv2_bias.size() != a.conv2_channels ||
+      w.softmax_gain.size() != (a.soft_argmax ? 1u : 0u) ||
       w.fc1_weight.size() != cnn_fc1_weight_count(d) || w.fc1_bias.size() != a.fc1_outputs ||
       w.fc2_weight.size() != cnn_fc2_weight_count(d) || w.fc2_bias.size() != a.fc2_outputs ||
       w.fc3_weight.size() != cnn_fc3_weight_count(d) || w.fc3_bias.size() != a.action_dim) {
@@ -134,6 +137,7 @@ std::vector<uint8_t> export_cnn_section_float32(const CnnFloatWeights& w) {
   out.array(w.conv1_bias);
   out.array(conv_oihw_to_hwio(w.conv2_weight, a.conv1_channels, a.conv2_channels));
   out.array(w.conv2_bias);
+  if (a.soft_argmax) out.array(w.softmax_gain);
   if (fc1) {
     out.array(fc_to_input_major(a, w.fc1_weight, a.fc1_outputs, true));
     out.array(w.fc1_bias);
@@ -150,8 +154,9 @@ std::vector<uint8_t> export_cnn_section_int8(const CnnInt8Model& m, std::string*
   const bool fc1 = a.fc1_outputs > 0;
   PayloadWriter out;
   write_header(&out, kCnnFormatInt8, a);
-  std::vector<uint8_t> table(kCnnQuantTensorCount * kCnnQuantEntryBytes);
-  for (uint32_t t = 0; t < kCnnQuantTensorCount; ++t) {
+  const uint32_t tensors = cnn_quant_tensor_count(a.dims());
+  std::vector<uint8_t> table(tensors * kCnnQuantEntryBytes);
+  for (uint32_t t = 0; t < tensors; ++t) {
     std::memcpy(&table[t * kCnnQuantEntryBytes], &m.tensors[t].scale, 4);
     std::memcpy(&table[t * kCnnQuantEntryBytes + 4], &m.tensors[t].zero_point, 4);
   }
@@ -167,9 +172,17 @@ std::vector<uint8_t> export_cnn_section_int8(const CnnInt8Model& m, std::string*
               m.conv1.bias);
   requantised(m.conv2, conv_oihw_to_ohwi(m.conv2.weight, a.conv1_channels, a.conv2_channels),
               m.conv2.bias);
+  if (a.soft_argmax) {
+    if (m.soft_argmax_table.size() != kCnnSoftArgmaxTableSize) {
+      *error = "soft-argmax exp table has " + std::to_string(m.soft_argmax_table.size()) + " entries, expected 256";
+      return {};
+    }
+    out.array(m.soft_argmax_table);
+  }
   std::vector<int32_t> folded;
   if (fc1) {
-    if (!fold_zero_point(m.fc1, m.tensors[kCnnQuantConv2Out].zero_point, &folded)) {
+    const uint32_t fc1_input = a.soft_argmax ? kCnnQuantFeaturePoints : kCnnQuantConv2Out;
+    if (!fold_zero_point(m.fc1, m.tensors[fc1_input].zero_point, &folded)) {
       *error = "fc1: folded bias does not fit int32";
       return {};
     }

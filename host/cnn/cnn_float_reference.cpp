@@ -2,6 +2,7 @@
 #include "cnn/cnn_float_reference.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace gpsplace::cnn {
 namespace {
@@ -60,6 +61,30 @@ std::vector<float> linear(const std::vector<float>& in, const std::vector<float>
   return out;
 }
 
+// Soft-argmax feature points of a CHW map (cnn_section.hpp), in double: a reference, not a copy
+// of the runtime's float sums.
+std::vector<float> soft_argmax(const std::vector<float>& in, uint32_t c, uint32_t h, uint32_t w,
+                               float gain) {
+  std::vector<float> out(2 * static_cast<size_t>(c));
+  const size_t pixels = static_cast<size_t>(h) * w;
+  for (uint32_t k = 0; k < c; ++k) {
+    const float* map = &in[k * pixels];
+    const double peak = *std::max_element(map, map + pixels);
+    double s = 0.0, sx = 0.0, sy = 0.0;
+    for (uint32_t y = 0; y < h; ++y) {
+      for (uint32_t x = 0; x < w; ++x) {
+        const double e = std::exp(static_cast<double>(gain) * (map[y * w + x] - peak));
+        s += e;
+        sx += e * (2.0 * x - (w - 1.0));
+        sy += e * (2.0 * y - (h - 1.0));
+      }
+    }
+    out[2 * k] = static_cast<float>(sx / (s * (w - 1.0)));
+    out[2 * k + 1] = static_cast<float>(sy / (s * (h - 1.0)));
+  }
+  return out;
+}
+
 }  // namespace
 
 CnnFloatActivations cnn_float_reference(const CnnFloatWeights& weights,
@@ -85,12 +110,18 @@ CnnFloatActivations cnn_float_reference(const CnnFloatWeights& weights,
                            weights.conv2_bias, a.conv2_channels);
   act.features =
       a.pool_after_conv2 ? maxpool2x2(act.conv2, a.conv2_channels, H1, W1) : act.conv2;
+  const std::vector<float>* image_features = &act.features;
+  if (a.soft_argmax) {
+    const uint32_t hf = a.pool_after_conv2 ? H1 / 2 : H1, wf = a.pool_after_conv2 ? W1 / 2 : W1;
+    act.feature_points = soft_argmax(act.features, a.conv2_channels, hf, wf, weights.softmax_gain.at(0));
+    image_features = &act.feature_points;
+  }
   std::vector<float> concat;
   if (a.fc1_outputs > 0) {
-    act.fc1 = linear(act.features, weights.fc1_weight, weights.fc1_bias, true);
+    act.fc1 = linear(*image_features, weights.fc1_weight, weights.fc1_bias, true);
     concat = act.fc1;
   } else {
-    concat = act.features;
+    concat = *image_features;
   }
   act.joints.resize(a.joint_dim);
   for (uint32_t k = 0; k < a.joint_dim; ++k) {

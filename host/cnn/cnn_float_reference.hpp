@@ -16,6 +16,7 @@ struct CnnFloatActivations {
   std::vector<float> pool1;     // [C1][H1][W1]
   std::vector<float> conv2;     // [C2][H1][W1] after ReLU
   std::vector<float> features;  // [C2][Hf][Wf] flattened channel-major (after pool2 if any)
+  std::vector<float> feature_points;  // [C2][2] (x, y), soft-argmax only
   std::vector<float> fc1;       // [F1] after ReLU (empty without FC1)
   std::vector<float> joints;    // [J] normalised
   std::vector<float> fc2;       // [F2] after ReLU

@@ -32,9 +32,12 @@ struct Int8Layer {
 
 struct CnnInt8Model {
   CnnArchitecture architecture;
-  // Indexed by CnnQuantTensor (cnn_section.hpp): input, conv1 out, conv2 out, concat, fc2 out.
+  // Indexed by CnnQuantTensor (cnn_section.hpp): input, conv1 out, conv2 out, concat, fc2 out,
+  // feature points (soft-argmax only).
   TensorQuantisation tensors[kCnnQuantTensorCount];
   Int8Layer conv1, conv2, fc1, fc2, fc3;  // fc1 empty without FC1
+  // Soft-argmax: e[d] = round(2^24 exp(-beta s_conv2 d)), d in [0, 255] (cnn_section.hpp).
+  std::vector<uint32_t> soft_argmax_table;
 };
 
 }  // namespace gpsplace::cnn

@@ -88,6 +88,30 @@ std::vector<int8_t> linear_requantised(const std::vector<int8_t>& in, int32_t z_
   return out;
 }
 
+// Soft-argmax of a CHW map (cnn_section.hpp): exact 64-bit sums, one float division per
+// coordinate, quantised like the joint values.
+std::vector<int8_t> soft_argmax(const std::vector<int8_t>& in, uint32_t c, uint32_t h, uint32_t w,
+                                const std::vector<uint32_t>& table, const TensorQuantisation& out_q) {
+  std::vector<int8_t> out(2 * static_cast<size_t>(c));
+  const size_t pixels = static_cast<size_t>(h) * w;
+  for (uint32_t k = 0; k < c; ++k) {
+    const int8_t* map = &in[k * pixels];
+    const int peak = *std::max_element(map, map + pixels);
+    int64_t s = 0, sx = 0, sy = 0;
+    for (uint32_t y = 0; y < h; ++y) {
+      for (uint32_t x = 0; x < w; ++x) {
+        const int64_t e = table.at(static_cast<size_t>(peak - map[y * w + x]));
+        s += e;
+        sx += e * (2 * int64_t{x} - (w - 1));
+        sy += e * (2 * int64_t{y} - (h - 1));
+      }
+    }
+    out[2 * k] = quantise_value(static_cast<float>(sx) / static_cast<float>(s * (w - 1)), out_q);
+    out[2 * k + 1] = quantise_value(static_cast<float>(sy) / static_cast<float>(s * (h - 1)), out_q);
+  }
+  return out;
+}
+
 }  // namespace
 
 int32_t reference_rescale(int32_t acc, int32_t multiplier, int32_t shift) {
@@ -130,11 +154,20 @@ CnnInt8Activations cnn_int8_reference(const CnnInt8Model& model,
                       model.conv2, a.conv2_channels, t[kCnnQuantConv2Out]);
   act.features =
       a.pool_after_conv2 ? maxpool2x2(act.conv2, a.conv2_channels, H1, W1) : act.conv2;
+  const std::vector<int8_t>* image_features = &act.features;
+  TensorQuantisation features_q = t[kCnnQuantConv2Out];
+  if (a.soft_argmax) {
+    const uint32_t hf = a.pool_after_conv2 ? H1 / 2 : H1, wf = a.pool_after_conv2 ? W1 / 2 : W1;
+    act.feature_points = soft_argmax(act.features, a.conv2_channels, hf, wf,
+                                     model.soft_argmax_table, t[kCnnQuantFeaturePoints]);
+    image_features = &act.feature_points;
+    features_q = t[kCnnQuantFeaturePoints];
+  }
   if (a.fc1_outputs > 0) {
-    act.concat = linear_requantised(act.features, t[kCnnQuantConv2Out].zero_point, model.fc1,
+    act.concat = linear_requantised(*image_features, features_q.zero_point, model.fc1,
                                     t[kCnnQuantConcat]);
   } else {
-    act.concat = act.features;  // conv2's output tensor is the concat tensor
+    act.concat = *image_features;  // the features' tensor is the concat tensor
   }
   for (uint32_t k = 0; k < a.joint_dim; ++k) {
     const float x = (joint_info[k] - n.joint_mean[k]) / n.joint_std[k];

@@ -137,13 +137,14 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     return false;
   }
   const CnnArchitecture& a = weights.architecture;
-  Range input, conv1, conv2, fc1, joints, fc2;
+  Range input, conv1, conv2, points, fc1, joints, fc2;
   for (size_t s = 0; s < count; ++s) {
     const CnnFloatActivations act = cnn_float_reference(
         weights, normalisation, images + s * a.image_bytes(), joint_info + s * a.joint_dim);
     input.add(act.input);
     conv1.add(act.conv1);
     conv2.add(act.conv2);
+    points.add(act.feature_points);
     fc1.add(act.fc1);
     joints.add(act.joints);
     fc2.add(act.fc2);
@@ -167,7 +168,26 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
   const float s_c1 = t[kCnnQuantConv1Out].scale;
   const float conv2_min_scale =
       static_cast<float>(s_c1 * max_weight_scale(m.conv2) * kMultiplierMargin);
-  if (a.fc1_outputs > 0) {
+  if (a.soft_argmax) {
+    // The feature points have their own tensor (the concat's without FC1), conv2's output its own.
+    t[kCnnQuantConv2Out] = tensor_quantisation_from_range(conv2.lo, conv2.hi, conv2_min_scale);
+    if (a.fc1_outputs > 0) {
+      t[kCnnQuantFeaturePoints] = tensor_quantisation_from_range(points.lo, points.hi, 0.0f);
+    } else {
+      Range concat = points;
+      concat.add(joints);
+      t[kCnnQuantFeaturePoints] = tensor_quantisation_from_range(concat.lo, concat.hi, 0.0f);
+      t[kCnnQuantConcat] = t[kCnnQuantFeaturePoints];
+    }
+    // e[d] = round(2^24 exp(-beta s d)): the softmax weight of a pixel d quantisation steps below
+    // its channel's peak.
+    const double step = static_cast<double>(weights.softmax_gain.at(0)) * t[kCnnQuantConv2Out].scale;
+    m.soft_argmax_table.resize(kCnnSoftArgmaxTableSize);
+    for (uint32_t d = 0; d < kCnnSoftArgmaxTableSize; ++d) {
+      m.soft_argmax_table[d] =
+          static_cast<uint32_t>(std::llround(std::ldexp(std::exp(-step * d), 24)));
+    }
+  } else if (a.fc1_outputs > 0) {
     t[kCnnQuantConv2Out] = tensor_quantisation_from_range(conv2.lo, conv2.hi, conv2_min_scale);
   } else {
     Range concat = conv2;
@@ -182,7 +202,7 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
 
   if (a.fc1_outputs > 0) {
     m.fc1 = quantise_weights(weights.fc1_weight, a.fc1_outputs);
-    const float s_c2 = t[kCnnQuantConv2Out].scale;
+    const float s_c2 = t[a.soft_argmax ? kCnnQuantFeaturePoints : kCnnQuantConv2Out].scale;
     Range concat = fc1;
     concat.add(joints);
     t[kCnnQuantConcat] = tensor_quantisation_from_range(

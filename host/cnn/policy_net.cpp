@@ -22,6 +22,14 @@ TorchPolicyModuleImpl::TorchPolicyModuleImpl(const CnnArchitecture& architecture
   if (arch.fc1_outputs > 0) {
     fc1 = register_module("fc1", torch::nn::Linear(arch.flat_features(), arch.fc1_outputs));
   }
+  if (arch.soft_argmax) {
+    const int64_t hf = cnn_feature_height(arch.dims()), wf = cnn_feature_width(arch.dims());
+    log_softmax_gain = register_parameter("log_softmax_gain", torch::zeros({1}));  // beta = 1
+    const torch::Tensor xs = torch::arange(wf, torch::kFloat32) * 2 - static_cast<float>(wf - 1);
+    const torch::Tensor ys = torch::arange(hf, torch::kFloat32) * 2 - static_cast<float>(hf - 1);
+    grid_x = register_buffer("grid_x", xs.repeat({hf}).reshape({1, 1, hf * wf}));
+    grid_y = register_buffer("grid_y", ys.repeat_interleave(wf).reshape({1, 1, hf * wf}));
+  }
   fc2 = register_module("fc2", torch::nn::Linear(arch.concat_inputs(), arch.fc2_outputs));
   fc3 = register_module("fc3", torch::nn::Linear(arch.fc2_outputs, arch.action_dim));
   const int64_t C = arch.image_channels, J = arch.joint_dim;
@@ -40,7 +48,17 @@ torch::Tensor TorchPolicyModuleImpl::forward(const torch::Tensor& images_u8,
   x = torch::max_pool2d(x, 2);
   x = torch::relu(conv2->forward(x));
   if (arch.pool_after_conv2) x = torch::max_pool2d(x, 2);
-  x = x.flatten(1);  // channel-major (c, h, w)
+  if (arch.soft_argmax) {
+    // Feature points (cnn_section.hpp): p = softmax over the map of beta a, then the expected
+    // coordinates X / (W-1), Y / (H-1); [B, C2, 2] flattened as (c, {x, y}).
+    const int64_t hf = x.size(2), wf = x.size(3);
+    const torch::Tensor p = torch::softmax(x.flatten(2) * log_softmax_gain.exp(), 2);
+    const torch::Tensor fx = (p * grid_x).sum(2) / static_cast<float>(wf - 1);
+    const torch::Tensor fy = (p * grid_y).sum(2) / static_cast<float>(hf - 1);
+    x = torch::stack({fx, fy}, 2).flatten(1);
+  } else {
+    x = x.flatten(1);  // channel-major (c, h, w)
+  }
   if (arch.fc1_outputs > 0) x = torch::relu(fc1->forward(x));
   const torch::Tensor j = (joints - joint_mean) / joint_std;
   x = torch::cat({x, j}, 1);
@@ -143,6 +161,7 @@ CnnFloatWeights CnnPolicyNet::weights() const {
   w.conv1_bias = to_vector(m.conv1->bias);
   w.conv2_weight = to_vector(m.conv2->weight);
   w.conv2_bias = to_vector(m.conv2->bias);
+  if (m.log_softmax_gain.defined()) w.softmax_gain = to_vector(m.log_softmax_gain.exp());
   if (m.fc1) {
     w.fc1_weight = to_vector(m.fc1->weight);
     w.fc1_bias = to_vector(m.fc1->bias);
@@ -170,11 +189,21 @@ bool CnnPolicyNet::set_weights(const CnnFloatWeights& w) {
   } else {
     sizes_ok = sizes_ok && w.fc1_weight.empty() && w.fc1_bias.empty();
   }
+  if (m.log_softmax_gain.defined()) {
+    sizes_ok = sizes_ok && w.softmax_gain.size() == 1 && w.softmax_gain[0] > 0.0f &&
+               std::isfinite(w.softmax_gain[0]);
+  } else {
+    sizes_ok = sizes_ok && w.softmax_gain.empty();
+  }
   if (!sizes_ok) return false;
   copy_into(m.conv1->weight, w.conv1_weight);
   copy_into(m.conv1->bias, w.conv1_bias);
   copy_into(m.conv2->weight, w.conv2_weight);
   copy_into(m.conv2->bias, w.conv2_bias);
+  if (m.log_softmax_gain.defined()) {
+    torch::NoGradGuard no_grad;
+    m.log_softmax_gain.fill_(std::log(w.softmax_gain[0]));
+  }
   if (m.fc1) {
     copy_into(m.fc1->weight, w.fc1_weight);
     copy_into(m.fc1->bias, w.fc1_bias);

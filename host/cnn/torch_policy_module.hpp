@@ -25,6 +25,10 @@ struct TorchPolicyModuleImpl : torch::nn::Module {
   CnnArchitecture arch;
   torch::nn::Conv2d conv1{nullptr}, conv2{nullptr};
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, fc3{nullptr};
+  // Soft-argmax features: log of the softmax gain beta (a parameter: beta = exp(log_gain) stays
+  // > 0 as it is learnt); undefined otherwise. Coordinate grids 2x - (W-1) and 2y - (H-1).
+  torch::Tensor log_softmax_gain;
+  torch::Tensor grid_x, grid_y;  // [1, 1, Hf*Wf] buffers
   torch::Tensor image_mean, image_std;  // [1, C, 1, 1] buffers
   torch::Tensor joint_mean, joint_std;  // [1, J] buffers
 };

@@ -30,6 +30,14 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   a.pool_after_conv2 = cnn.boolean("pool_after_conv2", a.pool_after_conv2);
   a.fc1_outputs = static_cast<uint32_t>(cnn.integer("fc1_outputs", static_cast<int>(a.fc1_outputs), 0, 1024));
   a.fc2_outputs = static_cast<uint32_t>(cnn.integer("fc2_outputs", static_cast<int>(a.fc2_outputs), 1, 1024));
+  const std::string features = cnn.text("image_features", "flatten");
+  if (features == "flatten") {
+    a.soft_argmax = false;
+  } else if (features == "soft_argmax") {
+    a.soft_argmax = true;
+  } else {
+    cnn.fail("image_features", "flatten or soft_argmax, got '" + features + "'");
+  }
   a.image_width = static_cast<uint32_t>(c.base.plant.camera.width);
   a.image_height = static_cast<uint32_t>(c.base.plant.camera.height);
   a.image_channels = 3;
@@ -69,8 +77,11 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   ps.velocity_sigma = perturbed.number("velocity_sigma", ps.velocity_sigma, 0.0, 100.0);
   perturbed.reject_unknown_keys();
   cnn.reject_unknown_keys();
-  if (a.image_width < 4 || a.image_height < 4 || (a.pool_after_conv2 && (a.image_width < 4 || a.image_height < 4))) {
-    throw ConfigError(path + ": key 'plant.camera': the CNN needs images of at least 4x4 pixels");
+  // Each pool halves the map; the soft-argmax needs a map of at least 2x2.
+  const uint32_t min_side = a.pool_after_conv2 ? 8 : 4;
+  if (a.image_width < min_side || a.image_height < min_side) {
+    throw ConfigError(path + ": key 'plant.camera': the CNN needs images of at least " + std::to_string(min_side) +
+                      "x" + std::to_string(min_side) + " pixels");
   }
 
   YamlSection badmm = root.section("badmm");

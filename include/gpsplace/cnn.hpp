@@ -54,7 +54,9 @@ struct CnnModelView {
   CnnNumericFormat format;
   CnnDims dims;
   CnnLayerView layers[kCnnLayerCount];
-  CnnQuantParams quant[kCnnQuantTensorCount];  // int8 only
+  CnnQuantParams quant[kCnnQuantTensorCount];  // int8 only (feature points: soft-argmax only)
+  const float* softmax_gain_f32;               // float soft-argmax: beta, else null
+  const uint32_t* soft_argmax_table;           // int8 soft-argmax: exp table [256], else null
   ObservationNormalisationView normalisation;  // set by cnn_attach_normalisation
   bool has_normalisation;
 };
@@ -72,6 +74,7 @@ struct CnnWorkspace {
   void* ping;            // input image, pool1 output, pool2 output
   void* pong;            // conv1 output, conv2 output
   void* concat;          // FC2 input: [features (F1), joints (J)]; unused part when no FC1
+  void* feature_points;  // soft-argmax output (2*C2) when FC1 follows, else null
   void* fc2_out;
   float* image_lut_f32;  // float: [C][256] normalised value of each byte value
   int8_t* image_lut_s8;  // int8:  [C][256] quantised normalised value of each byte value

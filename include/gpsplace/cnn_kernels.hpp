@@ -28,6 +28,18 @@ void cnn_fully_connected_f32(const float* in, uint32_t n_in, const float* weight
 // x = max(x, 0) in place.
 void cnn_relu_f32(float* x, uint32_t count);
 
+// exp(x) for x <= 0, 0 below -80 (then exp(x) < 2e-35, and 2^k stays a normal float), from +
+// and * alone (Cephes' range reduction x = k ln 2 + r and degree-6 polynomial, under 2 ulp), so
+// that every target computes the same bits, unlike each C library's expf.
+float cnn_exp_nonpositive_f32(float x);
+
+// Spatial soft-argmax (cnn_section.hpp) of an HWC map, height, width >= 2: per channel c,
+// e(y,x) = exp(gain (a(y,x,c) - max a)), S = sum e, X = sum e (2x - (W-1)), Y = sum e (2y - (H-1)),
+// out[2c] = X / (S (W-1)), out[2c+1] = Y / (S (H-1)). Sums run row by row (a row's terms first,
+// then the row's partial sum: fewer rounding steps than one running sum). gain > 0.
+void cnn_soft_argmax_f32(const float* in, uint32_t height, uint32_t width, uint32_t channels,
+                         float gain, float* out);
+
 // ---- int8 ----
 
 // Requantisation of one layer's outputs: q = clamp(zero_point + rescale(acc, M[c], shift[c]),
@@ -72,6 +84,16 @@ void cnn_fully_connected_s8(const int8_t* in, uint32_t n_in, const int8_t* weigh
 void cnn_fully_connected_s8_dequantise(const int8_t* in, uint32_t n_in, const int8_t* weights_oi,
                                        const int32_t* bias, uint32_t n_out,
                                        const float* output_scale, float* out);
+
+// Spatial soft-argmax on int8 (cnn_section.hpp): per channel c with peak m = max q,
+// e = exp_table[m - q] (fixed point, exp_table[0] = kCnnSoftArgmaxTableOne, non-increasing),
+// exact 64-bit sums S, X, Y as in cnn_soft_argmax_f32, and out[2c] = quantise(X / (S (W-1))),
+// out[2c+1] = quantise(Y / (S (H-1))), quantise(f) = clamp(round_half_away(f / out_scale) +
+// out_zero_point, -128, 127), one float division per coordinate. height, width >= 2,
+// height * width <= 2^20.
+void cnn_soft_argmax_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t channels,
+                        const uint32_t* exp_table, float out_scale, int32_t out_zero_point,
+                        int8_t* out);
 
 // x = max(x, zero_point) in place: ReLU in the quantised domain.
 void cnn_relu_s8(int8_t* x, uint32_t count, int32_t zero_point);

@@ -17,14 +17,23 @@
 //   32      u32 joint_dim        J (12: joint angles and velocities)
 //   36      u32 fc2_outputs      F2
 //   40      u32 action_dim       A (6 joint increments, rad)
-//   44      u32 reserved         0
+//   44      u32 image_features   kCnnFeaturesFlatten (0, Table I) or kCnnFeaturesSoftArgmax (1)
 //   48      arrays (below)
 //
 // Network (Table I): image u8 HxWxC -> normalise -> Conv1 3x3 same +ReLU (H x W x C1)
 //   -> max-pool 2x2 (H1 = H/2, W1 = W/2) -> Conv2 3x3 same +ReLU (H1 x W1 x C2)
-//   -> [max-pool 2x2] (Hf x Wf x C2) -> flatten (N = Hf*Wf*C2) -> [FC1 +ReLU (F1)]
+//   -> [max-pool 2x2] (Hf x Wf x C2) -> image features -> [FC1 +ReLU (F1)]
 //   -> concat [features, normalised joints] (Ncat = (F1 ? F1 : N) + J) -> FC2 +ReLU (F2)
 //   -> FC3 (A). Pooling floors odd sizes (as PyTorch's max_pool2d).
+// Image features:
+//   flatten (Table I): the feature map itself, N = Hf*Wf*C2.
+//   spatial soft-argmax (an option beyond Table I, the feature points of Levine et al.'s deep
+//     visuomotor policies): per channel c a softmax over the Hf x Wf map with gain beta > 0,
+//     p(y,x) = exp(beta a(y,x,c)) / sum exp(beta a), and its expected image position
+//     feature[2c] = sum p u(x), feature[2c+1] = sum p v(y), u(x) = (2x - (Wf-1)) / (Wf-1),
+//     v(y) = (2y - (Hf-1)) / (Hf-1), both in [-1, 1]; N = 2*C2, Hf, Wf >= 2. The features are
+//     then linear in where a channel responds (e.g. the target), which lets the network
+//     interpolate between the few target positions it is trained at.
 //
 // Activation layout: HWC (channel fastest) everywhere; the flattened feature index is
 // (h*Wf + w)*C2 + c (the exporter permutes PyTorch's channel-major FC1 columns to match).
@@ -36,6 +45,7 @@
 // Float32 arrays (kCnnFormatFloat32), in this order:
 //   conv1 weights [3][3][C][C1] (HWIO), conv1 bias [C1]
 //   conv2 weights [3][3][C1][C2] (HWIO), conv2 bias [C2]
+//   if soft-argmax: softmax gain beta [1] (> 0)
 //   if F1 > 0: fc1 weights [N][F1] (input-major), fc1 bias [F1]
 //   fc2 weights [Ncat][F2] (input-major), fc2 bias [F2]
 //   fc3 weights [F2][A] (input-major), fc3 bias [A]
@@ -46,10 +56,16 @@
 // Int8 arrays (kCnnFormatInt8), in this order:
 //   tensor quantisation table: kCnnQuantTensorCount entries {f32 scale, i32 zero_point}:
 //     input (normalised image), conv1 output, conv2 output (after ReLU and pooling),
-//     concat (FC2 input; FC1 writes straight into it), fc2 output. real = scale*(q - zero_point).
-//     Without FC1 the conv2 output entry must equal the concat entry.
+//     concat (FC2 input; FC1 writes straight into it), fc2 output, and with soft-argmax the
+//     feature points (FC1's input). real = scale*(q - zero_point). Without FC1 the image
+//     features' entry (conv2 output, or feature points) must equal the concat entry.
 //   per conv layer (conv1, conv2): weights i8 [Cout][3][3][Cin] (OHWI), bias i32 [Cout],
 //     multiplier i32 [Cout], shift i32 [Cout]
+//   if soft-argmax: exp table u32 [256], e[d] = round(2^24 exp(-beta s_conv2 d)) for d = the
+//     channel's maximum q minus a pixel's q: e[0] = 2^24, non-increasing. The soft-argmax sums
+//     S = sum e, X = sum e (2x - (Wf-1)), Y = sum e (2y - (Hf-1)) are exact integers (64-bit);
+//     the feature point X / (S (Wf-1)) is one float division, quantised as the joint values
+//     are: q = clamp(round_half_away(f / s) + z, -128, 127).
 //   per requantised FC layer (fc1 if F1 > 0, fc2): weights i8 [Nout][Nin] (output-major),
 //     bias i32 [Nout], multiplier i32 [Nout], shift i32 [Nout]
 //   fc3: weights i8 [A][F2], bias i32 [A], output_scale f32 [A]
@@ -78,6 +94,13 @@ namespace gpsplace {
 constexpr uint32_t kCnnFormatFloat32 = 1;
 constexpr uint32_t kCnnFormatInt8 = 2;
 
+constexpr uint32_t kCnnFeaturesFlatten = 0;
+constexpr uint32_t kCnnFeaturesSoftArgmax = 1;
+
+// The int8 soft-argmax's exp table: entries and the fixed-point one (e[0]).
+constexpr uint32_t kCnnSoftArgmaxTableSize = 256;
+constexpr uint32_t kCnnSoftArgmaxTableOne = 1u << 24;
+
 constexpr uint32_t kCnnSectionHeaderBytes = 48;   // header + architecture words
 constexpr uint32_t kCnnArrayAlignment = 16;
 constexpr uint32_t kCnnNormalisationHeaderBytes = 16;
@@ -101,7 +124,8 @@ enum CnnQuantTensor : uint32_t {
   kCnnQuantConv2Out = 2,
   kCnnQuantConcat = 3,
   kCnnQuantFc2Out = 4,
-  kCnnQuantTensorCount = 5
+  kCnnQuantFeaturePoints = 5,  // soft-argmax sections only
+  kCnnQuantTensorCount = 6     // entries of the largest table
 };
 constexpr uint32_t kCnnQuantEntryBytes = 8;
 
@@ -118,7 +142,7 @@ constexpr uint32_t kFc1Outputs = 28;
 constexpr uint32_t kJointDim = 32;
 constexpr uint32_t kFc2Outputs = 36;
 constexpr uint32_t kActionDim = 40;
-constexpr uint32_t kReserved = 44;
+constexpr uint32_t kImageFeatures = 44;
 }  // namespace cnn_header_offset
 
 // Bytes an array of `bytes` occupies, padded to kCnnArrayAlignment (64-bit: never overflows for
@@ -139,7 +163,15 @@ struct CnnDims {
   uint32_t joint_dim;
   uint32_t fc2_outputs;
   uint32_t action_dim;
+  uint32_t image_features;  // kCnnFeaturesFlatten or kCnnFeaturesSoftArgmax
 };
+
+constexpr bool cnn_soft_argmax(const CnnDims& d) { return d.image_features == kCnnFeaturesSoftArgmax; }
+
+// Entries of the int8 section's tensor quantisation table.
+constexpr uint32_t cnn_quant_tensor_count(const CnnDims& d) {
+  return cnn_soft_argmax(d) ? kCnnQuantTensorCount : kCnnQuantFeaturePoints;
+}
 
 // Spatial size after Conv1 + pool (Conv2 keeps it), and of the flattened feature map.
 constexpr uint32_t cnn_pool1_height(const CnnDims& d) { return d.image_height / 2; }
@@ -150,8 +182,10 @@ constexpr uint32_t cnn_feature_height(const CnnDims& d) {
 constexpr uint32_t cnn_feature_width(const CnnDims& d) {
   return d.pool_after_conv2 ? cnn_pool1_width(d) / 2 : cnn_pool1_width(d);
 }
+// Image features N: the flattened map, or two coordinates per channel.
 constexpr uint32_t cnn_flat_features(const CnnDims& d) {
-  return cnn_feature_height(d) * cnn_feature_width(d) * d.conv2_channels;
+  return cnn_soft_argmax(d) ? 2 * d.conv2_channels
+                            : cnn_feature_height(d) * cnn_feature_width(d) * d.conv2_channels;
 }
 constexpr uint32_t cnn_concat_inputs(const CnnDims& d) {
   return (d.fc1_outputs ? d.fc1_outputs : cnn_flat_features(d)) + d.joint_dim;
@@ -178,7 +212,7 @@ constexpr uint64_t cnn_fc3_weight_count(const CnnDims& d) {
 constexpr uint64_t cnn_float_section_bytes(const CnnDims& d) {
   return kCnnSectionHeaderBytes + cnn_padded_bytes(4 * cnn_conv1_weight_count(d)) +
          cnn_padded_bytes(4ull * d.conv1_channels) + cnn_padded_bytes(4 * cnn_conv2_weight_count(d)) +
-         cnn_padded_bytes(4ull * d.conv2_channels) +
+         cnn_padded_bytes(4ull * d.conv2_channels) + (cnn_soft_argmax(d) ? cnn_padded_bytes(4) : 0) +
          (d.fc1_outputs ? cnn_padded_bytes(4 * cnn_fc1_weight_count(d)) +
                               cnn_padded_bytes(4ull * d.fc1_outputs)
                         : 0) +
@@ -193,9 +227,10 @@ constexpr uint64_t cnn_int8_layer_bytes(uint64_t weights, uint32_t outputs) {
 
 // Total payload bytes of an int8 section with these dims.
 constexpr uint64_t cnn_int8_section_bytes(const CnnDims& d) {
-  return kCnnSectionHeaderBytes + cnn_padded_bytes(kCnnQuantTensorCount * kCnnQuantEntryBytes) +
+  return kCnnSectionHeaderBytes + cnn_padded_bytes(cnn_quant_tensor_count(d) * kCnnQuantEntryBytes) +
          cnn_int8_layer_bytes(cnn_conv1_weight_count(d), d.conv1_channels) +
          cnn_int8_layer_bytes(cnn_conv2_weight_count(d), d.conv2_channels) +
+         (cnn_soft_argmax(d) ? cnn_padded_bytes(4ull * kCnnSoftArgmaxTableSize) : 0) +
          (d.fc1_outputs ? cnn_int8_layer_bytes(cnn_fc1_weight_count(d), d.fc1_outputs) : 0) +
          cnn_int8_layer_bytes(cnn_fc2_weight_count(d), d.fc2_outputs) +
          cnn_padded_bytes(cnn_fc3_weight_count(d)) + 2 * cnn_padded_bytes(4ull * d.action_dim);

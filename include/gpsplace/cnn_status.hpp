@@ -19,7 +19,7 @@ enum class CnnStatus : uint8_t {
   kTruncated,               // shorter than the fixed header
   kSectionLengthMismatch,   // length differs from the size implied by the dimensions
   kUnknownNumericFormat,    // header word 0 is neither float32 nor int8
-  kReservedNotZero,
+  kReservedNotZero,         // a reserved word of the normalisation section is not 0
   kPaddingNotZero,          // alignment padding between arrays is not zero
   kDimensionZero,
   kDimensionTooLarge,       // above a maximum in cnn_section.hpp
@@ -37,6 +37,10 @@ enum class CnnStatus : uint8_t {
   // Observation normalisation.
   kNonPositiveStd,
   kNormalisationMismatch,   // joint_dim or image channels differ between the two sections
+  // Spatial soft-argmax image features.
+  kUnknownImageFeatures,    // header word image_features is neither flatten nor soft-argmax
+  kBadSoftmaxGain,          // the float soft-argmax gain beta is not > 0
+  kBadSoftArgmaxTable,      // the int8 exp table does not start at 2^24 or increases
   kStatusCount              // not a status: the number of codes
 };
 

@@ -79,7 +79,8 @@ TEST(BadBlobs, CnnSectionStructure) {
         {"joint_dim 0", 32, 0, "kDimensionZero"},
         {"fc2 0", 36, 0, "kDimensionZero"},
         {"action_dim 17", 40, kCnnMaxActionDim + 1, "kDimensionTooLarge"},
-        {"reserved", 44, 1, "kReservedNotZero"},
+        {"image_features 2", 44, 2, "kUnknownImageFeatures"},
+        {"image_features soft-argmax on a flatten payload", 44, 1, "kSectionLengthMismatch"},
         {"height 1 (image too small)", 4, 1, "kImageTooSmall"},
         {"height 8 (length no longer matches)", 4, 8, "kSectionLengthMismatch"},
     };
@@ -151,7 +152,7 @@ TEST(BadBlobs, CnnInt8Quantisation) {
   const CnnBlob c = cnn_base(true);
   const int at = static_cast<int>(c.cnn_offset);
   auto q = [&](uint32_t word, uint32_t v) { return cnn_with(c, 4, word, v); };
-  for (uint32_t t = 0; t < kCnnQuantTensorCount; ++t) {
+  for (uint32_t t = 0; t < kCnnQuantFeaturePoints; ++t) {  // a flatten network's five entries
     const uint32_t scale = 48 + 8 * t, zp = scale + 4;
     const std::string n = "tensor " + std::to_string(t);
     expect_rejected(n + " scale 0", q(scale, bits(0.0f)), {Status::kCnnSectionInvalid, at, "kNonPositiveScale"});

@@ -406,6 +406,49 @@ TEST(CnnTraining, LabelOnlyCnnRunsJoinOnlyThePolicyStep) {
   EXPECT_EQ(result.history[1].policy_set_size, 1280);
 }
 
+// cnn.image_features: flatten (Table I, the default) or soft_argmax; a soft-argmax network
+// trains, exports float and int8 blobs that say so, and runs in eval.
+TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
+  const std::string dir = unique_temp("gpsplace_cnn_features");
+  std::filesystem::remove_all(dir);
+  const std::string text = read_text(tiny_config(dir, 16));
+  auto with_cnn_key = [&](const std::string& line) {
+    std::string t = text;
+    t.insert(t.find("  calibration_samples:"), line + "\n");
+    const std::string path = dir + "/f.yaml";
+    std::ofstream(path) << t;
+    return path;
+  };
+  EXPECT_FALSE(load_cnn_train_config(tiny_config(dir, 16)).cnn.architecture.soft_argmax);
+  try {
+    load_cnn_train_config(with_cnn_key("  image_features: corners"));
+    FAIL() << "accepted image_features: corners";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cnn.image_features"), std::string::npos) << e.what();
+  }
+  const std::string config = with_cnn_key("  image_features: soft_argmax");
+  EXPECT_TRUE(load_cnn_train_config(config).cnn.architecture.soft_argmax);
+  const CommandResult train = run(std::string(GPSPLACE_CLI) + " train --config " + config + " --out " + dir + "/run");
+  ASSERT_EQ(train.exit_code, 0) << train.out;
+  for (const char* name : {"policy.blob", "policy_int8.blob"}) {
+    ValidatedBlob blob;
+    std::string message;
+    ASSERT_TRUE(read_blob_file(dir + "/run/" + name, &blob, &message)) << message;
+    ASSERT_EQ(blob.status, Status::kOk) << describe_blob_error(blob.error);
+    ASSERT_TRUE(blob.view.has_cnn);
+    EXPECT_EQ(blob.view.cnn.dims.image_features, kCnnFeaturesSoftArgmax) << name;
+    const bool int8 = std::string(name) == "policy_int8.blob";
+    const CommandResult eval = run(std::string(GPSPLACE_CLI) + " eval --config " + config + " --policy cnn --json --blob " +
+                                   dir + "/run/" + name + " --quant " + (int8 ? "int8" : "float"));
+    ASSERT_EQ(eval.exit_code, 0) << eval.out;
+    const nlohmann::json j = nlohmann::json::parse(eval.out);
+    ASSERT_EQ(j["runs"].size(), 4u);
+    for (const auto& r : j["runs"]) EXPECT_TRUE(std::isfinite(r["placement_error_cm"].get<double>()));
+  }
+  const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
+  EXPECT_EQ(s["architecture"]["image_features"], "soft_argmax");
+}
+
 TEST(CnnTrainConfig, LabelRunsKey) {
   const std::string dir = unique_temp("gpsplace_cnn_label_key");
   const std::string text = read_text(tiny_config(dir, 16));

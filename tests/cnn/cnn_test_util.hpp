@@ -83,6 +83,7 @@ inline CnnFloatWeights random_weights(const CnnArchitecture& a, uint64_t seed) {
   w.conv1_bias = random_vector(a.conv1_channels, fan(9.0 * a.image_channels), &rng);
   w.conv2_weight = random_vector(cnn_conv2_weight_count(d), fan(9.0 * a.conv1_channels), &rng);
   w.conv2_bias = random_vector(a.conv2_channels, fan(9.0 * a.conv1_channels), &rng);
+  if (a.soft_argmax) w.softmax_gain = {2.5f};
   if (a.fc1_outputs) {
     w.fc1_weight = random_vector(cnn_fc1_weight_count(d), fan(a.flat_features()), &rng);
     w.fc1_bias = random_vector(a.fc1_outputs, fan(a.flat_features()), &rng);
@@ -100,6 +101,13 @@ inline CnnArchitecture small_architecture(uint32_t side, bool pool2, uint32_t fc
   a.image_width = side;
   a.pool_after_conv2 = pool2;
   a.fc1_outputs = fc1;
+  return a;
+}
+
+// The same with spatial soft-argmax image features.
+inline CnnArchitecture soft_argmax_architecture(uint32_t side, bool pool2, uint32_t fc1) {
+  CnnArchitecture a = small_architecture(side, pool2, fc1);
+  a.soft_argmax = true;
   return a;
 }
 

@@ -22,6 +22,7 @@ struct Case {
   const char* name;
   CnnArchitecture arch;
   size_t samples;
+  float softmax_gain = 0.0f;  // soft-argmax: beta set before the test (libtorch starts at 1)
 };
 
 // Max |a - b| over max |b|: the error relative to the output's magnitude.
@@ -52,6 +53,11 @@ TEST_P(CnnGolden, FloatRuntimeMatchesLibtorchAndInt8MatchesIntegerReference) {
   const Case c = GetParam();
   const CnnArchitecture& a = c.arch;
   CnnPolicyNet net(a, 42);
+  if (a.soft_argmax) {
+    CnnFloatWeights w = net.weights();
+    w.softmax_gain = {c.softmax_gain};
+    ASSERT_TRUE(net.set_weights(w));
+  }
   const std::vector<uint8_t> images = random_images(a, c.samples, 7);
   const std::vector<float> joints = random_joints(a, c.samples, 8);
   const ObservationNormalisation norm = fit_observation_normalisation(
@@ -144,7 +150,12 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"IVA3_32", small_architecture(32, true, 15), 8},
                       Case{"NoFc1_16", small_architecture(16, true, 0), 8},
                       Case{"OddSide_15", small_architecture(15, true, 26), 4},
-                      Case{"TableI_200", CnnArchitecture::table_i(), 2}),
+                      Case{"TableI_200", CnnArchitecture::table_i(), 2},
+                      Case{"SoftArgmax_32", soft_argmax_architecture(32, false, 26), 8, 1.0f},
+                      Case{"SoftArgmaxSharp_32", soft_argmax_architecture(32, false, 26), 8, 20.0f},
+                      Case{"SoftArgmaxNoFc1_16", soft_argmax_architecture(16, true, 0), 8, 5.0f},
+                      Case{"SoftArgmaxOdd_15", soft_argmax_architecture(15, true, 26), 4, 3.0f},
+                      Case{"SoftArgmax_64", soft_argmax_architecture(64, false, 26), 4, 4.0f}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -203,6 +203,103 @@ TEST(CnnKernels, FullyConnectedS8AndDequantise) {
   }
 }
 
+TEST(CnnKernels, ExpNonPositiveIsWithinTwoUlpOfLibm) {
+  double worst = 0.0;
+  for (int i = 0; i <= 800000; ++i) {
+    const float x = -80.0f * static_cast<float>(i) / 800000.0f;
+    const double want = std::exp(static_cast<double>(x));
+    const double got = cnn_exp_nonpositive_f32(x);
+    worst = std::max(worst, std::fabs(got - want) / want);
+  }
+  EXPECT_LE(worst, 2.0 * 5.97e-8);  // 2 ulp of float at 1
+  EXPECT_EQ(cnn_exp_nonpositive_f32(0.0f), 1.0f);
+  EXPECT_EQ(cnn_exp_nonpositive_f32(-80.5f), 0.0f);
+  EXPECT_EQ(cnn_exp_nonpositive_f32(std::numeric_limits<float>::quiet_NaN()), 0.0f);
+  EXPECT_EQ(cnn_exp_nonpositive_f32(-std::numeric_limits<float>::infinity()), 0.0f);
+}
+
+// Soft-argmax in double over an HWC map: per channel (x, y) expected coordinates in [-1, 1].
+std::vector<double> naive_soft_argmax(const std::vector<float>& in, uint32_t h, uint32_t w, uint32_t c,
+                                      double gain) {
+  std::vector<double> out(2 * c);
+  for (uint32_t k = 0; k < c; ++k) {
+    double peak = -1e300, s = 0, sx = 0, sy = 0;
+    for (uint32_t p = 0; p < h * w; ++p) peak = std::max(peak, double(in[p * c + k]));
+    for (uint32_t y = 0; y < h; ++y)
+      for (uint32_t x = 0; x < w; ++x) {
+        const double e = std::exp(gain * (in[(y * w + x) * c + k] - peak));
+        s += e;
+        sx += e * (-1.0 + 2.0 * x / (w - 1));
+        sy += e * (-1.0 + 2.0 * y / (h - 1));
+      }
+    out[2 * k] = sx / s;
+    out[2 * k + 1] = sy / s;
+  }
+  return out;
+}
+
+TEST(CnnKernels, SoftArgmaxF32MatchesDoubleReferenceAndFindsAPeak) {
+  std::mt19937_64 rng(5);
+  for (const uint32_t side : {2u, 7u, 32u, 100u}) {
+    const uint32_t h = side, w = side + 3, c = 10;
+    const std::vector<float> in = random_vector(size_t{h} * w * c, 2.0f, &rng);
+    std::vector<float> out(2 * c);
+    for (const float gain : {0.5f, 4.0f, 40.0f}) {
+      cnn_soft_argmax_f32(in.data(), h, w, c, gain, out.data());
+      const std::vector<double> want = naive_soft_argmax(in, h, w, c, gain);
+      for (uint32_t k = 0; k < 2 * c; ++k) EXPECT_NEAR(out[k], want[k], 2e-6) << side << " " << gain << " " << k;
+    }
+  }
+  // One bright pixel at (y, x) = (3, 5) of a 6 x 9 map: a sharp softmax puts channel 0 there;
+  // a flat channel 1 sits at the centre.
+  std::vector<float> in(6 * 9 * 2, 0.0f);
+  in[(3 * 9 + 5) * 2] = 10.0f;
+  float out[4];
+  cnn_soft_argmax_f32(in.data(), 6, 9, 2, 5.0f, out);
+  EXPECT_NEAR(out[0], -1.0 + 2.0 * 5 / 8, 1e-6);
+  EXPECT_NEAR(out[1], -1.0 + 2.0 * 3 / 5, 1e-6);
+  EXPECT_EQ(out[2], 0.0f);
+  EXPECT_EQ(out[3], 0.0f);
+}
+
+TEST(CnnKernels, SoftArgmaxS8MatchesExactRationalReference) {
+  std::mt19937_64 rng(6);
+  std::vector<uint32_t> table(kCnnSoftArgmaxTableSize);
+  for (uint32_t d = 0; d < table.size(); ++d) {
+    table[d] = static_cast<uint32_t>(std::llround(std::ldexp(std::exp(-0.05 * d), 24)));
+  }
+  for (const uint32_t side : {2u, 9u, 50u}) {
+    const uint32_t h = side + 1, w = side, c = 7;
+    const std::vector<int8_t> in = random_s8(size_t{h} * w * c, -128, 127, &rng);
+    std::vector<int8_t> out(2 * c);
+    const float scale = 2.0f / 255.0f;
+    const int32_t zero = -3;
+    cnn_soft_argmax_s8(in.data(), h, w, c, table.data(), scale, zero, out.data());
+    for (uint32_t k = 0; k < c; ++k) {
+      int peak = -128;
+      for (uint32_t p = 0; p < h * w; ++p) peak = std::max(peak, int(in[p * c + k]));
+      long double s = 0, sx = 0, sy = 0;
+      for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+          const long double e = table[peak - in[(y * w + x) * c + k]];
+          s += e;
+          sx += e * (2.0L * x - (w - 1));
+          sy += e * (2.0L * y - (h - 1));
+        }
+      // The kernel's one float division may round the quotient differently from the exact
+      // one: allow one step where the exact value lies within 1e-4 steps of a rounding tie.
+      const long double exact[2] = {sx / (s * (w - 1)) / scale, sy / (s * (h - 1)) / scale};
+      for (int i = 0; i < 2; ++i) {
+        const long double v = exact[i];
+        const long double want = std::clamp(std::round(v) + zero, -128.0L, 127.0L);
+        const bool near_tie = std::fabs(std::fabs(v - std::trunc(v)) - 0.5L) < 1e-4L;
+        EXPECT_LE(std::fabs(static_cast<long double>(out[2 * k + i]) - want), near_tie ? 1.0L : 0.0L)
+            << side << " channel " << k << " coordinate " << i;
+      }
+    }
+  }
+}
+
 TEST(CnnFixedPoint, RescaleMatchesIndependentReferenceAndExactRational) {
   std::mt19937_64 rng(8);
   std::uniform_int_distribution<int32_t> ua(INT32_MIN + 1, INT32_MAX), um(1 << 30, INT32_MAX),

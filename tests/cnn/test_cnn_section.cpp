@@ -51,7 +51,8 @@ class CnnSectionTest : public ::testing::Test {
 
   // Byte offsets inside the int8 section of this architecture.
   size_t conv1_weights_offset() const {
-    return kCnnSectionHeaderBytes + cnn_padded_bytes(kCnnQuantTensorCount * kCnnQuantEntryBytes);
+    return kCnnSectionHeaderBytes +
+           cnn_padded_bytes(cnn_quant_tensor_count(arch_.dims()) * kCnnQuantEntryBytes);
   }
   size_t conv1_bias_offset() const {
     return conv1_weights_offset() + cnn_padded_bytes(cnn_conv1_weight_count(arch_.dims()));
@@ -93,8 +94,11 @@ TEST_F(CnnSectionTest, RejectsArgumentsAndStructure) {
   put_u32(&b, cnn_header_offset::kNumericFormat, 7);
   EXPECT_EQ(validate(b), CnnStatus::kUnknownNumericFormat);
   b = float_section_;
-  put_u32(&b, cnn_header_offset::kReserved, 1);
-  EXPECT_EQ(validate(b), CnnStatus::kReservedNotZero);
+  put_u32(&b, cnn_header_offset::kImageFeatures, 2);
+  EXPECT_EQ(validate(b), CnnStatus::kUnknownImageFeatures);
+  b = float_section_;
+  put_u32(&b, cnn_header_offset::kImageFeatures, kCnnFeaturesSoftArgmax);  // a flatten payload
+  EXPECT_EQ(validate(b), CnnStatus::kSectionLengthMismatch);
   b = float_section_;
   put_u32(&b, cnn_header_offset::kConv1Channels, 0);
   EXPECT_EQ(validate(b), CnnStatus::kDimensionZero);
@@ -173,6 +177,67 @@ TEST(CnnSectionNoFc1, ConcatMustShareConv2Quantisation) {
   put_i32(&b, kCnnSectionHeaderBytes + kCnnQuantConcat * kCnnQuantEntryBytes + 4,
           m.tensors[kCnnQuantConcat].zero_point + 1);
   EXPECT_EQ(validate(b), CnnStatus::kConcatQuantisationMismatch);
+}
+
+// Soft-argmax sections: the float gain and the int8 exp table are checked, the table has a
+// feature-point entry, and without FC1 the feature points must share the concat's parameters.
+TEST(CnnSectionSoftArgmax, GainTableAndFeaturePointQuantisationAreValidated) {
+  for (const uint32_t fc1 : {26u, 0u}) {
+    const CnnArchitecture a = soft_argmax_architecture(8, false, fc1);
+    const CnnDims d = a.dims();
+    const CnnFloatWeights w = random_weights(a, 31);
+    const std::vector<uint8_t> images = random_images(a, 3, 32);
+    const std::vector<float> joints = random_joints(a, 3, 33);
+    CnnInt8Model m;
+    std::string error;
+    ASSERT_TRUE(quantise_cnn(w, identity_normalisation(a), images.data(), joints.data(), 3, &m, &error)) << error;
+    const std::vector<uint8_t> f = export_cnn_section_float32(w);
+    const std::vector<uint8_t> q = export_cnn_section_int8(m, &error);
+    ASSERT_EQ(f.size(), cnn_float_section_bytes(d));
+    ASSERT_EQ(q.size(), cnn_int8_section_bytes(d));
+    AlignedPayload pf(f), pq(q);
+    CnnModelView view;
+    ASSERT_EQ(validate_cnn_section(pf.data(), pf.size(), &view), CnnStatus::kOk);
+    EXPECT_EQ(view.dims.image_features, kCnnFeaturesSoftArgmax);
+    EXPECT_EQ(*view.softmax_gain_f32, 2.5f);
+    ASSERT_EQ(validate_cnn_section(pq.data(), pq.size(), &view), CnnStatus::kOk);
+    EXPECT_EQ(view.soft_argmax_table[0], kCnnSoftArgmaxTableOne);
+    EXPECT_LT(view.soft_argmax_table[255], view.soft_argmax_table[1]);
+    EXPECT_EQ(view.quant[kCnnQuantFeaturePoints].scale, m.tensors[kCnnQuantFeaturePoints].scale);
+
+    // Float: the gain follows conv2's bias.
+    const size_t gain = kCnnSectionHeaderBytes + cnn_padded_bytes(4 * cnn_conv1_weight_count(d)) +
+                        cnn_padded_bytes(4ull * a.conv1_channels) + cnn_padded_bytes(4 * cnn_conv2_weight_count(d)) +
+                        cnn_padded_bytes(4ull * a.conv2_channels);
+    for (const float bad : {0.0f, -1.0f, kNaN, std::numeric_limits<float>::infinity()}) {
+      std::vector<uint8_t> b = f;
+      put_f32(&b, gain, bad);
+      EXPECT_EQ(validate(b), CnnStatus::kBadSoftmaxGain) << bad;
+    }
+    std::vector<uint8_t> b = f;
+    put_u32(&b, gain + 4, 1);  // padding after the gain
+    EXPECT_EQ(validate(b), CnnStatus::kPaddingNotZero);
+
+    // Int8: the table follows conv2's shifts.
+    const size_t table = kCnnSectionHeaderBytes + cnn_padded_bytes(6 * kCnnQuantEntryBytes) +
+                         cnn_int8_layer_bytes(cnn_conv1_weight_count(d), a.conv1_channels) +
+                         cnn_int8_layer_bytes(cnn_conv2_weight_count(d), a.conv2_channels);
+    b = q;
+    put_u32(&b, table, kCnnSoftArgmaxTableOne + 1);
+    EXPECT_EQ(validate(b), CnnStatus::kBadSoftArgmaxTable);
+    b = q;
+    put_u32(&b, table + 4 * 100, kCnnSoftArgmaxTableOne);  // rises again
+    EXPECT_EQ(validate(b), CnnStatus::kBadSoftArgmaxTable);
+    b = q;
+    put_i32(&b, kCnnSectionHeaderBytes + kCnnQuantFeaturePoints * kCnnQuantEntryBytes + 4,
+            m.tensors[kCnnQuantFeaturePoints].zero_point == 127 ? 126 : m.tensors[kCnnQuantFeaturePoints].zero_point + 1);
+    EXPECT_EQ(validate(b), fc1 ? CnnStatus::kOk : CnnStatus::kConcatQuantisationMismatch) << fc1;
+  }
+  // A soft-argmax map needs two pixels a side: 3x3 image -> 1x1 map.
+  CnnArchitecture tiny = soft_argmax_architecture(8, false, 26);
+  std::vector<uint8_t> b = export_cnn_section_float32(random_weights(tiny, 34));
+  put_u32(&b, cnn_header_offset::kImageHeight, 3);
+  EXPECT_EQ(validate(b), CnnStatus::kImageTooSmall);
 }
 
 TEST_F(CnnSectionTest, NormalisationSectionAndBinding) {

@@ -1,5 +1,6 @@
 // gpsplace_cnn_bench.elf: instructions per CNN inference on the Cortex-M4F, float and int8, on
-// the golden network (tests/cnn: cnn_golden_vectors.hpp), for `qemu-system-arm -icount shift=0`.
+// the golden networks (tests/cnn: cnn_golden_vectors.hpp; Table I's and the soft-argmax variant,
+// whose softmax is not counted as multiply-accumulates), for `qemu-system-arm -icount shift=0`.
 //
 // Method (as tests/runtime/target/bench_main.cpp): under -icount shift=0 one instruction is 1 ns
 // of virtual time and SysTick counts the 25 MHz clock, so instructions per tick are calibrated
@@ -91,31 +92,36 @@ extern "C" int firmware_main() {
   const uint64_t ipt_x1000 = (2ull * kCalibration * 1000ull) / calib_ticks;
 
   bool ok = true;
-  for (int format = 0; format < 2; ++format) {
-    const bool is_float = format == 0;
-    if (!(is_float ? prepare(kCnnGoldenFloatSection, sizeof(kCnnGoldenFloatSection))
-                   : prepare(kCnnGoldenInt8Section, sizeof(kCnnGoldenInt8Section)))) {
-      console_write("cnn bench: section rejected\n");
-      ok = false;
-      continue;
+  for (uint32_t k = 0; k < kCnnGoldenModelCount; ++k) {
+    const CnnGoldenModel& golden = kCnnGoldenModels[k];
+    for (int format = 0; format < 2; ++format) {
+      const bool is_float = format == 0;
+      if (!(is_float ? prepare(golden.float_section, golden.float_bytes)
+                     : prepare(golden.int8_section, golden.int8_bytes))) {
+        console_write("cnn bench: section rejected\n");
+        ok = false;
+        continue;
+      }
+      constexpr uint32_t kRuns = 8;  // 8 inferences of the 16x16 golden network stay within 24 bits
+      t0 = ticks_now();
+      infer_times(0);
+      const uint32_t empty = ticks_between(t0, ticks_now());
+      t0 = ticks_now();
+      infer_times(kRuns);
+      const uint32_t full = ticks_between(t0, ticks_now());
+      const uint64_t instructions_x10 = (static_cast<uint64_t>(full - empty) * ipt_x1000) / (100ull * kRuns);
+      const uint32_t mac = macs(g_model.dims);
+      console_write(is_float ? "cnn_infer_float" : "cnn_infer_int8");
+      console_write(" network=");
+      console_write(golden.name);
+      console_write(" instructions=");
+      print_fixed(instructions_x10, 10u);
+      console_write(" macs=");
+      console_write_u32(mac);
+      console_write(" instructions_per_mac=");
+      print_fixed((instructions_x10 * 10u + mac / 2u) / mac, 100u);  // rounded to 0.01
+      console_write("\n");
     }
-    constexpr uint32_t kRuns = 8;  // 8 inferences of the 16x16 golden network stay within 24 bits
-    t0 = ticks_now();
-    infer_times(0);
-    const uint32_t empty = ticks_between(t0, ticks_now());
-    t0 = ticks_now();
-    infer_times(kRuns);
-    const uint32_t full = ticks_between(t0, ticks_now());
-    const uint64_t instructions_x10 = (static_cast<uint64_t>(full - empty) * ipt_x1000) / (100ull * kRuns);
-    const uint32_t mac = macs(g_model.dims);
-    console_write(is_float ? "cnn_infer_float" : "cnn_infer_int8");
-    console_write(" instructions=");
-    print_fixed(instructions_x10, 10u);
-    console_write(" macs=");
-    console_write_u32(mac);
-    console_write(" instructions_per_mac=");
-    print_fixed((instructions_x10 * 10u + mac / 2u) / mac, 100u);  // rounded to 0.01
-    console_write("\n");
   }
   semihost_exit(ok ? 0 : 1);
 }
