@@ -152,6 +152,15 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
 
   cnn::CnnPolicyNet net(arch, config.cnn.seed);
   net.set_normalisation(cnn::identity_normalisation(arch));
+  if (arch.soft_argmax) {
+    cnn::CnnFloatWeights start = net.weights();
+    start.softmax_gain = {static_cast<float>(config.cnn.softmax_gain)};
+    if (!net.set_weights(start)) {  // the config's range keeps beta finite and > 0
+      CnnTrainResult failed;
+      failed.error = "cnn.softmax_gain: cannot start the network at beta = " + std::to_string(config.cnn.softmax_gain);
+      return failed;
+    }
+  }
   cnn::PolicyTrainerConfig trainer_config;
   trainer_config.learning_rate = config.cnn.learning_rate;
   trainer_config.weight_decay = config.cnn.weight_decay;

@@ -38,6 +38,7 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   } else {
     cnn.fail("image_features", "flatten or soft_argmax, got '" + features + "'");
   }
+  c.cnn.softmax_gain = cnn.number("softmax_gain", c.cnn.softmax_gain, 1e-3, 1e3);
   a.image_width = static_cast<uint32_t>(c.base.plant.camera.width);
   a.image_height = static_cast<uint32_t>(c.base.plant.camera.height);
   a.image_channels = 3;

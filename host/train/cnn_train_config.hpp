@@ -4,8 +4,9 @@
 // GPS algorithm_badmm defaults where the paper is silent):
 //
 // cnn:       architecture (table_i | section_iv_a3), then overrides conv1_channels,
-//            conv2_channels, pool_after_conv2, fc1_outputs (0 = no FC1, Fig. 3), fc2_outputs;
-//            the input size is the camera's (plant.camera.width/height). Training (eq. 11):
+//            conv2_channels, pool_after_conv2, fc1_outputs (0 = no FC1, Fig. 3), fc2_outputs,
+//            image_features (flatten | soft_argmax, cnn_section.hpp) and softmax_gain (the
+//            soft-argmax's initial β); the input size is the camera's (plant.camera.width/height). Training (eq. 11):
 //            learning_rate (Adam), weight_decay (λ = 0.005), batch_size, train_steps (Adam
 //            steps per policy step), seed, image_normalisation (global | per_channel),
 //            calibration_samples (observations for the int8 post-training quantisation),
@@ -44,6 +45,9 @@ enum class PrecisionWeighting {
 
 struct CnnTrainingSettings {
   cnn::CnnArchitecture architecture;  // image size set from the camera
+  // Soft-argmax features: the softmax gain β the network starts from (it is learnt). At β = 1
+  // a softmax over a 32 × 32 map of ReLU outputs of order 1 is nearly uniform.
+  double softmax_gain = 1.0;
   double learning_rate = 1e-3;
   double weight_decay = 0.005;        // λ, eq. 11
   int batch_size = 25;

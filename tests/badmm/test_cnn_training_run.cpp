@@ -426,8 +426,16 @@ TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("cnn.image_features"), std::string::npos) << e.what();
   }
-  const std::string config = with_cnn_key("  image_features: soft_argmax");
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.softmax_gain, 1.0);
+  try {
+    load_cnn_train_config(with_cnn_key("  softmax_gain: 0"));
+    FAIL() << "accepted softmax_gain: 0";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cnn.softmax_gain"), std::string::npos) << e.what();
+  }
+  const std::string config = with_cnn_key("  image_features: soft_argmax\n  softmax_gain: 5");
   EXPECT_TRUE(load_cnn_train_config(config).cnn.architecture.soft_argmax);
+  EXPECT_EQ(load_cnn_train_config(config).cnn.softmax_gain, 5.0);
   const CommandResult train = run(std::string(GPSPLACE_CLI) + " train --config " + config + " --out " + dir + "/run");
   ASSERT_EQ(train.exit_code, 0) << train.out;
   for (const char* name : {"policy.blob", "policy_int8.blob"}) {

@@ -126,8 +126,10 @@ inline std::vector<uint8_t> assemble_blob(const std::vector<Section>& sections) 
 
 // A small CNN architecture whose joint_dim and action_dim fit a blob with `joints` joints.
 inline cnn::CnnArchitecture small_cnn_architecture(uint32_t joints, uint32_t side, bool pool2,
-                                                   uint32_t fc1, uint32_t channels = 3) {
+                                                   uint32_t fc1, uint32_t channels = 3,
+                                                   bool soft_argmax = false) {
   cnn::CnnArchitecture a;
+  a.soft_argmax = soft_argmax;
   a.image_height = side;
   a.image_width = side + 2;  // not square: catches swapped height and width
   a.image_channels = channels;
@@ -157,6 +159,7 @@ inline cnn::CnnFloatWeights random_cnn_weights(const cnn::CnnArchitecture& a, ui
   w.conv1_bias = uniform_floats(a.conv1_channels, 0.1f, &rng);
   w.conv2_weight = uniform_floats(cnn_conv2_weight_count(d), 0.3f, &rng);
   w.conv2_bias = uniform_floats(a.conv2_channels, 0.1f, &rng);
+  if (a.soft_argmax) w.softmax_gain = {3.0f};
   if (a.fc1_outputs) {
     w.fc1_weight = uniform_floats(cnn_fc1_weight_count(d), 0.2f, &rng);
     w.fc1_bias = uniform_floats(a.fc1_outputs, 0.1f, &rng);

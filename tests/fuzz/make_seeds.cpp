@@ -57,6 +57,7 @@ int blob_seeds(const std::string& dir) {
     bool pool2;
     uint32_t fc1, channels;
     bool int8;
+    bool soft_argmax = false;
   };
   const CnnCase cases[] = {
       {"cnn_f32_fc1.blob", 2, 6, false, 4, 3, false},
@@ -64,9 +65,12 @@ int blob_seeds(const std::string& dir) {
       {"cnn_s8_fc1.blob", 2, 6, false, 4, 3, true},
       {"cnn_s8_nofc1.blob", 1, 4, false, 0, 2, true},
       {"cnn_s8_pool2_fc1.blob", 3, 8, true, 3, 3, true},
+      {"cnn_f32_soft_argmax_fc1.blob", 2, 6, false, 4, 3, false, true},
+      {"cnn_s8_soft_argmax_nofc1.blob", 2, 8, true, 0, 3, true, true},
   };
   for (const CnnCase& c : cases) {
-    const cnn::CnnArchitecture a = fuzzinput::small_cnn_architecture(c.joints, c.side, c.pool2, c.fc1, c.channels);
+    const cnn::CnnArchitecture a =
+        fuzzinput::small_cnn_architecture(c.joints, c.side, c.pool2, c.fc1, c.channels, c.soft_argmax);
     emit(c.name, fuzzinput::cnn_blob(c.joints, 1, a, c.int8, 40 + count));
   }
   return count;
