@@ -524,7 +524,7 @@ TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
 
 TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   for (const char* name : {"peg_cnn", "peg_cnn_fast", "peg_cnn_iva3", "peg_cnn_nofc1", "peg_cnn_fast_onpolicy",
-                           "peg_cnn_fast_perturbed", "peg_cnn_fast_enlarged"}) {
+                           "peg_cnn_fast_perturbed", "peg_cnn_fast_enlarged", "peg_cnn_fast_softargmax"}) {
     const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
     ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
   }
@@ -555,6 +555,18 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(enlarged.cnn.weight_decay, perturbed.cnn.weight_decay);
   EXPECT_EQ(enlarged.cnn.perturbed_states.per_step, perturbed.cnn.perturbed_states.per_step);
   EXPECT_EQ(enlarged.cnn.precision_weighting, perturbed.cnn.precision_weighting);
+  // peg_cnn_fast_enlarged.yaml with soft-argmax feature points straight into FC2.
+  const CnnTrainConfig soft = load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_softargmax.yaml");
+  EXPECT_TRUE(soft.cnn.architecture.soft_argmax);
+  EXPECT_EQ(soft.cnn.architecture.fc1_outputs, 0u);
+  EXPECT_EQ(soft.cnn.softmax_gain, 1.0);
+  EXPECT_FALSE(enlarged.cnn.architecture.soft_argmax);
+  EXPECT_EQ(soft.base.task.peg.radius, enlarged.base.task.peg.radius);
+  EXPECT_EQ(soft.base.plant.camera.supersampling, enlarged.base.plant.camera.supersampling);
+  EXPECT_EQ(soft.cnn.train_steps, enlarged.cnn.train_steps);
+  EXPECT_EQ(soft.cnn.weight_decay, enlarged.cnn.weight_decay);
+  EXPECT_EQ(soft.cnn.perturbed_states.per_step, enlarged.cnn.perturbed_states.per_step);
+  EXPECT_EQ(soft.base.iterations, enlarged.base.iterations);
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {

@@ -1,6 +1,7 @@
 // CNN policy benchmarks (Google Benchmark), single thread, 200x200 RGB:
 //   runtime float32 inference vs libtorch's forward pass on the same Table I network,
-//   runtime int8 inference, and the IV.A.3 variant; counters give arena and section bytes.
+//   runtime int8 inference, the IV.A.3 variant and Table I with soft-argmax features (and its
+//   libtorch forward); counters give arena and section bytes.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -47,6 +48,14 @@ Fixture& iv_a3() {
   static Fixture f(CnnArchitecture::section_iv_a3());
   return f;
 }
+Fixture& soft_argmax() {
+  static Fixture f([] {
+    CnnArchitecture a = CnnArchitecture::table_i();
+    a.soft_argmax = true;
+    return a;
+  }());
+  return f;
+}
 
 void run_runtime(benchmark::State& state, Fixture& f, bool int8) {
   const test::RuntimeModel& m = int8 ? *f.int8_model : *f.float_model;
@@ -68,19 +77,26 @@ void BM_RuntimeInt8_TableI(benchmark::State& s) { run_runtime(s, table_i(), true
 void BM_RuntimeFloat_IVA3(benchmark::State& s) { run_runtime(s, iv_a3(), false); }
 void BM_RuntimeInt8_IVA3(benchmark::State& s) { run_runtime(s, iv_a3(), true); }
 
-void BM_Libtorch_TableI(benchmark::State& state) {
-  Fixture& f = table_i();
+void BM_RuntimeFloat_SoftArgmax(benchmark::State& s) { run_runtime(s, soft_argmax(), false); }
+void BM_RuntimeInt8_SoftArgmax(benchmark::State& s) { run_runtime(s, soft_argmax(), true); }
+
+void run_libtorch(benchmark::State& state, Fixture& f) {
   for (auto _ : state) {
     std::vector<float> a = f.net.forward(f.images.data(), f.joints.data(), 1);
     benchmark::DoNotOptimize(a.data());
   }
 }
+void BM_Libtorch_TableI(benchmark::State& s) { run_libtorch(s, table_i()); }
+void BM_Libtorch_SoftArgmax(benchmark::State& s) { run_libtorch(s, soft_argmax()); }
 
 BENCHMARK(BM_RuntimeFloat_TableI)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Libtorch_TableI)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RuntimeInt8_TableI)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RuntimeFloat_IVA3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RuntimeInt8_IVA3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RuntimeFloat_SoftArgmax)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Libtorch_SoftArgmax)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RuntimeInt8_SoftArgmax)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
