@@ -1,6 +1,6 @@
-// CNN policy forward pass (cnn.hpp): the Table I network (and its soft-argmax variant) on validated, prepared buffers. The
-// only check is the caller's image size; everything else was validated by validate_cnn_section
-// and cnn_prepare.
+// CNN policy forward pass (cnn.hpp): the Table I network, or its soft-argmax variant, on
+// validated, prepared buffers. The only check is the caller's image size; everything else was
+// validated by validate_cnn_section and cnn_prepare.
 #include "gpsplace/cnn.hpp"
 #include "gpsplace/cnn_fixed_point.hpp"
 #include "gpsplace/cnn_kernels.hpp"
