@@ -112,7 +112,7 @@ CnnFloatActivations cnn_float_reference(const CnnFloatWeights& weights,
       a.pool_after_conv2 ? maxpool2x2(act.conv2, a.conv2_channels, H1, W1) : act.conv2;
   const std::vector<float>* image_features = &act.features;
   if (a.soft_argmax) {
-    const uint32_t hf = a.pool_after_conv2 ? H1 / 2 : H1, wf = a.pool_after_conv2 ? W1 / 2 : W1;
+    const uint32_t hf = cnn_feature_height(a.dims()), wf = cnn_feature_width(a.dims());
     act.feature_points = soft_argmax(act.features, a.conv2_channels, hf, wf, weights.softmax_gain.at(0));
     image_features = &act.feature_points;
   }

@@ -157,7 +157,7 @@ CnnInt8Activations cnn_int8_reference(const CnnInt8Model& model,
   const std::vector<int8_t>* image_features = &act.features;
   TensorQuantisation features_q = t[kCnnQuantConv2Out];
   if (a.soft_argmax) {
-    const uint32_t hf = a.pool_after_conv2 ? H1 / 2 : H1, wf = a.pool_after_conv2 ? W1 / 2 : W1;
+    const uint32_t hf = cnn_feature_height(a.dims()), wf = cnn_feature_width(a.dims());
     act.feature_points = soft_argmax(act.features, a.conv2_channels, hf, wf,
                                      model.soft_argmax_table, t[kCnnQuantFeaturePoints]);
     image_features = &act.feature_points;

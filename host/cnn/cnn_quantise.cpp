@@ -168,32 +168,25 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
   const float s_c1 = t[kCnnQuantConv1Out].scale;
   const float conv2_min_scale =
       static_cast<float>(s_c1 * max_weight_scale(m.conv2) * kMultiplierMargin);
+  // The image features' tensor: conv2's output, or the feature points. Without FC1 it is the
+  // concat (FC2's input), whose range then covers the normalised joint info too.
+  Range features = a.soft_argmax ? points : conv2;
+  if (a.fc1_outputs == 0) features.add(joints);
+  const TensorQuantisation features_q =
+      tensor_quantisation_from_range(features.lo, features.hi, a.soft_argmax ? 0.0f : conv2_min_scale);
+  if (a.fc1_outputs == 0) t[kCnnQuantConcat] = features_q;
   if (a.soft_argmax) {
-    // The feature points have their own tensor (the concat's without FC1), conv2's output its own.
     t[kCnnQuantConv2Out] = tensor_quantisation_from_range(conv2.lo, conv2.hi, conv2_min_scale);
-    if (a.fc1_outputs > 0) {
-      t[kCnnQuantFeaturePoints] = tensor_quantisation_from_range(points.lo, points.hi, 0.0f);
-    } else {
-      Range concat = points;
-      concat.add(joints);
-      t[kCnnQuantFeaturePoints] = tensor_quantisation_from_range(concat.lo, concat.hi, 0.0f);
-      t[kCnnQuantConcat] = t[kCnnQuantFeaturePoints];
-    }
+    t[kCnnQuantFeaturePoints] = features_q;
     // e[d] = round(2^24 exp(-beta s d)): the softmax weight of a pixel d quantisation steps below
     // its channel's peak.
     const double step = static_cast<double>(weights.softmax_gain.at(0)) * t[kCnnQuantConv2Out].scale;
     m.soft_argmax_table.resize(kCnnSoftArgmaxTableSize);
     for (uint32_t d = 0; d < kCnnSoftArgmaxTableSize; ++d) {
-      m.soft_argmax_table[d] =
-          static_cast<uint32_t>(std::llround(std::ldexp(std::exp(-step * d), 24)));
+      m.soft_argmax_table[d] = static_cast<uint32_t>(std::llround(kCnnSoftArgmaxTableOne * std::exp(-step * d)));
     }
-  } else if (a.fc1_outputs > 0) {
-    t[kCnnQuantConv2Out] = tensor_quantisation_from_range(conv2.lo, conv2.hi, conv2_min_scale);
   } else {
-    Range concat = conv2;
-    concat.add(joints);
-    t[kCnnQuantConv2Out] = tensor_quantisation_from_range(concat.lo, concat.hi, conv2_min_scale);
-    t[kCnnQuantConcat] = t[kCnnQuantConv2Out];
+    t[kCnnQuantConv2Out] = features_q;
   }
   if (!finish_layer(&m.conv2, weights.conv2_weight, weights.conv2_bias, s_c1, t[kCnnQuantConv2Out].scale, "conv2",
                     error)) {
