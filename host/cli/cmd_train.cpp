@@ -79,7 +79,9 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
     std::printf("iteration %2d  trajectories %4d (controller %d, cnn %d)  loss %9.4f  %6.1f s ", s.iteration,
                 s.trajectories_after, s.counts.controller, s.counts.cnn, s.policy_loss_last, s.wall_seconds);
     for (const auto& c : s.conditions) std::printf(" %7.3f/%7.3f", c.controller_distance_cm, c.cnn_distance_cm);
-    std::printf("  (controller/cnn cm per condition)\n");
+    std::printf("  (controller/cnn cm per condition)");
+    if (s.pose_pool_size > 0) std::printf("  pose %.2f / held out %.2f cm", s.pose_pool_cm, s.pose_holdout_cm);
+    std::printf("\n");
   }
   std::printf("final CNN distance (cm):");
   for (double d : result.final_cnn_distance_cm) std::printf(" %.3f", d);

@@ -39,8 +39,7 @@ TorchPolicyModuleImpl::TorchPolicyModuleImpl(const CnnArchitecture& architecture
   joint_std = register_buffer("joint_std", torch::ones({1, J}));
 }
 
-torch::Tensor TorchPolicyModuleImpl::forward(const torch::Tensor& images_u8,
-                                             const torch::Tensor& joints) {
+torch::Tensor TorchPolicyModuleImpl::image_features(const torch::Tensor& images_u8) {
   // [B, H, W, C] bytes -> [B, C, H, W] floats in [0, 1], normalised.
   torch::Tensor x = images_u8.permute({0, 3, 1, 2}).to(torch::kFloat32).div(255.0f);
   x = (x - image_mean) / image_std;
@@ -60,8 +59,13 @@ torch::Tensor TorchPolicyModuleImpl::forward(const torch::Tensor& images_u8,
     x = x.flatten(1);  // channel-major (c, h, w)
   }
   if (arch.fc1_outputs > 0) x = torch::relu(fc1->forward(x));
+  return x;
+}
+
+torch::Tensor TorchPolicyModuleImpl::forward(const torch::Tensor& images_u8,
+                                             const torch::Tensor& joints) {
   const torch::Tensor j = (joints - joint_mean) / joint_std;
-  x = torch::cat({x, j}, 1);
+  torch::Tensor x = torch::cat({image_features(images_u8), j}, 1);
   x = torch::relu(fc2->forward(x));
   return fc3->forward(x);
 }

@@ -21,10 +21,26 @@ const char* policy_train_status_name(PolicyTrainStatus status) {
   return "kUnknownPolicyTrainStatus";
 }
 
+// Adam over the network's parameters and, with pose regression, the pose head's (owned here:
+// it belongs to training, not to the policy).
 struct PolicyTrainer::Optimiser {
-  Optimiser(TorchPolicyModule& module, double lr)
-      : adam(module->parameters(), torch::optim::AdamOptions(lr)) {}
-  torch::optim::Adam adam;
+  Optimiser(TorchPolicyModule& module, const PolicyTrainerConfig& config) : lr(config.learning_rate) {
+    if (config.pose_outputs > 0) {
+      const int64_t features = static_cast<int64_t>(module->arch.concat_inputs() - module->arch.joint_dim);
+      pose_head = torch::nn::Linear(features, static_cast<int64_t>(config.pose_outputs));
+    }
+    reset_moments(module);
+  }
+  void reset_moments(TorchPolicyModule& module) {
+    std::vector<torch::Tensor> params = module->parameters();
+    if (pose_head) {
+      for (const torch::Tensor& p : pose_head->parameters()) params.push_back(p);
+    }
+    adam = std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(lr));
+  }
+  double lr;
+  torch::nn::Linear pose_head{nullptr};
+  std::unique_ptr<torch::optim::Adam> adam;
 };
 
 namespace {
@@ -65,11 +81,50 @@ torch::Tensor eq11_loss(TorchPolicyModule& module, const PolicyTrainingSet& s,
   return loss;
 }
 
-bool all_finite(TorchPolicyModule& module) {
-  for (const torch::Tensor& p : module->parameters()) {
+bool pose_sizes_match(const CnnArchitecture& arch, size_t outputs, const PoseTrainingSet& p) {
+  return p.outputs == outputs && p.images.size() == p.count * arch.image_bytes() &&
+         p.position.size() == p.count * outputs;
+}
+
+// 1/B sum_i 1/2 ||head(features(o_i)) - p_i||^2 on the samples `index` (all when empty).
+torch::Tensor pose_loss(TorchPolicyModule& module, torch::nn::Linear& head, const PoseTrainingSet& p,
+                        const std::vector<int64_t>& index) {
+  torch::Tensor images = image_tensor(module->arch, p.images.data(), p.count);
+  torch::Tensor position = torch::from_blob(const_cast<float*>(p.position.data()),
+                                            {static_cast<int64_t>(p.count), static_cast<int64_t>(p.outputs)},
+                                            torch::kFloat32);
+  if (!index.empty()) {
+    const torch::Tensor idx = torch::tensor(index, torch::kInt64);
+    images = images.index_select(0, idx);
+    position = position.index_select(0, idx);
+  }
+  const torch::Tensor d = head->forward(module->image_features(images)) - position;
+  return 0.5 * d.pow(2).sum(1).mean();
+}
+
+bool all_finite(const std::vector<torch::Tensor>& params) {
+  for (const torch::Tensor& p : params) {
     if (!torch::isfinite(p).all().item<bool>()) return false;
   }
   return true;
+}
+
+// Draws `index.size()` samples without replacement from 0..count-1, reshuffling `order` each
+// epoch; `cursor == order.size()` starts a new epoch.
+void next_minibatch(std::mt19937_64& rng, std::vector<int64_t>& order, size_t& cursor, std::vector<int64_t>& index) {
+  for (int64_t& i : index) {
+    if (cursor == order.size()) {
+      std::shuffle(order.begin(), order.end(), rng);
+      cursor = 0;
+    }
+    i = order[cursor++];
+  }
+}
+
+std::vector<torch::Tensor> clone_all(const std::vector<torch::Tensor>& params) {
+  std::vector<torch::Tensor> out;
+  for (const torch::Tensor& p : params) out.push_back(p.detach().clone());
+  return out;
 }
 
 }  // namespace
@@ -93,12 +148,12 @@ static void keep_training_blocks_in_the_heap() {
 PolicyTrainer::PolicyTrainer(CnnPolicyNet* net, const PolicyTrainerConfig& config)
     : net_(net), config_(config), rng_(config.seed) {
   keep_training_blocks_in_the_heap();
-  optimiser_ = std::make_unique<Optimiser>(net_->impl().module, config_.learning_rate);
+  optimiser_ = std::make_unique<Optimiser>(net_->impl().module, config_);
 }
 
 PolicyTrainer::~PolicyTrainer() = default;
 
-PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set) {
+PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set, const PoseTrainingSet* pose) {
   PolicyTrainReport report;
   TorchPolicyModule& module = net_->impl().module;
   if (set.count == 0) {
@@ -109,46 +164,70 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set) {
     report.status = PolicyTrainStatus::kSizeMismatch;
     return report;
   }
+  torch::nn::Linear& head = optimiser_->pose_head;
+  const bool with_pose = head && config_.pose_weight > 0.0 && pose != nullptr && pose->count > 0;
+  if (with_pose && !pose_sizes_match(module->arch, config_.pose_outputs, *pose)) {
+    report.status = PolicyTrainStatus::kSizeMismatch;
+    return report;
+  }
   at::set_num_threads(1);
   const CnnFloatWeights before = net_->weights();
+  const std::vector<torch::Tensor> head_before = head ? clone_all(head->parameters()) : std::vector<torch::Tensor>{};
   const size_t batch = std::max<size_t>(1, std::min(config_.batch_size, set.count));
   std::vector<int64_t> order(set.count);
   std::iota(order.begin(), order.end(), int64_t{0});
   size_t cursor = set.count;  // forces a shuffle on the first step
   std::vector<int64_t> index(batch);
+  const size_t pose_batch = with_pose ? std::max<size_t>(1, std::min(config_.batch_size, pose->count)) : 0;
+  std::vector<int64_t> pose_order(with_pose ? pose->count : 0);
+  std::iota(pose_order.begin(), pose_order.end(), int64_t{0});
+  size_t pose_cursor = pose_order.size();
+  std::vector<int64_t> pose_index(pose_batch);
+  std::vector<torch::Tensor> params = module->parameters();
+  if (head) {
+    for (const torch::Tensor& p : head->parameters()) params.push_back(p);
+  }
   for (size_t it = 0; it < config_.iterations; ++it) {
-    for (size_t b = 0; b < batch; ++b) {
-      if (cursor == set.count) {
-        std::shuffle(order.begin(), order.end(), rng_);
-        cursor = 0;
-      }
-      index[b] = order[cursor++];
-    }
-    optimiser_->adam.zero_grad();
+    next_minibatch(rng_, order, cursor, index);
+    optimiser_->adam->zero_grad();
     torch::Tensor loss = eq11_loss(module, set, index, config_.weight_decay);
+    double pose_value = 0.0;
+    if (with_pose) {
+      next_minibatch(rng_, pose_order, pose_cursor, pose_index);
+      const torch::Tensor term = pose_loss(module, head, *pose, pose_index);
+      pose_value = term.item<double>();
+      loss = loss + config_.pose_weight * term;
+    }
     const double value = loss.item<double>();
     if (!std::isfinite(value)) {
       report.status = PolicyTrainStatus::kNonFiniteLoss;
       break;
     }
     loss.backward();
-    optimiser_->adam.step();
-    if (!all_finite(module)) {
+    optimiser_->adam->step();
+    if (!all_finite(params)) {
       report.status = PolicyTrainStatus::kNonFiniteLoss;
       break;
     }
     if (it == 0) report.first_loss = value;
     report.last_loss = value;
+    report.last_pose_loss = pose_value;
     ++report.iterations;
   }
   if (report.status == PolicyTrainStatus::kOk) {
     const ActionRms rms = action_rms(*net_, set, set.count);
     report.action_rms_error = rms.error;
     report.target_rms = rms.target;
+    if (with_pose) report.pose_rms_error = pose_rms(*pose);
   }
   if (report.status != PolicyTrainStatus::kOk) {
     net_->set_weights(before);
-    optimiser_ = std::make_unique<Optimiser>(module, config_.learning_rate);
+    if (head) {
+      torch::NoGradGuard no_grad;
+      const std::vector<torch::Tensor> now = head->parameters();
+      for (size_t i = 0; i < now.size(); ++i) now[i].copy_(head_before[i]);
+    }
+    optimiser_->reset_moments(module);
     report.iterations = 0;
   }
   return report;
@@ -159,6 +238,23 @@ double PolicyTrainer::loss(const PolicyTrainingSet& set) const {
   if (set.count == 0 || !sizes_match(module->arch, set)) return std::nan("");
   torch::NoGradGuard no_grad;
   return eq11_loss(module, set, {}, config_.weight_decay).item<double>();
+}
+
+double PolicyTrainer::pose_rms(const PoseTrainingSet& pose) const {
+  TorchPolicyModule& module = net_->impl().module;
+  torch::nn::Linear& head = optimiser_->pose_head;
+  if (!head || pose.count == 0 || !pose_sizes_match(module->arch, config_.pose_outputs, pose)) return std::nan("");
+  torch::NoGradGuard no_grad;
+  // pose_loss is 1/2 the mean squared norm: the RMS per component is sqrt(2 loss / outputs).
+  double sum = 0.0;
+  const size_t chunk = 256;  // bounds the activations of one forward pass
+  for (size_t first = 0; first < pose.count; first += chunk) {
+    const size_t n = std::min(chunk, pose.count - first);
+    std::vector<int64_t> index(n);
+    std::iota(index.begin(), index.end(), static_cast<int64_t>(first));
+    sum += pose_loss(module, head, pose, index).item<double>() * static_cast<double>(n);
+  }
+  return std::sqrt(2.0 * sum / (static_cast<double>(pose.count) * static_cast<double>(pose.outputs)));
 }
 
 ActionRms action_rms(const CnnPolicyNet& net, const PolicyTrainingSet& set, size_t count) {

@@ -26,12 +26,32 @@ struct PolicyTrainingSet {
   std::vector<float> precision;       // count x dU x dU: Quu, row-major, symmetric PSD
 };
 
+// Images labelled with where the target is, not with an action (cnn.pose_regression): the
+// auxiliary task of Levine et al.'s pose pretraining, here trained jointly with eq. 11. `outputs`
+// label components per image, normalised so the training targets' box spans [-1, 1]
+// (host/train/target_position_images.hpp).
+struct PoseTrainingSet {
+  size_t count = 0;
+  size_t outputs = 0;
+  std::vector<uint8_t> images;  // count x H x W x C (HWC bytes)
+  std::vector<float> position;  // count x outputs
+};
+
 struct PolicyTrainerConfig {
   double learning_rate = 1e-3;  // Adam
   double weight_decay = 0.005;  // lambda of eq. 11
   size_t batch_size = 25;       // samples per Adam step (capped at the set size)
   size_t iterations = 100;      // Adam steps per train() call
   uint64_t seed = 1;            // minibatch order
+  // Target-position regression: with pose_outputs > 0 the trainer owns a linear head from the
+  // image features (the tensor the joints are concatenated to) to pose_outputs numbers, and
+  // every Adam step adds
+  //   pose_weight * 1/B sum_i 1/2 ||head(features(o_i)) - p_i||^2
+  // on a minibatch of the PoseTrainingSet passed to train(). The head is not part of the policy
+  // (nothing of it is exported); it shapes the image path so that its features say where the
+  // target is between the training targets. Not weight-decayed (it has no capacity to spare).
+  size_t pose_outputs = 0;
+  double pose_weight = 0.0;
 };
 
 enum class PolicyTrainStatus {
@@ -52,6 +72,10 @@ struct PolicyTrainReport {
   // ratio says how much of the controllers' behaviour the network reproduces.
   double action_rms_error = 0.0;
   double target_rms = 0.0;
+  // With a pose set: RMS of head(features(o)) - p over the whole set after the last step
+  // (normalised units, PoseTrainingSet), and the minibatch pose term of the last step.
+  double pose_rms_error = 0.0;
+  double last_pose_loss = 0.0;
 };
 
 class PolicyTrainer {
@@ -61,9 +85,15 @@ class PolicyTrainer {
   ~PolicyTrainer();
 
   // config.iterations Adam steps on minibatches drawn without replacement (reshuffled each
-  // epoch). On a non-finite loss or weight the network is restored to its state at the call
-  // and the Adam moments are reset.
-  PolicyTrainReport train(const PolicyTrainingSet& set);
+  // epoch). On a non-finite loss or weight the network (and the pose head) is restored to its
+  // state at the call and the Adam moments are reset. `pose` (optional; used only with
+  // config.pose_outputs > 0 and pose_weight > 0) adds the target-position term; its outputs
+  // must equal config.pose_outputs and its images the architecture's size (kSizeMismatch).
+  PolicyTrainReport train(const PolicyTrainingSet& set, const PoseTrainingSet* pose = nullptr);
+
+  // RMS of the pose head's error over `pose` (normalised units), no update. NaN without a head
+  // or on a size mismatch. For held-out images: does the image path place unseen targets?
+  double pose_rms(const PoseTrainingSet& pose) const;
 
   // Full-set loss L (eq. 11 with the weight term), no update. NaN on a size mismatch.
   double loss(const PolicyTrainingSet& set) const;

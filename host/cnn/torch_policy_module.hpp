@@ -16,6 +16,10 @@ struct TorchPolicyModuleImpl : torch::nn::Module {
 
   // images: [B, H, W, C] uint8 (HWC bytes), joints: [B, J] float -> actions [B, A].
   torch::Tensor forward(const torch::Tensor& images_u8, const torch::Tensor& joints);
+  // The image path alone, up to the concat with the joints: [B, concat_inputs() - J] (FC1's
+  // output, else the feature points or the flattened map). What the target-position head of
+  // cnn.pose_regression reads (policy_trainer.hpp).
+  torch::Tensor image_features(const torch::Tensor& images_u8);
 
   void set_normalisation(const ObservationNormalisation& n);
 

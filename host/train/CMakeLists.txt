@@ -22,6 +22,7 @@ add_library(gpsplace_train STATIC
   policy_step_dump.cpp
   lg_trainer.cpp
   rollout.cpp
+  target_position_images.cpp
   run_directory.cpp
   train_config.cpp
 )

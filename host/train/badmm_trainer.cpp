@@ -27,6 +27,7 @@
 #include "train/cnn_rollout.hpp"
 #include "train/controller_export.hpp"
 #include "train/lg_trainer.hpp"
+#include "train/target_position_images.hpp"
 
 namespace gpsplace::host {
 
@@ -167,6 +168,32 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   trainer_config.batch_size = static_cast<size_t>(config.cnn.batch_size);
   trainer_config.iterations = static_cast<size_t>(config.cnn.train_steps);
   trainer_config.seed = config.cnn.seed;
+  // Target-position images (cnn.pose_regression): a plant of their own (each image resets it to
+  // a new target), the box of the training targets, a held-out set rendered once.
+  const PoseRegressionSettings& pose_settings = config.cnn.pose_regression;
+  const bool pose_on = pose_settings.images_per_iteration > 0;
+  std::unique_ptr<sim::Plant> pose_plant;
+  TargetPositionBox pose_box;
+  cnn::PoseTrainingSet pose_pool, pose_holdout;
+  double pose_cm_per_unit = 0.0;
+  if (pose_on) {
+    std::vector<Eigen::Vector3d> targets;
+    for (int m = 0; m < M; ++m) targets.push_back(plants[0]->condition(m).target);
+    pose_box = target_position_box(targets, pose_settings.margin);
+    if (pose_box.outputs() == 0) {
+      throw ConfigError(base.source_file + ": key 'cnn.pose_regression': the training targets do not differ");
+    }
+    pose_cm_per_unit = 100.0 * pose_box.half_range[pose_box.axes[0]];
+    pose_plant = std::make_unique<sim::Plant>(base.plant, base.task);
+    if (pose_settings.holdout > 0) {
+      const TargetPositionBox inside = target_position_box(targets, 0.0);  // held out: within the box
+      render_target_position_images(*pose_plant, inside, plants[0]->condition(0).attitude_rad,
+                                    {pose_plant->start_pose()}, static_cast<size_t>(pose_settings.holdout),
+                                    base.seed * 1000003u + 17u, &pose_holdout);
+    }
+    trainer_config.pose_outputs = pose_box.outputs();
+    trainer_config.pose_weight = pose_settings.weight;
+  }
   cnn::PolicyTrainer trainer(&net, trainer_config);
   // The CNN's exploration covariance until the first policy step: the initial controllers'.
   Eigen::MatrixXd policy_covariance = Eigen::MatrixXd::Identity(dU, dU) * base.init.var;
@@ -327,6 +354,35 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     };
     parallel(run_condition);
     std::string error = first_error();
+    if (pose_on && error.empty()) {
+      // This iteration's pose images: the arm where the kept samples went, the fixture anywhere
+      // in the box. The pool keeps the newest pose_settings.pool images.
+      const auto t0 = Clock::now();
+      std::vector<Eigen::VectorXd> arm_poses;
+      for (const ConditionLearner& L : learners) {
+        for (const KeptSample& k : L.samples) {
+          for (int t = 0; t < T; ++t) {
+            const float* info = k.observations.joint_info.data() + static_cast<size_t>(t) * J;
+            Eigen::VectorXd q(n);
+            for (int j = 0; j < n; ++j) q[j] = info[j];
+            arm_poses.push_back(q);
+          }
+        }
+      }
+      render_target_position_images(*pose_plant, pose_box, plants[0]->condition(0).attitude_rad, arm_poses,
+                                    static_cast<size_t>(pose_settings.images_per_iteration),
+                                    episode_seed(base.seed, itr, M, 1 << 19), &pose_pool);
+      const size_t keep = static_cast<size_t>(pose_settings.pool);
+      if (pose_pool.count > keep) {
+        const size_t drop = pose_pool.count - keep;
+        pose_pool.images.erase(pose_pool.images.begin(),
+                               pose_pool.images.begin() + static_cast<std::ptrdiff_t>(drop * image_bytes));
+        pose_pool.position.erase(pose_pool.position.begin(),
+                                 pose_pool.position.begin() + static_cast<std::ptrdiff_t>(drop * pose_pool.outputs));
+        pose_pool.count = keep;
+      }
+      outcomes[0].seconds_sampling += seconds_since(t0);
+    }
 
     CnnIterationStats stats;
     stats.iteration = itr;
@@ -454,7 +510,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         callbacks.on_policy_step(record);
         record.set = nullptr;
       }
-      const cnn::PolicyTrainReport report = trainer.train(set);
+      const cnn::PolicyTrainReport report = trainer.train(set, pose_on ? &pose_pool : nullptr);
       if (report.status != cnn::PolicyTrainStatus::kOk) {
         error = std::string("CNN training (eq. 11) stopped: ") + cnn::policy_train_status_name(report.status) +
                 (report.status == cnn::PolicyTrainStatus::kNonFiniteLoss
@@ -467,6 +523,11 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       stats.policy_action_rms = report.action_rms_error;
       stats.policy_target_rms = report.target_rms;
       stats.policy_set_size = static_cast<int>(set.count);
+      if (pose_on) {
+        stats.pose_pool_size = static_cast<int>(pose_pool.count);
+        stats.pose_pool_cm = pose_cm_per_unit * report.pose_rms_error;
+        if (pose_holdout.count > 0) stats.pose_holdout_cm = pose_cm_per_unit * trainer.pose_rms(pose_holdout);
+      }
       Eigen::MatrixXd covariance;
       if (cnn::policy_covariance_from_precisions(controller_precisions.data(), set.count, dU, &covariance)) {
         policy_covariance = covariance;

@@ -61,6 +61,11 @@ struct CnnIterationStats {
   // trained on, targets of the new controllers): RMS of target minus the network's action
   // (rad, unweighted) — how well the previous policy step generalised to fresh states.
   double policy_fresh_rms = 0.0;
+  // cnn.pose_regression (0 when off): images in the pool, the pose head's RMS error on the pool
+  // and on the held-out images after the policy step, in cm of target position per labelled
+  // axis (the normalised error times the box's half range; equal on the square's two axes).
+  int pose_pool_size = 0;
+  double pose_pool_cm = 0.0, pose_holdout_cm = 0.0;
   double seconds_sampling = 0.0, seconds_dynamics = 0.0, seconds_traj_opt = 0.0, seconds_policy = 0.0;
   double wall_seconds = 0.0;
   std::vector<CnnConditionIterationStats> conditions;

@@ -20,7 +20,7 @@ CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::mo
   if (!log_) throw std::runtime_error(dir_ + "/log.csv: cannot write");
   log_ << "iteration,trajectories_before,trajectories_after,controller_trajectories,cnn_trajectories,"
           "label_only_trajectories,policy_loss_first,policy_loss_last,policy_action_rms,policy_target_rms,policy_set_size,"
-          "policy_fresh_rms";
+          "policy_fresh_rms,pose_pool_size,pose_pool_cm,pose_holdout_cm";
   for (int m = 0; m < conditions; ++m) {
     log_ << ",main_" << m << ",controller_dist_cm_" << m << ",cnn_dist_cm_" << m << ",kl_" << m << ",eta_" << m
          << ",step_mult_" << m << ",policy_weight_" << m << ",policy_kl_" << m;
@@ -32,10 +32,10 @@ CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::mo
 void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::vector<uint8_t>& blob) {
   write_blob_file_atomic(blob_path_, blob);
   char buf[320];
-  std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%d,%.9g,%.9g,%.6g,%.6g,%d,%.6g", s.iteration, s.trajectories_before,
-                s.trajectories_after, s.counts.controller, s.counts.cnn, s.label_only, s.policy_loss_first,
-                s.policy_loss_last,
-                s.policy_action_rms, s.policy_target_rms, s.policy_set_size, s.policy_fresh_rms);
+  std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%d,%.9g,%.9g,%.6g,%.6g,%d,%.6g,%d,%.4f,%.4f", s.iteration,
+                s.trajectories_before, s.trajectories_after, s.counts.controller, s.counts.cnn, s.label_only,
+                s.policy_loss_first, s.policy_loss_last, s.policy_action_rms, s.policy_target_rms, s.policy_set_size,
+                s.policy_fresh_rms, s.pose_pool_size, s.pose_pool_cm, s.pose_holdout_cm);
   log_ << buf;
   for (const auto& c : s.conditions) {
     std::snprintf(buf, sizeof buf, ",%s,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g", sample_method_name(c.main),
@@ -59,6 +59,12 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["sampling"] = sampling_scheme_name(config.sampling.scheme);
   j["epsilon"] = config.sampling.epsilon;
   j["label_runs"] = config.sampling.label_runs;
+  const PoseRegressionSettings& pose = config.cnn.pose_regression;
+  j["pose_regression"] = pose.images_per_iteration > 0
+                             ? nlohmann::json{{"images_per_iteration", pose.images_per_iteration},
+                                              {"weight", pose.weight}, {"margin", pose.margin}, {"pool", pose.pool},
+                                              {"holdout", pose.holdout}}
+                             : nlohmann::json(nullptr);
   j["iterations_completed"] = result.history.size();
   j["stopped_early"] = result.stopped_early;
   j["error"] = result.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(result.error);

@@ -77,6 +77,14 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   ps.joint_sigma = perturbed.number("joint_sigma", ps.joint_sigma, 0.0, 1.0);
   ps.velocity_sigma = perturbed.number("velocity_sigma", ps.velocity_sigma, 0.0, 100.0);
   perturbed.reject_unknown_keys();
+  YamlSection pose = cnn.section("pose_regression");
+  PoseRegressionSettings& pr = c.cnn.pose_regression;
+  pr.images_per_iteration = pose.integer("images_per_iteration", pr.images_per_iteration, 0, 100000);
+  pr.weight = pose.number("weight", pr.weight, 0.0, 1e6);
+  pr.margin = pose.number("margin", pr.margin, 0.0, 1.0);
+  pr.pool = pose.integer("pool", pr.pool, 1, 1000000);
+  pr.holdout = pose.integer("holdout", pr.holdout, 0, 100000);
+  pose.reject_unknown_keys();
   cnn.reject_unknown_keys();
   // Each pool halves the map; the soft-argmax needs a map of at least 2x2.
   const uint32_t min_side = a.pool_after_conv2 ? 8 : 4;

@@ -13,7 +13,9 @@
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
 //            precision_weighting (controller | task_curvature | unit_trace | isotropic),
 //            refit_joint_normalisation (true | false), perturbed_states {per_step,
-//            joint_sigma, velocity_sigma} (perturbed_states.hpp; per_step 0 = off, the paper).
+//            joint_sigma, velocity_sigma} (perturbed_states.hpp; per_step 0 = off, the paper),
+//            pose_regression {images_per_iteration, weight, margin, pool, holdout}
+//            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
 // badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
 //            initial_weight, max_weight (badmm_dual.hpp), linearisation {prior_mean_strength,
 //            prior_pseudo_counts, regularization} (badmm_policy_linearisation.hpp).
@@ -43,6 +45,21 @@ enum class PrecisionWeighting {
                    // keeps its meaning); the controllers' Quu still sets the policy covariance
 };
 
+// cnn.pose_regression: a target-position term in every policy step (cnn::PolicyTrainerConfig,
+// target_position_images.hpp). Each iteration renders `images_per_iteration` images with the
+// fixture anywhere in the training targets' box widened by `margin` (m) and the arm at states
+// the iteration's samples visited; the policy step trains on the newest `pool` of them with
+// weight `weight` on the term. `holdout` images rendered once before training (their own
+// targets and the start pose) measure how well the image path places targets it never trained
+// on (log.csv pose_holdout_cm). Beyond the paper; off by default.
+struct PoseRegressionSettings {
+  int images_per_iteration = 0;
+  double weight = 1.0;
+  double margin = 0.02;  // m
+  int pool = 2000;
+  int holdout = 100;
+};
+
 struct CnnTrainingSettings {
   cnn::CnnArchitecture architecture;  // image size set from the camera
   // Soft-argmax features: the softmax gain β the network starts from (it is learnt). At β = 1
@@ -70,6 +87,7 @@ struct CnnTrainingSettings {
   // controllers in the policy step (perturbed_states.hpp). Off by default: the paper's robot
   // has only the states it visited.
   PerturbedStateConfig perturbed_states;
+  PoseRegressionSettings pose_regression;
 };
 
 struct BadmmSettings {

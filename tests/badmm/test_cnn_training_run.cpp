@@ -457,6 +457,56 @@ TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
   EXPECT_EQ(s["architecture"]["image_features"], "soft_argmax");
 }
 
+// cnn.pose_regression: off by default, range errors name the key; on, every policy step trains
+// the target-position term on a pool of rendered images that grows to its cap, and the run
+// reports the head's error on the pool and on held-out images.
+TEST(CnnTrainConfig, PoseRegressionKeysAndARun) {
+  const std::string dir = unique_temp("gpsplace_cnn_pose");
+  std::filesystem::remove_all(dir);
+  const std::string text = read_text(tiny_config(dir, 16));
+  auto with_cnn_key = [&](const std::string& line) {
+    std::string t = text;
+    t.insert(t.find("  calibration_samples:"), line + "\n");
+    const std::string path = dir + "/p.yaml";
+    std::ofstream(path) << t;
+    return path;
+  };
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.pose_regression.images_per_iteration, 0);
+  for (const char* bad : {"  pose_regression: {weight: -1}", "  pose_regression: {images_per_iteration: -2}",
+                          "  pose_regression: {margin: 2}", "  pose_regression: {pool: 0}",
+                          "  pose_regression: {images: 10}"}) {
+    try {
+      load_cnn_train_config(with_cnn_key(bad));
+      FAIL() << "accepted " << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("pose_regression"), std::string::npos) << e.what();
+    }
+  }
+  CnnTrainConfig config = load_cnn_train_config(with_cnn_key(
+      "  image_features: soft_argmax\n  fc1_outputs: 0\n"
+      "  pose_regression: {images_per_iteration: 30, weight: 50.0, margin: 0.01, pool: 50, holdout: 20}"));
+  const PoseRegressionSettings& pr = config.cnn.pose_regression;
+  EXPECT_EQ(pr.images_per_iteration, 30);
+  EXPECT_EQ(pr.weight, 50.0);
+  EXPECT_EQ(pr.margin, 0.01);
+  EXPECT_EQ(pr.pool, 50);
+  EXPECT_EQ(pr.holdout, 20);
+  const CnnTrainResult result = train_cnn_badmm(config, {});
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  ASSERT_EQ(result.history.size(), 2u);
+  EXPECT_EQ(result.history[0].pose_pool_size, 30);
+  EXPECT_EQ(result.history[1].pose_pool_size, 50);  // 60 rendered, the newest 50 kept
+  for (const CnnIterationStats& s : result.history) {
+    // Errors in cm of target position: finite, and below the 10 cm half side of the square
+    // times 2 (a head that learnt nothing would still be within the box's range of labels).
+    EXPECT_GT(s.pose_pool_cm, 0.0);
+    EXPECT_LT(s.pose_pool_cm, 20.0);
+    EXPECT_GT(s.pose_holdout_cm, 0.0);
+    EXPECT_LT(s.pose_holdout_cm, 20.0);
+  }
+  ASSERT_FALSE(result.blob.empty());
+}
+
 TEST(CnnTrainConfig, LabelRunsKey) {
   const std::string dir = unique_temp("gpsplace_cnn_label_key");
   const std::string text = read_text(tiny_config(dir, 16));

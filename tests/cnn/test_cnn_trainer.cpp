@@ -137,6 +137,89 @@ TEST(PolicyTrainer, NonFiniteLossKeepsThePreviousWeights) {
   EXPECT_EQ(trainer.train(PolicyTrainingSet{}).status, PolicyTrainStatus::kEmptySet);
 }
 
+// Black 16x16 images with a bright 3x3 square; the label is its centre, normalised to [-1, 1].
+PoseTrainingSet bright_square_set(const CnnArchitecture& a, size_t count, uint64_t seed) {
+  PoseTrainingSet p;
+  p.count = count;
+  p.outputs = 2;
+  p.images.assign(count * a.image_bytes(), 0);
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> where(1, static_cast<int>(a.image_width) - 2);
+  const double half = 0.5 * (a.image_width - 3);
+  for (size_t n = 0; n < count; ++n) {
+    const int cx = where(rng), cy = where(rng);
+    for (int y = cy - 1; y <= cy + 1; ++y)
+      for (int x = cx - 1; x <= cx + 1; ++x)
+        for (size_t c = 0; c < a.image_channels; ++c)
+          p.images[n * a.image_bytes() + (static_cast<size_t>(y) * a.image_width + x) * a.image_channels + c] = 255;
+    p.position.push_back(static_cast<float>((cx - 1 - half) / half));
+    p.position.push_back(static_cast<float>((cy - 1 - half) / half));
+  }
+  return p;
+}
+
+TEST(PolicyTrainerPose, TheHeadLearnsWhereTheSquareIsOnImagesItNeverSaw) {
+  const CnnArchitecture a = soft_argmax_architecture(16, false, 0);
+  CnnPolicyNet net(a, 8);
+  const PolicyTrainingSet set = synthetic_set(a, 20, 500);
+  const PoseTrainingSet train = bright_square_set(a, 200, 501), held_out = bright_square_set(a, 50, 502);
+  PolicyTrainerConfig config;
+  config.iterations = 400;
+  config.batch_size = 20;
+  config.learning_rate = 3e-3;
+  config.pose_outputs = 2;
+  config.pose_weight = 10.0;
+  PolicyTrainer trainer(&net, config);
+  const double before = trainer.pose_rms(held_out);
+  const PolicyTrainReport r = trainer.train(set, &train);
+  ASSERT_EQ(r.status, PolicyTrainStatus::kOk);
+  const double after = trainer.pose_rms(held_out);
+  EXPECT_NEAR(r.pose_rms_error, trainer.pose_rms(train), 1e-6);
+  // The labels' own RMS is about 0.6: the head must do far better than predicting the centre.
+  EXPECT_LT(after, 0.15) << "before " << before;
+  EXPECT_LT(after, 0.3 * before);
+  // The exported policy is the network alone.
+  EXPECT_TRUE(net.set_weights(net.weights()));
+}
+
+TEST(PolicyTrainerPose, OffOrWithoutASetItTrainsExactlyAsBeforeAndBadSetsAreRefused) {
+  const CnnArchitecture a = soft_argmax_architecture(16, false, 0);
+  const PolicyTrainingSet set = synthetic_set(a, 12, 600);
+  const PoseTrainingSet pose = bright_square_set(a, 10, 601);
+  PolicyTrainerConfig plain;
+  plain.iterations = 10;
+  plain.batch_size = 5;
+  PolicyTrainerConfig weightless = plain;
+  weightless.pose_outputs = 2;  // a head, but no weight on its term
+  std::vector<CnnFloatWeights> results;
+  for (const PolicyTrainerConfig& config : {plain, weightless}) {
+    CnnPolicyNet net(a, 9);
+    PolicyTrainer trainer(&net, config);
+    ASSERT_EQ(trainer.train(set, &pose).status, PolicyTrainStatus::kOk);
+    results.push_back(net.weights());
+  }
+  EXPECT_EQ(results[0].conv1_weight, results[1].conv1_weight);
+  EXPECT_EQ(results[0].fc3_bias, results[1].fc3_bias);
+
+  PolicyTrainerConfig on = plain;
+  on.pose_outputs = 2;
+  on.pose_weight = 1.0;
+  CnnPolicyNet net(a, 9);
+  PolicyTrainer trainer(&net, on);
+  PoseTrainingSet wrong = pose;
+  wrong.outputs = 3;
+  EXPECT_EQ(trainer.train(set, &wrong).status, PolicyTrainStatus::kSizeMismatch);
+  EXPECT_TRUE(std::isnan(trainer.pose_rms(wrong)));
+  wrong = pose;
+  wrong.images.pop_back();
+  EXPECT_EQ(trainer.train(set, &wrong).status, PolicyTrainStatus::kSizeMismatch);
+  EXPECT_EQ(net.weights().conv1_weight, CnnPolicyNet(a, 9).weights().conv1_weight);  // nothing trained
+  ASSERT_EQ(trainer.train(set, &pose).status, PolicyTrainStatus::kOk);
+  EXPECT_NE(net.weights().conv1_weight, results[0].conv1_weight);  // the pose term moved the image path
+  CnnPolicyNet headless(a, 9);
+  EXPECT_TRUE(std::isnan(PolicyTrainer(&headless, plain).pose_rms(pose)));
+}
+
 TEST(PolicyCovariance, IsTheInverseOfTheMeanPrecision) {
   const size_t dU = 3;
   const std::vector<float> precision = {2, 0, 0, 0, 4, 1, 0, 1, 3,   // sample 0

@@ -1,0 +1,47 @@
+#pragma once
+// Camera images labelled with where the target is, for the target-position term of the policy
+// step (cnn.pose_regression; cnn::PoseTrainingSet). Table VII trains at four targets only; the
+// simulator can show the fixture anywhere between them (sim::Plant::reset_to_target) with the
+// arm at a pose the policy visits (sim::Plant::render_at), labelled with the fixture's position.
+// No action is attached: these images teach the image path where the target is, and the policy
+// step still learns actions only from the controllers' four targets.
+//
+// Labels: the axes on which the training targets differ (for the CNN square: base x and y), each
+// mapped so that the training targets' range is [-1, 1]:
+//   p_a = (x_a - c_a) / h_a,  c_a = (max_a + min_a)/2,  h_a = (max_a - min_a)/2.
+// Targets are drawn uniformly over that range widened by `margin` (m) on each side.
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cnn/policy_trainer.hpp"
+#include "sim/plant.hpp"
+
+namespace gpsplace::host {
+
+struct TargetPositionBox {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();     // c, base frame, m
+  Eigen::Vector3d half_range = Eigen::Vector3d::Zero(); // h, m (0 on an axis the targets share)
+  std::vector<int> axes;                                // labelled axes: those with h > 1e-6 m
+  double margin = 0.0;                                  // m
+  size_t outputs() const { return axes.size(); }
+};
+
+// The box of `targets` (at least one). Throws std::invalid_argument for no targets, a
+// non-finite one or a negative margin.
+TargetPositionBox target_position_box(const std::vector<Eigen::Vector3d>& targets, double margin);
+
+// p of `target` (box.outputs() values).
+std::vector<float> normalised_target_position(const TargetPositionBox& box, const Eigen::Vector3d& target);
+
+// Appends `count` images to *out (its outputs set to box.outputs()): per image a target drawn
+// uniformly over the widened box (the other axes at the centre), the fixture there at
+// `attitude_rad`, the arm at one of `arm_poses` drawn uniformly (rad, n each), rendered by
+// `plant`. `plant` is reset to each target (its physics state is lost). Deterministic in `seed`.
+// Throws std::invalid_argument for no arm poses, an empty box or a set of other outputs.
+void render_target_position_images(sim::Plant& plant, const TargetPositionBox& box, double attitude_rad,
+                                   const std::vector<Eigen::VectorXd>& arm_poses, size_t count, uint64_t seed,
+                                   cnn::PoseTrainingSet* out);
+
+}  // namespace gpsplace::host

@@ -1,0 +1,123 @@
+// Images labelled with the target's position for cnn.pose_regression (target_position_images.hpp):
+// the box and its normalisation, labels that say where the rendered fixture is, determinism, and
+// bad input refused.
+#include <cmath>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "sim/image.hpp"
+#include "sim/plant.hpp"
+#include "train/target_position_images.hpp"
+
+namespace gpsplace::host {
+namespace {
+
+sim::PlantConfig pose_test_camera() {
+  sim::PlantConfig pc;
+  pc.camera.width = 32;
+  pc.camera.height = 32;
+  pc.camera.fx = pc.camera.fy = 41.6;
+  pc.camera.cx = pc.camera.cy = 16.0;
+  return pc;
+}
+
+// The 4 vertices of a 20 cm square around `centre` at its height.
+std::vector<Eigen::Vector3d> square_around(const Eigen::Vector3d& centre) {
+  std::vector<Eigen::Vector3d> v;
+  for (double dx : {-0.1, 0.1})
+    for (double dy : {-0.1, 0.1}) v.push_back(centre + Eigen::Vector3d(dx, dy, 0.0));
+  return v;
+}
+
+TEST(TargetPositionBox, LabelsTheAxesTheTargetsSpanWithTheVerticesAtPlusMinusOne) {
+  const Eigen::Vector3d c(-0.70, -0.16, 0.17);
+  const TargetPositionBox box = target_position_box(square_around(c), 0.02);
+  ASSERT_EQ(box.axes, (std::vector<int>{0, 1}));  // z is shared: not a label
+  EXPECT_LT((box.centre - c).norm(), 1e-12);
+  EXPECT_NEAR(box.half_range[0], 0.1, 1e-12);
+  EXPECT_NEAR(box.half_range[1], 0.1, 1e-12);
+  EXPECT_EQ(box.half_range[2], 0.0);
+  const std::vector<float> p = normalised_target_position(box, c + Eigen::Vector3d(0.1, -0.1, 0.0));
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_NEAR(p[0], 1.0f, 1e-6);
+  EXPECT_NEAR(p[1], -1.0f, 1e-6);
+  const std::vector<float> mid = normalised_target_position(box, c + Eigen::Vector3d(0.05, 0.0, 0.3));
+  EXPECT_NEAR(mid[0], 0.5f, 1e-6);
+  EXPECT_NEAR(mid[1], 0.0f, 1e-6);
+
+  EXPECT_THROW(target_position_box({}, 0.0), std::invalid_argument);
+  EXPECT_THROW(target_position_box(square_around(c), -0.01), std::invalid_argument);
+  EXPECT_THROW(target_position_box({Eigen::Vector3d(NAN, 0, 0)}, 0.0), std::invalid_argument);
+}
+
+TEST(TargetPositionImages, EachLabelIsWhereTheRenderedFixtureIs) {
+  sim::Plant plant(pose_test_camera(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  plant.reset(0, 1);
+  const Eigen::Vector3d c = plant.condition(0).target;
+  const double margin = 0.03;
+  const TargetPositionBox box = target_position_box(square_around(c), margin);
+  Eigen::VectorXd bent = plant.start_pose();
+  bent[1] += 0.1;
+  const std::vector<Eigen::VectorXd> poses{plant.start_pose(), bent};
+  cnn::PoseTrainingSet set;
+  render_target_position_images(plant, box, 0.0, poses, 8, 42, &set);
+  ASSERT_EQ(set.count, 8u);
+  ASSERT_EQ(set.outputs, 2u);
+  const size_t image_bytes = 32 * 32 * 3;
+  ASSERT_EQ(set.images.size(), 8 * image_bytes);
+  ASSERT_EQ(set.position.size(), 16u);
+  const float bound = static_cast<float>(1.0 + margin / 0.1);
+  double spread = 0.0;
+  for (size_t i = 0; i < set.count; ++i) {
+    for (size_t a = 0; a < 2; ++a) {
+      EXPECT_LE(std::fabs(set.position[i * 2 + a]), bound);
+      spread += std::fabs(set.position[i * 2 + a]);
+    }
+    // Re-render from the label: one of the two arm poses gives exactly the stored image.
+    const Eigen::Vector3d target =
+        c + Eigen::Vector3d(0.1 * set.position[i * 2], 0.1 * set.position[i * 2 + 1], 0.0);
+    plant.reset_to_target(target, 0.0, 3);
+    size_t best = image_bytes;
+    for (const Eigen::VectorXd& q : poses) {
+      sim::Image image;
+      plant.render_at(q, image);
+      size_t differing = 0;
+      for (size_t b = 0; b < image_bytes; ++b) differing += image.rgb[b] != set.images[i * image_bytes + b];
+      best = std::min(best, differing);
+    }
+    // The label is a float: the re-rendered fixture may sit a few micrometres off.
+    EXPECT_LT(best, image_bytes / 200) << "image " << i;
+  }
+  EXPECT_GT(spread / 16.0, 0.25);  // the targets do spread over the box
+  // Images of different targets differ.
+  size_t differing = 0;
+  for (size_t b = 0; b < image_bytes; ++b) differing += set.images[b] != set.images[image_bytes + b];
+  EXPECT_GT(differing, 0u);
+
+  cnn::PoseTrainingSet again;
+  render_target_position_images(plant, box, 0.0, poses, 8, 42, &again);
+  EXPECT_EQ(again.images, set.images);
+  EXPECT_EQ(again.position, set.position);
+  render_target_position_images(plant, box, 0.0, poses, 2, 43, &again);  // appends
+  EXPECT_EQ(again.count, 10u);
+  EXPECT_EQ(again.position.size(), 20u);
+}
+
+TEST(TargetPositionImages, BadInputIsRefused) {
+  sim::Plant plant(pose_test_camera(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  const Eigen::Vector3d c = plant.condition(0).target;
+  const TargetPositionBox box = target_position_box(square_around(c), 0.0);
+  cnn::PoseTrainingSet set;
+  EXPECT_THROW(render_target_position_images(plant, box, 0.0, {}, 1, 1, &set), std::invalid_argument);
+  const TargetPositionBox point = target_position_box({c}, 0.0);  // nothing to label
+  EXPECT_THROW(render_target_position_images(plant, point, 0.0, {plant.start_pose()}, 1, 1, &set),
+               std::invalid_argument);
+  set.count = 1;
+  set.outputs = 3;
+  EXPECT_THROW(render_target_position_images(plant, box, 0.0, {plant.start_pose()}, 1, 1, &set),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace gpsplace::host
