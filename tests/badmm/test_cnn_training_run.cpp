@@ -76,6 +76,16 @@ std::string tiny_config(const std::string& dir, int width) {
   return path;
 }
 
+// The tiny config at `dir` with `line` added to its cnn section (before calibration_samples),
+// written to dir/name.
+std::string tiny_config_with_cnn_key(const std::string& dir, const std::string& name, const std::string& line) {
+  std::string t = read_text(tiny_config(dir, 16));
+  t.insert(t.find("  calibration_samples:"), line + "\n");
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << t;
+  return path;
+}
+
 class CnnTrainingRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -411,14 +421,7 @@ TEST(CnnTraining, LabelOnlyCnnRunsJoinOnlyThePolicyStep) {
 TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
   const std::string dir = unique_temp("gpsplace_cnn_features");
   std::filesystem::remove_all(dir);
-  const std::string text = read_text(tiny_config(dir, 16));
-  auto with_cnn_key = [&](const std::string& line) {
-    std::string t = text;
-    t.insert(t.find("  calibration_samples:"), line + "\n");
-    const std::string path = dir + "/f.yaml";
-    std::ofstream(path) << t;
-    return path;
-  };
+  auto with_cnn_key = [&](const std::string& line) { return tiny_config_with_cnn_key(dir, "f.yaml", line); };
   EXPECT_FALSE(load_cnn_train_config(tiny_config(dir, 16)).cnn.architecture.soft_argmax);
   try {
     load_cnn_train_config(with_cnn_key("  image_features: corners"));
@@ -463,14 +466,7 @@ TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
 TEST(CnnTrainConfig, PoseRegressionKeysAndARun) {
   const std::string dir = unique_temp("gpsplace_cnn_pose");
   std::filesystem::remove_all(dir);
-  const std::string text = read_text(tiny_config(dir, 16));
-  auto with_cnn_key = [&](const std::string& line) {
-    std::string t = text;
-    t.insert(t.find("  calibration_samples:"), line + "\n");
-    const std::string path = dir + "/p.yaml";
-    std::ofstream(path) << t;
-    return path;
-  };
+  auto with_cnn_key = [&](const std::string& line) { return tiny_config_with_cnn_key(dir, "p.yaml", line); };
   EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.pose_regression.images_per_iteration, 0);
   for (const char* bad : {"  pose_regression: {weight: -1}", "  pose_regression: {images_per_iteration: -2}",
                           "  pose_regression: {margin: 2}", "  pose_regression: {pool: 0}",

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "gpsplace/state.hpp"
+#include "plant_test_camera.hpp"
 #include "sim/plant.hpp"
 #include "train/perturbed_states.hpp"
 #include "train/rollout.hpp"
@@ -22,15 +23,6 @@ struct VisitedEpisode {
   ObservationLog log;
   Eigen::MatrixXd X;           // kSteps x dX, as build_state made them
 };
-
-sim::PlantConfig small_camera() {
-  sim::PlantConfig pc;
-  pc.camera.width = 32;
-  pc.camera.height = 32;
-  pc.camera.fx = pc.camera.fy = 41.6;
-  pc.camera.cx = pc.camera.cy = 16.0;
-  return pc;
-}
 
 // kSteps observed steps of the arm moving away from its start pose.
 VisitedEpisode visit(sim::Plant& plant) {
@@ -63,7 +55,7 @@ VisitedEpisode visit(sim::Plant& plant) {
 }
 
 TEST(PerturbedStates, ZeroSigmaGivesTheVisitedStates) {
-  sim::Plant plant(small_camera(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   const VisitedEpisode e = visit(plant);
   const PerturbedStates p =
       perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{2, 0.0, 0.0}, 7);
@@ -87,7 +79,7 @@ TEST(PerturbedStates, ZeroSigmaGivesTheVisitedStates) {
 }
 
 TEST(PerturbedStates, JointsSpreadBySigmaAndTheSeedFixesThem) {
-  sim::Plant plant(small_camera(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   const VisitedEpisode e = visit(plant);
   const PerturbedStateConfig config{100, 0.02, 0.1};
   const PerturbedStates p = perturb_visited_states(plant, e.layout, e.log, kSteps, config, 11);
@@ -115,7 +107,7 @@ TEST(PerturbedStates, JointsSpreadBySigmaAndTheSeedFixesThem) {
 }
 
 TEST(PerturbedStates, ALogThatDoesNotFitThePlantIsRefused) {
-  sim::Plant plant(small_camera(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   VisitedEpisode e = visit(plant);
   EXPECT_THROW(perturb_visited_states(plant, e.layout, e.log, kSteps + 1, PerturbedStateConfig{1, 0.01, 0.05}, 1),
                std::invalid_argument);

@@ -7,20 +7,12 @@
 #include <gtest/gtest.h>
 
 #include "sim/image.hpp"
+#include "plant_test_camera.hpp"
 #include "sim/plant.hpp"
 #include "train/target_position_images.hpp"
 
 namespace gpsplace::host {
 namespace {
-
-sim::PlantConfig pose_test_camera() {
-  sim::PlantConfig pc;
-  pc.camera.width = 32;
-  pc.camera.height = 32;
-  pc.camera.fx = pc.camera.fy = 41.6;
-  pc.camera.cx = pc.camera.cy = 16.0;
-  return pc;
-}
 
 // The 4 vertices of a 20 cm square around `centre` at its height.
 std::vector<Eigen::Vector3d> square_around(const Eigen::Vector3d& centre) {
@@ -52,7 +44,7 @@ TEST(TargetPositionBox, LabelsTheAxesTheTargetsSpanWithTheVerticesAtPlusMinusOne
 }
 
 TEST(TargetPositionImages, EachLabelIsWhereTheRenderedFixtureIs) {
-  sim::Plant plant(pose_test_camera(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   plant.reset(0, 1);
   const Eigen::Vector3d c = plant.condition(0).target;
   const double margin = 0.03;
@@ -105,7 +97,7 @@ TEST(TargetPositionImages, EachLabelIsWhereTheRenderedFixtureIs) {
 }
 
 TEST(TargetPositionImages, BadInputIsRefused) {
-  sim::Plant plant(pose_test_camera(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   const Eigen::Vector3d c = plant.condition(0).target;
   const TargetPositionBox box = target_position_box(square_around(c), 0.0);
   cnn::PoseTrainingSet set;
