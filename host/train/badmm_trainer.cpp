@@ -354,6 +354,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     };
     parallel(run_condition);
     std::string error = first_error();
+    double seconds_pose_images = 0.0;  // counted as sampling: rendering, like the perturbed states
     if (pose_on && error.empty()) {
       // This iteration's pose images: the arm where the kept samples went, the fixture anywhere
       // in the box. The pool keeps the newest pose_settings.pool images.
@@ -381,7 +382,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
                                  pose_pool.position.begin() + static_cast<std::ptrdiff_t>(drop * pose_pool.outputs));
         pose_pool.count = keep;
       }
-      outcomes[0].seconds_sampling += seconds_since(t0);
+      seconds_pose_images = seconds_since(t0);
     }
 
     CnnIterationStats stats;
@@ -580,6 +581,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       stats.seconds_dynamics += outcomes[m].seconds_dynamics;
       stats.seconds_traj_opt += outcomes[m].seconds_traj_opt;
     }
+    stats.seconds_sampling += seconds_pose_images;
     if (!error.empty()) {
       result.error = "iteration " + std::to_string(itr) + ": " + error + "; kept the blob of the last good iteration";
       break;
