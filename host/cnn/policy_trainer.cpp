@@ -31,12 +31,16 @@ struct PolicyTrainer::Optimiser {
     }
     reset_moments(module);
   }
-  void reset_moments(TorchPolicyModule& module) {
+  // Everything Adam updates: the network's parameters, then the pose head's.
+  std::vector<torch::Tensor> trained_parameters(TorchPolicyModule& module) const {
     std::vector<torch::Tensor> params = module->parameters();
     if (pose_head) {
       for (const torch::Tensor& p : pose_head->parameters()) params.push_back(p);
     }
-    adam = std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(lr));
+    return params;
+  }
+  void reset_moments(TorchPolicyModule& module) {
+    adam = std::make_unique<torch::optim::Adam>(trained_parameters(module), torch::optim::AdamOptions(lr));
   }
   double lr;
   torch::nn::Linear pose_head{nullptr};
@@ -183,10 +187,7 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set, const PoseT
   std::iota(pose_order.begin(), pose_order.end(), int64_t{0});
   size_t pose_cursor = pose_order.size();
   std::vector<int64_t> pose_index(pose_batch);
-  std::vector<torch::Tensor> params = module->parameters();
-  if (head) {
-    for (const torch::Tensor& p : head->parameters()) params.push_back(p);
-  }
+  const std::vector<torch::Tensor> params = optimiser_->trained_parameters(module);
   for (size_t it = 0; it < config_.iterations; ++it) {
     next_minibatch(rng_, order, cursor, index);
     optimiser_->adam->zero_grad();
