@@ -23,6 +23,11 @@ struct CnnArchitecture {
   // false: Table I's flattened feature map; true: spatial soft-argmax feature points
   // (cnn_section.hpp), two per Conv2 channel, an option beyond Table I.
   bool soft_argmax = false;
+  // true: a linear map S from FC2's input (image features and joints) straight to the action,
+  // added to FC3's output: u = FC3(ReLU(FC2 c)) + S c (an option beyond Table I). A training-time
+  // structure only: the blob never holds it, deployable_weights (linear_skip_fold.hpp) folds S
+  // into FC2 and FC3 exactly, so dims() is never asked for a network with it.
+  bool linear_skip = false;
 
   static CnnArchitecture table_i() { return CnnArchitecture{}; }
   static CnnArchitecture section_iv_a3() {

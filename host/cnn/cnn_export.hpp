@@ -14,7 +14,8 @@
 
 namespace gpsplace::cnn {
 
-// Float32 section. Sizes must match the architecture (checked: empty result otherwise).
+// Float32 section. Sizes must match the architecture (checked: empty result otherwise); a network
+// with a linear skip is exported as its deployable_weights (linear_skip_fold.hpp).
 std::vector<uint8_t> export_cnn_section_float32(const CnnFloatWeights& weights);
 
 // Int8 section of a quantised model (cnn_quantise.hpp). Empty result with *error set if a

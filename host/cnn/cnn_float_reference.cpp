@@ -130,6 +130,10 @@ CnnFloatActivations cnn_float_reference(const CnnFloatWeights& weights,
   concat.insert(concat.end(), act.joints.begin(), act.joints.end());
   act.fc2 = linear(concat, weights.fc2_weight, weights.fc2_bias, true);
   act.action = linear(act.fc2, weights.fc3_weight, weights.fc3_bias, false);
+  if (a.linear_skip) {  // u += S c (cnn_architecture.hpp)
+    const std::vector<float> skip = linear(concat, weights.skip_weight, std::vector<float>(a.action_dim, 0.0f), false);
+    for (uint32_t k = 0; k < a.action_dim; ++k) act.action[k] += skip[k];
+  }
   return act;
 }
 

@@ -20,7 +20,7 @@ struct CnnFloatActivations {
   std::vector<float> fc1;       // [F1] after ReLU (empty without FC1)
   std::vector<float> joints;    // [J] normalised
   std::vector<float> fc2;       // [F2] after ReLU
-  std::vector<float> action;    // [A]
+  std::vector<float> action;    // [A], with the linear skip's S c if the network has one
 };
 
 // One sample: image H x W x C bytes (HWC), joint_info [J].

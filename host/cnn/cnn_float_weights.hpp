@@ -21,6 +21,7 @@ struct CnnFloatWeights {
   std::vector<float> fc2_bias;      // [F2]
   std::vector<float> fc3_weight;    // [A][F2]
   std::vector<float> fc3_bias;      // [A]
+  std::vector<float> skip_weight;   // [A][Ncat] with architecture.linear_skip; else empty
 };
 
 }  // namespace gpsplace::cnn

@@ -137,6 +137,10 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     return false;
   }
   const CnnArchitecture& a = weights.architecture;
+  if (a.linear_skip) {
+    *error = "the network has a linear skip: quantise its deployable_weights (linear_skip_fold.hpp)";
+    return false;
+  }
   Range input, conv1, conv2, points, fc1, joints, fc2;
   for (size_t s = 0; s < count; ++s) {
     const CnnFloatActivations act = cnn_float_reference(

@@ -32,6 +32,12 @@ TorchPolicyModuleImpl::TorchPolicyModuleImpl(const CnnArchitecture& architecture
   }
   fc2 = register_module("fc2", torch::nn::Linear(arch.concat_inputs(), arch.fc2_outputs));
   fc3 = register_module("fc3", torch::nn::Linear(arch.fc2_outputs, arch.action_dim));
+  if (arch.linear_skip) {  // created last and zero: the network starts as the one without it
+    skip = register_module(
+        "skip", torch::nn::Linear(torch::nn::LinearOptions(arch.concat_inputs(), arch.action_dim).bias(false)));
+    torch::NoGradGuard no_grad;
+    skip->weight.zero_();
+  }
   const int64_t C = arch.image_channels, J = arch.joint_dim;
   image_mean = register_buffer("image_mean", torch::zeros({1, C, 1, 1}));
   image_std = register_buffer("image_std", torch::ones({1, C, 1, 1}));
@@ -65,9 +71,9 @@ torch::Tensor TorchPolicyModuleImpl::image_features(const torch::Tensor& images_
 torch::Tensor TorchPolicyModuleImpl::forward(const torch::Tensor& images_u8,
                                              const torch::Tensor& joints) {
   const torch::Tensor j = (joints - joint_mean) / joint_std;
-  torch::Tensor x = torch::cat({image_features(images_u8), j}, 1);
-  x = torch::relu(fc2->forward(x));
-  return fc3->forward(x);
+  const torch::Tensor x = torch::cat({image_features(images_u8), j}, 1);
+  const torch::Tensor u = fc3->forward(torch::relu(fc2->forward(x)));
+  return skip ? u + skip->forward(x) : u;
 }
 
 void TorchPolicyModuleImpl::set_normalisation(const ObservationNormalisation& n) {
@@ -82,6 +88,7 @@ void TorchPolicyModuleImpl::set_normalisation(const ObservationNormalisation& n)
 std::vector<torch::Tensor> TorchPolicyModuleImpl::regularised_weights() const {
   std::vector<torch::Tensor> w{conv1->weight, conv2->weight, fc2->weight, fc3->weight};
   if (fc1) w.push_back(fc1->weight);
+  if (skip) w.push_back(skip->weight);
   return w;
 }
 
@@ -151,6 +158,11 @@ bool CnnPolicyNet::rescale_joint_normalisation(const std::vector<float>& joint_m
   const torch::Tensor new_mean = torch::tensor(joint_mean), new_std = torch::tensor(joint_std);
   m.fc2->bias.add_(W.matmul((new_mean - old_mean) / old_std));
   W.mul_((new_std / old_std).unsqueeze(0));
+  if (m.skip) {  // S's joint columns likewise; S has no bias, so its shift goes to FC3's
+    torch::Tensor S = m.skip->weight.narrow(1, first, J);
+    m.fc3->bias.add_(S.matmul((new_mean - old_mean) / old_std));
+    S.mul_((new_std / old_std).unsqueeze(0));
+  }
   n.joint_mean = joint_mean;
   n.joint_std = joint_std;
   m.set_normalisation(n);
@@ -174,6 +186,7 @@ CnnFloatWeights CnnPolicyNet::weights() const {
   w.fc2_bias = to_vector(m.fc2->bias);
   w.fc3_weight = to_vector(m.fc3->weight);
   w.fc3_bias = to_vector(m.fc3->bias);
+  if (m.skip) w.skip_weight = to_vector(m.skip->weight);
   return w;
 }
 
@@ -193,6 +206,8 @@ bool CnnPolicyNet::set_weights(const CnnFloatWeights& w) {
   } else {
     sizes_ok = sizes_ok && w.fc1_weight.empty() && w.fc1_bias.empty();
   }
+  sizes_ok = sizes_ok && w.architecture.linear_skip == m.arch.linear_skip &&
+             w.skip_weight.size() == (m.skip ? n(m.skip->weight) : 0u);
   if (m.log_softmax_gain.defined()) {
     sizes_ok = sizes_ok && w.softmax_gain.size() == 1 && w.softmax_gain[0] > 0.0f &&
                std::isfinite(w.softmax_gain[0]);
@@ -216,6 +231,7 @@ bool CnnPolicyNet::set_weights(const CnnFloatWeights& w) {
   copy_into(m.fc2->bias, w.fc2_bias);
   copy_into(m.fc3->weight, w.fc3_weight);
   copy_into(m.fc3->bias, w.fc3_bias);
+  if (m.skip) copy_into(m.skip->weight, w.skip_weight);
   return true;
 }
 

@@ -3,7 +3,9 @@
 // (host arrays in and out) so that callers never include libtorch:
 //   u8 image HxWxC -> /255, normalise -> Conv1 3x3 same (C1) + ReLU -> max-pool 2x2
 //   -> Conv2 3x3 same (C2) + ReLU -> [max-pool 2x2] -> flatten (channel-major)
-//   -> [FC1 (F1) + ReLU] -> concat normalised joint info (J) -> FC2 (F2) + ReLU -> FC3 (A).
+//   -> [FC1 (F1) + ReLU] -> concat normalised joint info (J) -> FC2 (F2) + ReLU -> FC3 (A)
+//   [+ S · concat with architecture.linear_skip; weights() then holds S, and the blob's form is
+//   deployable_weights(weights()), linear_skip_fold.hpp].
 // libtorch runs single-threaded (at::set_num_threads(1)) so results are reproducible.
 #include <cstddef>
 #include <cstdint>

@@ -29,6 +29,8 @@ struct TorchPolicyModuleImpl : torch::nn::Module {
   CnnArchitecture arch;
   torch::nn::Conv2d conv1{nullptr}, conv2{nullptr};
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, fc3{nullptr};
+  // With arch.linear_skip: S, [A][Ncat] without bias, added to FC3's output; undefined otherwise.
+  torch::nn::Linear skip{nullptr};
   // Soft-argmax features: log of the softmax gain beta (a parameter: beta = exp(log_gain) stays
   // > 0 as it is learnt); undefined otherwise. Coordinate grids 2x - (W-1) and 2y - (H-1).
   torch::Tensor log_softmax_gain;

@@ -11,6 +11,7 @@
 #include "blob/blob_writer.hpp"
 #include "cnn/cnn_export.hpp"
 #include "cnn/cnn_quantise.hpp"
+#include "cnn/linear_skip_fold.hpp"
 #include "cnn/observation_normalisation.hpp"
 #include "cnn/policy_net.hpp"
 #include "cnn/policy_trainer.hpp"
@@ -100,7 +101,7 @@ std::vector<float> lower_cholesky_rowmajor(const Eigen::MatrixXd& covariance) {
 
 std::vector<uint8_t> cnn_blob_of(const std::vector<gps::LinearGaussianPolicy>& controllers, int T,
                                  const DeploymentInfo& info, const cnn::CnnPolicyNet& net) {
-  const std::vector<uint8_t> section = cnn::export_cnn_section_float32(net.weights());
+  const std::vector<uint8_t> section = cnn::export_cnn_section_float32(cnn::deployable_weights(net.weights()));
   if (section.empty()) throw std::runtime_error("internal: the CNN weights do not match the architecture");
   return cnn_policy_blob(export_controller_blob(controllers, T, info), section,
                          cnn::export_observation_normalisation_section(net.normalisation()));
@@ -635,7 +636,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     }
     cnn::CnnInt8Model model;
     std::string qerr;
-    if (cnn::quantise_cnn(net.weights(), net.normalisation(), images.data(), joints.data(), want, &model, &qerr)) {
+    if (cnn::quantise_cnn(cnn::deployable_weights(net.weights()), net.normalisation(), images.data(), joints.data(),
+                          want, &model, &qerr)) {
       const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
       if (!section.empty()) {
         try {

@@ -30,6 +30,7 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   a.pool_after_conv2 = cnn.boolean("pool_after_conv2", a.pool_after_conv2);
   a.fc1_outputs = static_cast<uint32_t>(cnn.integer("fc1_outputs", static_cast<int>(a.fc1_outputs), 0, 1024));
   a.fc2_outputs = static_cast<uint32_t>(cnn.integer("fc2_outputs", static_cast<int>(a.fc2_outputs), 1, 1024));
+  a.linear_skip = cnn.boolean("linear_skip", a.linear_skip);
   const std::string features = cnn.text("image_features", "flatten");
   if (features == "flatten") {
     a.soft_argmax = false;

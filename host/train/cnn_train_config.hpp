@@ -6,7 +6,9 @@
 // cnn:       architecture (table_i | section_iv_a3), then overrides conv1_channels,
 //            conv2_channels, pool_after_conv2, fc1_outputs (0 = no FC1, Fig. 3), fc2_outputs,
 //            image_features (flatten | soft_argmax, cnn_section.hpp) and softmax_gain (the
-//            soft-argmax's initial β); the input size is the camera's (plant.camera.width/height). Training (eq. 11):
+//            soft-argmax's initial β), linear_skip (true: FC3's output plus a linear map of
+//            FC2's input, folded into FC2 and FC3 for the blob, linear_skip_fold.hpp; false =
+//            Table I); the input size is the camera's (plant.camera.width/height). Training (eq. 11):
 //            learning_rate (Adam), weight_decay (λ = 0.005), batch_size, train_steps (Adam
 //            steps per policy step), seed, image_normalisation (global | per_channel),
 //            calibration_samples (observations for the int8 post-training quantisation),
