@@ -460,6 +460,45 @@ TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
   EXPECT_EQ(s["architecture"]["image_features"], "soft_argmax");
 }
 
+// cnn.linear_skip: off by default, a non-boolean names the key; on, the run trains S and the
+// blobs hold the folded network (FC2 wider by 2 dU, no other change), which eval runs.
+TEST(CnnTrainConfig, LinearSkipKeyAndARun) {
+  const std::string dir = unique_temp("gpsplace_cnn_skip");
+  std::filesystem::remove_all(dir);
+  auto with_cnn_key = [&](const std::string& line) { return tiny_config_with_cnn_key(dir, "s.yaml", line); };
+  EXPECT_FALSE(load_cnn_train_config(tiny_config(dir, 16)).cnn.architecture.linear_skip);
+  try {
+    load_cnn_train_config(with_cnn_key("  linear_skip: 3"));
+    FAIL() << "accepted linear_skip: 3";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cnn.linear_skip"), std::string::npos) << e.what();
+  }
+  const std::string config = with_cnn_key("  image_features: soft_argmax\n  linear_skip: true");
+  const gpsplace::cnn::CnnArchitecture a = load_cnn_train_config(config).cnn.architecture;
+  ASSERT_TRUE(a.linear_skip);
+  const CommandResult train = run(std::string(GPSPLACE_CLI) + " train --config " + config + " --out " + dir + "/run");
+  ASSERT_EQ(train.exit_code, 0) << train.out;
+  for (const char* name : {"policy.blob", "policy_int8.blob"}) {
+    ValidatedBlob blob;
+    std::string message;
+    ASSERT_TRUE(read_blob_file(dir + "/run/" + name, &blob, &message)) << message;
+    ASSERT_EQ(blob.status, Status::kOk) << describe_blob_error(blob.error);
+    ASSERT_TRUE(blob.view.has_cnn);
+    EXPECT_EQ(blob.view.cnn.dims.fc2_outputs, a.fc2_outputs + 2 * a.action_dim) << name;
+    EXPECT_EQ(blob.view.cnn.dims.image_features, kCnnFeaturesSoftArgmax) << name;
+    const bool int8 = std::string(name) == "policy_int8.blob";
+    const CommandResult eval = run(std::string(GPSPLACE_CLI) + " eval --config " + config + " --policy cnn --json --blob " +
+                                   dir + "/run/" + name + " --quant " + (int8 ? "int8" : "float"));
+    ASSERT_EQ(eval.exit_code, 0) << eval.out;
+    const nlohmann::json j = nlohmann::json::parse(eval.out);
+    ASSERT_EQ(j["runs"].size(), 4u);
+    for (const auto& r : j["runs"]) EXPECT_TRUE(std::isfinite(r["placement_error_cm"].get<double>()));
+  }
+  const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
+  EXPECT_EQ(s["architecture"]["linear_skip"], true);
+  EXPECT_EQ(s["architecture"]["fc2"], a.fc2_outputs);  // the trained network's FC2, before the fold
+}
+
 // cnn.pose_regression: off by default, range errors name the key; on, every policy step trains
 // the target-position term on a pool of rendered images that grows to its cap, and the run
 // reports the head's error on the pool and on held-out images.
