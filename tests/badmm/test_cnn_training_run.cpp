@@ -212,6 +212,26 @@ TEST_F(CnnTrainingRun, DumpsThePolicyStepAndTheHeldOutStudyReadsIt) {
                                 " --holdout-sample 1 --steps 5 --rounds 1 --condition 2 --blank-images");
   ASSERT_EQ(one.exit_code, 0) << one.out;
   EXPECT_NE(one.out.find(",20,20\n"), std::string::npos) << one.out;
+  // Per time step: one row for each t < T, 6 values (one state × dU) each, errors finite.
+  const std::string per_step = dir_ + "/per_step.csv";
+  const CommandResult steps = run(std::string(GPSPLACE_POLICY_HOLDOUT) + " --dump " + dir_ +
+                                  "/dump/itr_001/policy_step --config " + config_ +
+                                  " --holdout-sample 1 --steps 5 --rounds 1 --condition 2 --per-step " + per_step);
+  ASSERT_EQ(steps.exit_code, 0) << steps.out;
+  std::istringstream step_lines(read_text(per_step));
+  std::getline(step_lines, line);
+  EXPECT_EQ(line, "time_step,heldout_rms,heldout_target_rms,open_loop_rms,heldout_quu_rms,heldout_target_quu_rms,values");
+  int t_expected = 0;
+  while (std::getline(step_lines, line)) {
+    int t = -1, values = 0;
+    double held, target, open_loop, held_quu, target_quu;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%lf,%lf,%lf,%lf,%lf,%d", &t, &held, &target, &open_loop, &held_quu,
+                          &target_quu, &values), 7) << line;
+    EXPECT_EQ(t, t_expected++);
+    EXPECT_EQ(values, 6);
+    for (double v : {held, target, open_loop, held_quu, target_quu}) EXPECT_TRUE(std::isfinite(v) && v >= 0.0) << line;
+  }
+  EXPECT_EQ(t_expected, 20);
   const CommandResult missing = run(std::string(GPSPLACE_POLICY_HOLDOUT) + " --dump " + dir_ + "/dump/itr_009/policy_step --config " + config_);
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.out.find("itr_009/policy_step/images.npy"), std::string::npos) << missing.out;

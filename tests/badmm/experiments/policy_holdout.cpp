@@ -9,15 +9,20 @@
 //
 //   gpsplace_policy_holdout --dump DUMP/itr_002/policy_step --config host/configs/peg_cnn_fast.yaml
 //       [--holdout-sample 3] [--weight-decay 0.005,0.5,2] [--steps 1000] [--rounds 3] [--isotropic]
-//       [--condition M] [--blank-images] [--visited-only]
+//       [--condition M] [--blank-images] [--visited-only] [--per-step FILE]
 // --condition keeps one condition's samples only; --blank-images sets every pixel to 0 (the
 // network then sees the joints alone): together they separate what the image path and the
 // joint path of the network can learn. With a dump of a run with cnn.perturbed_states the
 // held-out sample's perturbed states are left out, and --visited-only leaves out all of them.
+// --per-step writes, after the last round of the last λ, the held-out error, the held-out
+// targets' RMS and the open-loop reference's error per time step t (CSV): where along the
+// episode the network misses.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -63,6 +68,7 @@ int main(int argc, char** argv) {
   int holdout = 3, steps = 1000, rounds = 3;
   bool isotropic = false, blank_images = false, visited_only = false;
   int only_condition = -1;
+  std::string per_step_path;
   app.add_option("--dump", dump_dir, "DIR/itr_<iii>/policy_step written by gpsplace train --dump DIR")->required();
   app.add_option("--config", config_path, "the CNN training config of the run (architecture, seed, Adam)")->required();
   app.add_option("--holdout-sample", holdout, "sample index (this round) held out in every condition");
@@ -73,6 +79,7 @@ int main(int argc, char** argv) {
   app.add_option("--condition", only_condition, "use this condition's samples only");
   app.add_flag("--blank-images", blank_images, "set every pixel to 0 (joints only)");
   app.add_flag("--visited-only", visited_only, "train on visited states only (leave out cnn.perturbed_states)");
+  app.add_option("--per-step", per_step_path, "write the held-out errors per time step to this CSV file");
   CLI11_PARSE(app, argc, argv);
 
   gpsplace::host::CnnTrainConfig config;
@@ -95,6 +102,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   PolicyTrainingSet train, test;
+  std::vector<int> test_time_step, test_condition;  // per held-out sample
   const size_t dU = arch.action_dim;
   if (blank_images) std::fill(dump.set.images.begin(), dump.set.images.end(), uint8_t{0});
   auto used = [&](size_t i) { return only_condition < 0 || dump.condition[i] == only_condition; };
@@ -107,6 +115,8 @@ int main(int argc, char** argv) {
       if (!visited_only || dump.perturbed[i] == 0) append(dump.set, i, &train);
     } else if (dump.perturbed[i] == 0) {
       append(dump.set, i, &test);
+      test_time_step.push_back(dump.time_step[i]);
+      test_condition.push_back(dump.condition[i]);
     }
   }
   if (test.count == 0 || train.count == 0) {
@@ -127,19 +137,23 @@ int main(int argc, char** argv) {
   }
   double open_loop2 = 0.0;
   size_t open_loop_n = 0;
+  std::map<int, double> open_loop2_at;  // per time step
   for (size_t i = 0; i < dump.set.count; ++i) {
     if (!used(i) || dump.round[i] != 0 || dump.perturbed[i] != 0 || dump.sample[i] != holdout) continue;
     const auto& [sum, n] = mean_target[{dump.condition[i], dump.time_step[i]}];
     for (size_t a = 0; a < dU && n > 0; ++a) {
       const double d = dump.set.target_action[i * dU + a] - sum[a] / n;
       open_loop2 += d * d;
+      open_loop2_at[dump.time_step[i]] += d * d;
       ++open_loop_n;
     }
   }
   const double open_loop = open_loop_n ? std::sqrt(open_loop2 / open_loop_n) : NAN;
   std::printf("weight_decay,adam_steps,train_rms,heldout_rms,heldout_target_rms,open_loop_rms,train_samples,heldout_samples\n");
+  std::unique_ptr<gpsplace::cnn::CnnPolicyNet> last_net;
   for (double lambda : parse_list(decays)) {
-    gpsplace::cnn::CnnPolicyNet net(arch, config.cnn.seed);
+    last_net = std::make_unique<gpsplace::cnn::CnnPolicyNet>(arch, config.cnn.seed);
+    gpsplace::cnn::CnnPolicyNet& net = *last_net;
     net.set_normalisation(gpsplace::cnn::fit_observation_normalisation(
         arch, train.images.data(), train.joint_info.data(), train.count, config.cnn.image_normalisation));
     gpsplace::cnn::PolicyTrainerConfig tc;
@@ -161,6 +175,48 @@ int main(int argc, char** argv) {
                   held.target, open_loop, train.count, test.count);
       std::fflush(stdout);
     }
+  }
+  if (!per_step_path.empty()) {
+    // The network as the last λ's last round left it.
+    std::map<int, std::pair<double, double>> err2_tgt2;
+    std::map<int, size_t> n_at;
+    // The same in the controller's metric: sqrt(Σ dᵀ Quu d / Σ tr Quu) (rad; equals the RMS for
+    // Quu = s I), so that directions the cost does not feel count less.
+    std::map<int, std::array<double, 3>> quu;  // Σ dᵀQd, Σ uᵀQu, Σ tr Q
+    const std::vector<float> mean = last_net->forward(test.images.data(), test.joint_info.data(), test.count);
+    for (size_t k = 0; k < test.count; ++k) {
+      auto& [e2, t2] = err2_tgt2[test_time_step[k]];
+      for (size_t a = 0; a < dU; ++a) {
+        const double target = test.target_action[k * dU + a];
+        e2 += (target - mean[k * dU + a]) * (target - mean[k * dU + a]);
+        t2 += target * target;
+      }
+      n_at[test_time_step[k]] += dU;
+      std::array<double, 3>& q = quu[test_time_step[k]];
+      for (size_t a = 0; a < dU; ++a) {
+        q[2] += test.precision[(k * dU + a) * dU + a];
+        for (size_t b = 0; b < dU; ++b) {
+          const double Q = test.precision[(k * dU + a) * dU + b];
+          const double da = test.target_action[k * dU + a] - mean[k * dU + a];
+          const double db = test.target_action[k * dU + b] - mean[k * dU + b];
+          q[0] += da * Q * db;
+          q[1] += test.target_action[k * dU + a] * Q * test.target_action[k * dU + b];
+        }
+      }
+    }
+    FILE* f = std::fopen(per_step_path.c_str(), "w");
+    if (f == nullptr) {
+      std::fprintf(stderr, "gpsplace_policy_holdout: cannot write %s\n", per_step_path.c_str());
+      return 2;
+    }
+    std::fprintf(f, "time_step,heldout_rms,heldout_target_rms,open_loop_rms,heldout_quu_rms,heldout_target_quu_rms,values\n");
+    for (const auto& [t, e] : err2_tgt2) {
+      const double n = static_cast<double>(n_at[t]);
+      const std::array<double, 3>& q = quu[t];
+      std::fprintf(f, "%d,%.5f,%.5f,%.5f,%.5f,%.5f,%zu\n", t, std::sqrt(e.first / n), std::sqrt(e.second / n),
+                   std::sqrt(open_loop2_at[t] / n), std::sqrt(q[0] / q[2]), std::sqrt(q[1] / q[2]), n_at[t]);
+    }
+    std::fclose(f);
   }
   return 0;
 }
