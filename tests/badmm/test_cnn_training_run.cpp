@@ -480,6 +480,39 @@ TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
   EXPECT_EQ(s["architecture"]["image_features"], "soft_argmax");
 }
 
+// The joint-space interpolation floor (experiments/interpolation_floor.cpp): zero at the
+// vertices (the blend is the vertex's own inserted pose), above zero between them, a clear
+// error for a file that is not "x, y, z" lines.
+TEST(InterpolationFloor, IsZeroAtTheVerticesAndNotBetweenThem) {
+  const std::string dir = unique_temp("gpsplace_floor");
+  std::filesystem::create_directories(dir);
+  const std::string points = dir + "/points.txt";
+  std::ofstream(points) << "# m\n-0.60, -0.06, 0.17\n-0.80, -0.26, 0.17\n-0.70, -0.16, 0.17\n";
+  const std::string tool = std::string(GPSPLACE_INTERPOLATION_FLOOR) + " --config " GPSPLACE_SOURCE_DIR
+                           "/host/configs/peg_cnn_fast_softargmax.yaml --targets ";
+  const CommandResult r = run("(" + tool + points + " 2>/dev/null)");  // stdout only: the CSV
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::istringstream lines(r.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "x,y,z,floor_mm,ik_residual_mm");
+  std::vector<double> floor_mm;
+  while (std::getline(lines, line)) {
+    double x, y, z, f, residual;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &x, &y, &z, &f, &residual), 5) << line;
+    EXPECT_LT(residual, 0.01) << line;  // the IK reaches every target
+    floor_mm.push_back(f);
+  }
+  ASSERT_EQ(floor_mm.size(), 3u);
+  EXPECT_LT(floor_mm[0], 0.01);
+  EXPECT_LT(floor_mm[1], 0.01);
+  EXPECT_GT(floor_mm[2], 1.0);  // the centre: the blend of four poses is not the pose of the blend
+  std::ofstream(points) << "-0.60; -0.06\n";
+  const CommandResult bad = run(tool + points);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find("not \"x, y, z\""), std::string::npos) << bad.out;
+}
+
 // cnn.linear_skip: off by default, a non-boolean names the key; on, the run trains S and the
 // blobs hold the folded network (FC2 wider by 2 dU, no other change), which eval runs.
 TEST(CnnTrainConfig, LinearSkipKeyAndARun) {
