@@ -190,9 +190,10 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       const TargetPositionBox inside = target_position_box(targets, 0.0);  // held out: within the box
       render_target_position_images(*pose_plant, inside, plants[0]->condition(0).attitude_rad,
                                     {pose_plant->start_pose()}, static_cast<size_t>(pose_settings.holdout),
-                                    base.seed * 1000003u + 17u, &pose_holdout);
+                                    base.seed * 1000003u + 17u, pose_settings.object_offset, &pose_holdout);
     }
-    trainer_config.pose_outputs = pose_box.outputs();
+    trainer_config.pose_outputs = target_position_outputs(pose_box, pose_settings.object_offset,
+                                                          pose_plant->object_points_in_flange().size());
     trainer_config.pose_weight = pose_settings.weight;
   }
   cnn::PolicyTrainer trainer(&net, trainer_config);
@@ -373,7 +374,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       }
       render_target_position_images(*pose_plant, pose_box, plants[0]->condition(0).attitude_rad, arm_poses,
                                     static_cast<size_t>(pose_settings.images_per_iteration),
-                                    episode_seed(base.seed, itr, M, 1 << 19), &pose_pool);
+                                    episode_seed(base.seed, itr, M, 1 << 19), pose_settings.object_offset,
+                                    &pose_pool);
       const size_t keep = static_cast<size_t>(pose_settings.pool);
       if (pose_pool.count > keep) {
         const size_t drop = pose_pool.count - keep;

@@ -85,6 +85,7 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   pr.margin = pose.number("margin", pr.margin, 0.0, 1.0);
   pr.pool = pose.integer("pool", pr.pool, 1, 1000000);
   pr.holdout = pose.integer("holdout", pr.holdout, 0, 100000);
+  pr.object_offset = pose.boolean("object_offset", pr.object_offset);
   pose.reject_unknown_keys();
   cnn.reject_unknown_keys();
   // Each pool halves the map; the soft-argmax needs a map of at least 2x2.

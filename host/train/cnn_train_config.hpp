@@ -16,7 +16,7 @@
 //            precision_weighting (controller | task_curvature | unit_trace | isotropic),
 //            refit_joint_normalisation (true | false), perturbed_states {per_step,
 //            joint_sigma, velocity_sigma} (perturbed_states.hpp; per_step 0 = off, the paper),
-//            pose_regression {images_per_iteration, weight, margin, pool, holdout}
+//            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
 // badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
 //            initial_weight, max_weight (badmm_dual.hpp), linearisation {prior_mean_strength,
@@ -60,6 +60,9 @@ struct PoseRegressionSettings {
   double margin = 0.02;  // m
   int pool = 2000;
   int holdout = 100;
+  // true: the labels also hold the held object's offset from its targets
+  // (target_position_images.hpp), so that the features place the object against the hole too.
+  bool object_offset = false;
 };
 
 struct CnnTrainingSettings {

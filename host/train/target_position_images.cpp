@@ -35,15 +35,22 @@ std::vector<float> normalised_target_position(const TargetPositionBox& box, cons
   return p;
 }
 
+size_t target_position_outputs(const TargetPositionBox& box, bool object_offset, size_t object_points) {
+  return box.outputs() + (object_offset ? 3 * object_points : 0);
+}
+
 void render_target_position_images(sim::Plant& plant, const TargetPositionBox& box, double attitude_rad,
                                    const std::vector<Eigen::VectorXd>& arm_poses, size_t count, uint64_t seed,
-                                   cnn::PoseTrainingSet* out) {
+                                   bool object_offset, cnn::PoseTrainingSet* out) {
   if (arm_poses.empty()) throw std::invalid_argument("target position images: no arm poses");
   if (box.axes.empty()) throw std::invalid_argument("target position images: the training targets do not differ");
-  if (out->count > 0 && out->outputs != box.outputs()) {
+  const size_t points = plant.object_points_in_flange().size();
+  const size_t outputs = target_position_outputs(box, object_offset, points);
+  if (out->count > 0 && out->outputs != outputs) {
     throw std::invalid_argument("target position images: the set has other label components");
   }
-  out->outputs = box.outputs();
+  out->outputs = outputs;
+  const double unit_m = box.half_range[box.axes[0]];
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::uniform_int_distribution<size_t> pick(0, arm_poses.size() - 1);
@@ -57,6 +64,12 @@ void render_target_position_images(sim::Plant& plant, const TargetPositionBox& b
     out->images.insert(out->images.end(), image.rgb.begin(), image.rgb.end());
     const std::vector<float> p = normalised_target_position(box, target);
     out->position.insert(out->position.end(), p.begin(), p.end());
+    if (object_offset) {
+      const std::vector<Eigen::Vector3d> at = plant.observe_at(q, Eigen::VectorXd::Zero(q.size())).points;
+      const std::vector<Eigen::Vector3d> goal = plant.target_points();
+      for (size_t k = 0; k < points; ++k)
+        for (int a = 0; a < 3; ++a) out->position.push_back(static_cast<float>((at[k][a] - goal[k][a]) / unit_m));
+    }
     ++out->count;
   }
 }

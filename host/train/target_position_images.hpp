@@ -10,6 +10,11 @@
 // mapped so that the training targets' range is [-1, 1]:
 //   p_a = (x_a - c_a) / h_a,  c_a = (max_a + min_a)/2,  h_a = (max_a - min_a)/2.
 // Targets are drawn uniformly over that range widened by `margin` (m) on each side.
+//
+// With the object's offset (cnn.pose_regression.object_offset) each label also holds, after p,
+// where the held object is relative to where it should go: for its P reference points
+// (x_k(q) - x*_k) / h, base frame, h the half range of the first labelled axis — the quantity
+// the task cost is on, so that the image features place the object against the hole as well.
 #include <cstdint>
 #include <vector>
 
@@ -35,13 +40,16 @@ TargetPositionBox target_position_box(const std::vector<Eigen::Vector3d>& target
 // p of `target` (box.outputs() values).
 std::vector<float> normalised_target_position(const TargetPositionBox& box, const Eigen::Vector3d& target);
 
-// Appends `count` images to *out (its outputs set to box.outputs()): per image a target drawn
+// Label components: box.outputs(), plus 3 P with the object's offset.
+size_t target_position_outputs(const TargetPositionBox& box, bool object_offset, size_t object_points);
+
+// Appends `count` images to *out (its outputs set to target_position_outputs): per image a target drawn
 // uniformly over the widened box (the other axes at the centre), the fixture there at
 // `attitude_rad`, the arm at one of `arm_poses` drawn uniformly (rad, n each), rendered by
 // `plant`. `plant` is reset to each target (its physics state is lost). Deterministic in `seed`.
 // Throws std::invalid_argument for no arm poses, an empty box or a set of other outputs.
 void render_target_position_images(sim::Plant& plant, const TargetPositionBox& box, double attitude_rad,
                                    const std::vector<Eigen::VectorXd>& arm_poses, size_t count, uint64_t seed,
-                                   cnn::PoseTrainingSet* out);
+                                   bool object_offset, cnn::PoseTrainingSet* out);
 
 }  // namespace gpsplace::host

@@ -593,6 +593,22 @@ TEST(CnnTrainConfig, PoseRegressionKeysAndARun) {
     EXPECT_LT(s.pose_holdout_cm, 20.0);
   }
   ASSERT_FALSE(result.blob.empty());
+  // With the object's offset in the labels (a non-boolean names the key) the run trains too.
+  try {
+    load_cnn_train_config(with_cnn_key("  pose_regression: {object_offset: 2}"));
+    FAIL() << "accepted object_offset: 2";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("pose_regression.object_offset"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(pr.object_offset);
+  config.cnn.pose_regression.object_offset = true;
+  config.base.iterations = 1;
+  const CnnTrainResult with_offset = train_cnn_badmm(config, {});
+  ASSERT_TRUE(with_offset.error.empty()) << with_offset.error;
+  ASSERT_EQ(with_offset.history.size(), 1u);
+  EXPECT_EQ(with_offset.history[0].pose_pool_size, 30);
+  EXPECT_GT(with_offset.history[0].pose_holdout_cm, 0.0);
+  EXPECT_TRUE(std::isfinite(with_offset.history[0].pose_holdout_cm));
 }
 
 TEST(CnnTrainConfig, LabelRunsKey) {

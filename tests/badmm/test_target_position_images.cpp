@@ -53,7 +53,7 @@ TEST(TargetPositionImages, EachLabelIsWhereTheRenderedFixtureIs) {
   bent[1] += 0.1;
   const std::vector<Eigen::VectorXd> poses{plant.start_pose(), bent};
   cnn::PoseTrainingSet set;
-  render_target_position_images(plant, box, 0.0, poses, 8, 42, &set);
+  render_target_position_images(plant, box, 0.0, poses, 8, 42, false, &set);
   ASSERT_EQ(set.count, 8u);
   ASSERT_EQ(set.outputs, 2u);
   const size_t image_bytes = 32 * 32 * 3;
@@ -88,10 +88,10 @@ TEST(TargetPositionImages, EachLabelIsWhereTheRenderedFixtureIs) {
   EXPECT_GT(differing, 0u);
 
   cnn::PoseTrainingSet again;
-  render_target_position_images(plant, box, 0.0, poses, 8, 42, &again);
+  render_target_position_images(plant, box, 0.0, poses, 8, 42, false, &again);
   EXPECT_EQ(again.images, set.images);
   EXPECT_EQ(again.position, set.position);
-  render_target_position_images(plant, box, 0.0, poses, 2, 43, &again);  // appends
+  render_target_position_images(plant, box, 0.0, poses, 2, 43, false, &again);  // appends
   EXPECT_EQ(again.count, 10u);
   EXPECT_EQ(again.position.size(), 20u);
 }
@@ -101,14 +101,56 @@ TEST(TargetPositionImages, BadInputIsRefused) {
   const Eigen::Vector3d c = plant.condition(0).target;
   const TargetPositionBox box = target_position_box(square_around(c), 0.0);
   cnn::PoseTrainingSet set;
-  EXPECT_THROW(render_target_position_images(plant, box, 0.0, {}, 1, 1, &set), std::invalid_argument);
+  EXPECT_THROW(render_target_position_images(plant, box, 0.0, {}, 1, 1, false, &set), std::invalid_argument);
   const TargetPositionBox point = target_position_box({c}, 0.0);  // nothing to label
-  EXPECT_THROW(render_target_position_images(plant, point, 0.0, {plant.start_pose()}, 1, 1, &set),
+  EXPECT_THROW(render_target_position_images(plant, point, 0.0, {plant.start_pose()}, 1, 1, false, &set),
                std::invalid_argument);
   set.count = 1;
   set.outputs = 3;
-  EXPECT_THROW(render_target_position_images(plant, box, 0.0, {plant.start_pose()}, 1, 1, &set),
+  EXPECT_THROW(render_target_position_images(plant, box, 0.0, {plant.start_pose()}, 1, 1, false, &set),
                std::invalid_argument);
+  // A set of target-only labels does not take labels with the object's offset.
+  cnn::PoseTrainingSet plain;
+  render_target_position_images(plant, box, 0.0, {plant.start_pose()}, 1, 1, false, &plain);
+  EXPECT_THROW(render_target_position_images(plant, box, 0.0, {plant.start_pose()}, 1, 1, true, &plain),
+               std::invalid_argument);
+}
+
+// cnn.pose_regression.object_offset: after the target's p, the object's P points relative to
+// their targets in units of the box's half range — what forward kinematics at the image's arm
+// pose gives, the same images as without it.
+TEST(TargetPositionImages, TheObjectOffsetIsWhereTheArmHoldsTheObjectAgainstTheTarget) {
+  sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  plant.reset(0, 1);
+  const Eigen::Vector3d c = plant.condition(0).target;
+  const TargetPositionBox box = target_position_box(square_around(c), 0.0);
+  const size_t P = plant.object_points_in_flange().size();
+  EXPECT_EQ(target_position_outputs(box, false, P), 2u);
+  EXPECT_EQ(target_position_outputs(box, true, P), 2u + 3 * P);
+  Eigen::VectorXd bent = plant.start_pose();
+  bent[2] -= 0.2;
+  cnn::PoseTrainingSet with, without;
+  render_target_position_images(plant, box, 0.0, {bent}, 4, 9, true, &with);
+  render_target_position_images(plant, box, 0.0, {bent}, 4, 9, false, &without);
+  ASSERT_EQ(with.outputs, 2 + 3 * P);
+  EXPECT_EQ(with.images, without.images);
+  const size_t L = with.outputs;
+  for (size_t i = 0; i < with.count; ++i) {
+    EXPECT_EQ(with.position[i * L], without.position[i * 2]);
+    EXPECT_EQ(with.position[i * L + 1], without.position[i * 2 + 1]);
+    const Eigen::Vector3d target = c + Eigen::Vector3d(0.1 * without.position[i * 2], 0.1 * without.position[i * 2 + 1], 0.0);
+    plant.reset_to_target(target, 0.0, 3);
+    const std::vector<Eigen::Vector3d> at = plant.observe_at(bent, Eigen::VectorXd::Zero(bent.size())).points;
+    const std::vector<Eigen::Vector3d> goal = plant.target_points();
+    double offset_m = 0.0;
+    for (size_t k = 0; k < P; ++k) {
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_NEAR(with.position[i * L + 2 + 3 * k + a], (at[k][a] - goal[k][a]) / 0.1, 1e-4) << i << " " << k;
+      }
+      offset_m += (at[k] - goal[k]).norm();
+    }
+    EXPECT_GT(offset_m / P, 0.05);  // the bent arm holds the object well away from the hole
+  }
 }
 
 }  // namespace
