@@ -41,7 +41,9 @@ std::vector<Decoded> decode_with(const std::vector<uint8_t>& bytes, NextChunk ne
       if (e.kind == LinkEventKind::kFrame) {
         d.type = e.frame.type;
         d.sequence = e.frame.sequence;
-        d.payload.assign(e.frame.payload, e.frame.payload + e.frame.payload_size);
+        // Constructed, not assign()ed into the empty vector: GCC 12 warns (-Wnonnull, a false
+        // positive) about the latter's memmove into a null data pointer.
+        d.payload = std::vector<uint8_t>(e.frame.payload, e.frame.payload + e.frame.payload_size);
         const uint8_t* crc = e.frame.payload + e.frame.payload_size;
         d.stored_crc = static_cast<uint32_t>(crc[0]) | (static_cast<uint32_t>(crc[1]) << 8) |
                        (static_cast<uint32_t>(crc[2]) << 16) | (static_cast<uint32_t>(crc[3]) << 24);
