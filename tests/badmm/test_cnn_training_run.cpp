@@ -14,6 +14,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -436,6 +437,35 @@ TEST(CnnTraining, LabelOnlyCnnRunsJoinOnlyThePolicyStep) {
   EXPECT_EQ(result.history[1].policy_set_size, 1280);
 }
 
+// `gpsplace train --config CONFIG --out RUN`, then per blob of the run (float, int8): it
+// validates with its CNN sections and `gpsplace eval --policy cnn` gives a finite placement error
+// for each of the 4 conditions. Returns the blobs' CNN dims (empty after a failure).
+std::vector<CnnDims> train_and_evaluate_cnn_blobs(const std::string& config, const std::string& run_dir) {
+  std::vector<CnnDims> dims;
+  const CommandResult train = run(std::string(GPSPLACE_CLI) + " train --config " + config + " --out " + run_dir);
+  EXPECT_EQ(train.exit_code, 0) << train.out;
+  if (train.exit_code != 0) return {};
+  for (const char* name : {"policy.blob", "policy_int8.blob"}) {
+    ValidatedBlob blob;
+    std::string message;
+    const bool read = read_blob_file(run_dir + "/" + name, &blob, &message);
+    EXPECT_TRUE(read) << message;
+    EXPECT_EQ(blob.status, Status::kOk) << describe_blob_error(blob.error);
+    EXPECT_TRUE(blob.view.has_cnn) << name;
+    if (!read || blob.status != Status::kOk || !blob.view.has_cnn) return {};
+    dims.push_back(blob.view.cnn.dims);
+    const bool int8 = std::string(name) == "policy_int8.blob";
+    const CommandResult eval = run(std::string(GPSPLACE_CLI) + " eval --config " + config + " --policy cnn --json --blob " +
+                                   run_dir + "/" + name + " --quant " + (int8 ? "int8" : "float"));
+    EXPECT_EQ(eval.exit_code, 0) << eval.out;
+    if (eval.exit_code != 0) return {};
+    const nlohmann::json j = nlohmann::json::parse(eval.out);
+    EXPECT_EQ(j["runs"].size(), 4u);
+    for (const auto& r : j["runs"]) EXPECT_TRUE(std::isfinite(r["placement_error_cm"].get<double>()));
+  }
+  return dims;
+}
+
 // cnn.image_features: flatten (Table I, the default) or soft_argmax; a soft-argmax network
 // trains, exports float and int8 blobs that say so, and runs in eval.
 TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
@@ -459,23 +489,9 @@ TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
   const std::string config = with_cnn_key("  image_features: soft_argmax\n  softmax_gain: 5");
   EXPECT_TRUE(load_cnn_train_config(config).cnn.architecture.soft_argmax);
   EXPECT_EQ(load_cnn_train_config(config).cnn.softmax_gain, 5.0);
-  const CommandResult train = run(std::string(GPSPLACE_CLI) + " train --config " + config + " --out " + dir + "/run");
-  ASSERT_EQ(train.exit_code, 0) << train.out;
-  for (const char* name : {"policy.blob", "policy_int8.blob"}) {
-    ValidatedBlob blob;
-    std::string message;
-    ASSERT_TRUE(read_blob_file(dir + "/run/" + name, &blob, &message)) << message;
-    ASSERT_EQ(blob.status, Status::kOk) << describe_blob_error(blob.error);
-    ASSERT_TRUE(blob.view.has_cnn);
-    EXPECT_EQ(blob.view.cnn.dims.image_features, kCnnFeaturesSoftArgmax) << name;
-    const bool int8 = std::string(name) == "policy_int8.blob";
-    const CommandResult eval = run(std::string(GPSPLACE_CLI) + " eval --config " + config + " --policy cnn --json --blob " +
-                                   dir + "/run/" + name + " --quant " + (int8 ? "int8" : "float"));
-    ASSERT_EQ(eval.exit_code, 0) << eval.out;
-    const nlohmann::json j = nlohmann::json::parse(eval.out);
-    ASSERT_EQ(j["runs"].size(), 4u);
-    for (const auto& r : j["runs"]) EXPECT_TRUE(std::isfinite(r["placement_error_cm"].get<double>()));
-  }
+  const std::vector<CnnDims> dims = train_and_evaluate_cnn_blobs(config, dir + "/run");
+  ASSERT_EQ(dims.size(), 2u);
+  for (const CnnDims& d : dims) EXPECT_EQ(d.image_features, kCnnFeaturesSoftArgmax);
   const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
   EXPECT_EQ(s["architecture"]["image_features"], "soft_argmax");
 }
@@ -529,23 +545,11 @@ TEST(CnnTrainConfig, LinearSkipKeyAndARun) {
   const std::string config = with_cnn_key("  image_features: soft_argmax\n  linear_skip: true");
   const gpsplace::cnn::CnnArchitecture a = load_cnn_train_config(config).cnn.architecture;
   ASSERT_TRUE(a.linear_skip);
-  const CommandResult train = run(std::string(GPSPLACE_CLI) + " train --config " + config + " --out " + dir + "/run");
-  ASSERT_EQ(train.exit_code, 0) << train.out;
-  for (const char* name : {"policy.blob", "policy_int8.blob"}) {
-    ValidatedBlob blob;
-    std::string message;
-    ASSERT_TRUE(read_blob_file(dir + "/run/" + name, &blob, &message)) << message;
-    ASSERT_EQ(blob.status, Status::kOk) << describe_blob_error(blob.error);
-    ASSERT_TRUE(blob.view.has_cnn);
-    EXPECT_EQ(blob.view.cnn.dims.fc2_outputs, a.fc2_outputs + 2 * a.action_dim) << name;
-    EXPECT_EQ(blob.view.cnn.dims.image_features, kCnnFeaturesSoftArgmax) << name;
-    const bool int8 = std::string(name) == "policy_int8.blob";
-    const CommandResult eval = run(std::string(GPSPLACE_CLI) + " eval --config " + config + " --policy cnn --json --blob " +
-                                   dir + "/run/" + name + " --quant " + (int8 ? "int8" : "float"));
-    ASSERT_EQ(eval.exit_code, 0) << eval.out;
-    const nlohmann::json j = nlohmann::json::parse(eval.out);
-    ASSERT_EQ(j["runs"].size(), 4u);
-    for (const auto& r : j["runs"]) EXPECT_TRUE(std::isfinite(r["placement_error_cm"].get<double>()));
+  const std::vector<CnnDims> dims = train_and_evaluate_cnn_blobs(config, dir + "/run");
+  ASSERT_EQ(dims.size(), 2u);
+  for (const CnnDims& d : dims) {
+    EXPECT_EQ(d.fc2_outputs, a.fc2_outputs + 2 * a.action_dim);
+    EXPECT_EQ(d.image_features, kCnnFeaturesSoftArgmax);
   }
   const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
   EXPECT_EQ(s["architecture"]["linear_skip"], true);
