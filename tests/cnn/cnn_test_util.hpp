@@ -1,5 +1,6 @@
 #pragma once
 // Shared helpers of the CNN tests: deterministic random data and section loading.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -63,6 +64,16 @@ inline std::vector<float> random_joints(const CnnArchitecture& a, size_t count, 
     for (uint32_t k = 0; k < a.joint_dim; ++k)
       j[s * a.joint_dim + k] = (k < a.joint_dim / 2 ? 0.8f : 0.3f) * n(rng) + 0.1f * k;
   return j;
+}
+
+// Max |a - b| over max |b|: the error relative to the output's magnitude.
+inline double relative_error(const std::vector<float>& a, const std::vector<float>& b) {
+  double err = 0.0, mag = 0.0;
+  for (size_t k = 0; k < b.size(); ++k) {
+    err = std::max(err, std::fabs(double(a[k]) - b[k]));
+    mag = std::max(mag, std::fabs(double(b[k])));
+  }
+  return err / std::max(mag, 1e-12);
 }
 
 inline std::vector<float> random_vector(size_t n, float scale, std::mt19937_64* rng) {

@@ -25,16 +25,6 @@ struct Case {
   float softmax_gain = 0.0f;  // soft-argmax: beta set before the test (libtorch starts at 1)
 };
 
-// Max |a - b| over max |b|: the error relative to the output's magnitude.
-double relative_error(const std::vector<float>& a, const std::vector<float>& b) {
-  double err = 0.0, mag = 0.0;
-  for (size_t k = 0; k < b.size(); ++k) {
-    err = std::max(err, std::fabs(double(a[k]) - b[k]));
-    mag = std::max(mag, std::fabs(double(b[k])));
-  }
-  return err / std::max(mag, 1e-12);
-}
-
 std::vector<float> runtime_actions(const RuntimeModel& rt, const CnnArchitecture& a,
                                    const std::vector<uint8_t>& images,
                                    const std::vector<float>& joints, size_t count) {

@@ -39,15 +39,6 @@ CnnPolicyNet net_with_random_skip(const CnnArchitecture& a, uint64_t seed) {
   return net;
 }
 
-double max_relative_difference(const std::vector<float>& a, const std::vector<float>& b) {
-  double err = 0.0, mag = 0.0;
-  for (size_t k = 0; k < b.size(); ++k) {
-    err = std::max(err, std::fabs(double(a[k]) - b[k]));
-    mag = std::max(mag, std::fabs(double(b[k])));
-  }
-  return err / std::max(mag, 1e-12);
-}
-
 TEST(LinearSkip, StartsAtZeroAndTheFoldedNetworkIsTheSameFunctionInTheRuntime) {
   for (const bool soft_argmax : {true, false}) {
     const CnnArchitecture a = skip_architecture(soft_argmax, soft_argmax ? 0u : 15u);
@@ -77,7 +68,7 @@ TEST(LinearSkip, StartsAtZeroAndTheFoldedNetworkIsTheSameFunctionInTheRuntime) {
     CnnPolicyNet zeroed(a, 5);
     ASSERT_TRUE(zeroed.set_weights(no_skip));
     zeroed.set_normalisation(norm);
-    EXPECT_GT(max_relative_difference(zeroed.forward(images.data(), joints.data(), count), torch_actions), 0.2) << name;
+    EXPECT_GT(relative_error(zeroed.forward(images.data(), joints.data(), count), torch_actions), 0.2) << name;
 
     // Unfolded, the exporter and the quantiser refuse it (the blob has no skip layer).
     EXPECT_TRUE(export_cnn_section_float32(w).empty()) << name;
@@ -106,10 +97,10 @@ TEST(LinearSkip, StartsAtZeroAndTheFoldedNetworkIsTheSameFunctionInTheRuntime) {
       const CnnFloatActivations folded_ref =
           cnn_float_reference(folded, norm, images.data() + s * a.image_bytes(), joints.data() + s * a.joint_dim);
       const std::vector<float> torch_s(torch_actions.begin() + s * A, torch_actions.begin() + (s + 1) * A);
-      EXPECT_LE(max_relative_difference(unfolded_ref.action, torch_s), 1e-5) << name << " sample " << s;
-      EXPECT_LE(max_relative_difference(folded_ref.action, torch_s), 1e-5) << name << " sample " << s;
+      EXPECT_LE(relative_error(unfolded_ref.action, torch_s), 1e-5) << name << " sample " << s;
+      EXPECT_LE(relative_error(folded_ref.action, torch_s), 1e-5) << name << " sample " << s;
     }
-    EXPECT_LE(max_relative_difference(runtime_actions, torch_actions), 1e-5) << name;
+    EXPECT_LE(relative_error(runtime_actions, torch_actions), 1e-5) << name;
 
     // Int8 of the folded network: bit-identical to the integer reference, near float.
     ASSERT_TRUE(quantise_cnn(folded, norm, images.data(), joints.data(), count, &q, &error)) << error;
@@ -123,7 +114,7 @@ TEST(LinearSkip, StartsAtZeroAndTheFoldedNetworkIsTheSameFunctionInTheRuntime) {
           cnn_int8_reference(q, norm, images.data() + s * a.image_bytes(), joints.data() + s * a.joint_dim);
       ASSERT_EQ(std::memcmp(r.action.data(), int8_actions.data() + s * A, A * sizeof(float)), 0) << name;
     }
-    const double q_err = max_relative_difference(int8_actions, torch_actions);
+    const double q_err = relative_error(int8_actions, torch_actions);
     std::printf("[linear skip, %s] int8 vs float %.3g of max |action|\n", name, q_err);
     EXPECT_LE(q_err, 0.05) << name;
   }
