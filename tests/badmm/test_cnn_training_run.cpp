@@ -498,7 +498,7 @@ TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
 
 // The joint-space interpolation floor (experiments/interpolation_floor.cpp): zero at the
 // vertices (the blend is the vertex's own inserted pose), above zero between them, a clear
-// error for a file that is not "x, y, z" lines.
+// error for a file that is not "x, y, z" lines or a config whose targets are not a rectangle.
 TEST(InterpolationFloor, IsZeroAtTheVerticesAndNotBetweenThem) {
   const std::string dir = unique_temp("gpsplace_floor");
   std::filesystem::create_directories(dir);
@@ -523,6 +523,18 @@ TEST(InterpolationFloor, IsZeroAtTheVerticesAndNotBetweenThem) {
   EXPECT_LT(floor_mm[0], 0.01);
   EXPECT_LT(floor_mm[1], 0.01);
   EXPECT_GT(floor_mm[2], 1.0);  // the centre: the blend of four poses is not the pose of the blend
+  // The default peg layout's 4 targets are not the corners of a rectangle: refused.
+  std::istringstream shipped(read_text(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_softargmax.yaml"));
+  std::string text;
+  while (std::getline(shipped, line)) {
+    if (line.find("layout:") == std::string::npos && line.find("square_") == std::string::npos) text += line + "\n";
+  }
+  const std::string no_square = dir + "/no_square.yaml";
+  std::ofstream(no_square) << text;
+  const CommandResult not_square = run(std::string(GPSPLACE_INTERPOLATION_FLOOR) + " --config " + no_square +
+                                       " --targets " + points);
+  EXPECT_EQ(not_square.exit_code, 2);
+  EXPECT_NE(not_square.out.find("not the corners of an x-y rectangle"), std::string::npos) << not_square.out;
   std::ofstream(points) << "-0.60; -0.06\n";
   const CommandResult bad = run(tool + points);
   EXPECT_EQ(bad.exit_code, 2);

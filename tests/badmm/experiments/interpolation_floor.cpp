@@ -78,6 +78,18 @@ int main(int argc, char** argv) {
       lo = lo.cwiseMin(v.target);
       hi = hi.cwiseMax(v.target);
     }
+    // The blend needs the corners of an x-y rectangle: one vertex at each (lo|hi, lo|hi).
+    int corners = 0;
+    for (const auto& v : vertex) {
+      const bool x_end = std::fabs(v.target.x() - lo.x()) < 1e-9 || std::fabs(v.target.x() - hi.x()) < 1e-9;
+      const bool y_end = std::fabs(v.target.y() - lo.y()) < 1e-9 || std::fabs(v.target.y() - hi.y()) < 1e-9;
+      corners |= (x_end && y_end) ? 1 << (2 * (v.target.x() > 0.5 * (lo.x() + hi.x())) + (v.target.y() > 0.5 * (lo.y() + hi.y()))) : 0;
+    }
+    if (corners != 0xF || hi.x() - lo.x() < 1e-6 || hi.y() - lo.y() < 1e-6) {
+      std::fprintf(stderr, "gpsplace_interpolation_floor: %s: the 4 targets are not the corners of an x-y rectangle\n",
+                   config_path.c_str());
+      return 2;
+    }
     std::ifstream in(targets_path);
     if (!in) {
       std::fprintf(stderr, "gpsplace_interpolation_floor: cannot open %s\n", targets_path.c_str());
