@@ -184,7 +184,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     if (pose_box.outputs() == 0) {
       throw ConfigError(base.source_file + ": key 'cnn.pose_regression': the training targets do not differ");
     }
-    pose_cm_per_unit = 100.0 * pose_box.half_range[pose_box.axes[0]];
+    pose_cm_per_unit = 100.0 * pose_box.unit_m();
     pose_plant = std::make_unique<sim::Plant>(base.plant, base.task);
     if (pose_settings.holdout > 0) {
       const TargetPositionBox inside = target_position_box(targets, 0.0);  // held out: within the box

@@ -50,7 +50,7 @@ void render_target_position_images(sim::Plant& plant, const TargetPositionBox& b
     throw std::invalid_argument("target position images: the set has other label components");
   }
   out->outputs = outputs;
-  const double unit_m = box.half_range[box.axes[0]];
+  const double unit_m = box.unit_m();
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::uniform_int_distribution<size_t> pick(0, arm_poses.size() - 1);

@@ -31,6 +31,9 @@ struct TargetPositionBox {
   std::vector<int> axes;                                // labelled axes: those with h > 1e-6 m
   double margin = 0.0;                                  // m
   size_t outputs() const { return axes.size(); }
+  // h of the first labelled axis (m): the unit of the object's offset labels and of the error
+  // reports (log.csv pose_*_cm). Only for a box with outputs() > 0.
+  double unit_m() const { return half_range[axes.front()]; }
 };
 
 // The box of `targets` (at least one). Throws std::invalid_argument for no targets, a

@@ -79,11 +79,16 @@ int main(int argc, char** argv) {
       hi = hi.cwiseMax(v.target);
     }
     // The blend needs the corners of an x-y rectangle: one vertex at each (lo|hi, lo|hi).
-    int corners = 0;
-    for (const auto& v : vertex) {
-      const bool x_end = std::fabs(v.target.x() - lo.x()) < 1e-9 || std::fabs(v.target.x() - hi.x()) < 1e-9;
-      const bool y_end = std::fabs(v.target.y() - lo.y()) < 1e-9 || std::fabs(v.target.y() - hi.y()) < 1e-9;
-      corners |= (x_end && y_end) ? 1 << (2 * (v.target.x() > 0.5 * (lo.x() + hi.x())) + (v.target.y() > 0.5 * (lo.y() + hi.y()))) : 0;
+    // upper_x/y: which end of each axis a vertex is at (its bilinear weight is u or 1 - u).
+    std::vector<bool> upper_x(4), upper_y(4);
+    int corners = 0;  // bit 2 upper_x + upper_y per vertex found at a corner
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector3d& t = vertex[i].target;
+      upper_x[i] = t.x() > 0.5 * (lo.x() + hi.x());
+      upper_y[i] = t.y() > 0.5 * (lo.y() + hi.y());
+      const bool at_corner = std::fabs(t.x() - (upper_x[i] ? hi.x() : lo.x())) < 1e-9 &&
+                             std::fabs(t.y() - (upper_y[i] ? hi.y() : lo.y())) < 1e-9;
+      if (at_corner) corners |= 1 << (2 * upper_x[i] + upper_y[i]);
     }
     if (corners != 0xF || hi.x() - lo.x() < 1e-6 || hi.y() - lo.y() < 1e-6) {
       std::fprintf(stderr, "gpsplace_interpolation_floor: %s: the 4 targets are not the corners of an x-y rectangle\n",
@@ -111,11 +116,7 @@ int main(int argc, char** argv) {
       // closeness along both axes.
       const double u = (p.x() - lo.x()) / (hi.x() - lo.x()), v = (p.y() - lo.y()) / (hi.y() - lo.y());
       Eigen::VectorXd q = Eigen::VectorXd::Zero(pose[0].q.size());
-      for (int i = 0; i < 4; ++i) {
-        const double wu = vertex[i].target.x() > 0.5 * (lo.x() + hi.x()) ? u : 1.0 - u;
-        const double wv = vertex[i].target.y() > 0.5 * (lo.y() + hi.y()) ? v : 1.0 - v;
-        q += wu * wv * pose[i].q;
-      }
+      for (int i = 0; i < 4; ++i) q += (upper_x[i] ? u : 1.0 - u) * (upper_y[i] ? v : 1.0 - v) * pose[i].q;
       const InsertedPose exact = inserted_pose(plant, p, vertex[0].attitude_rad);  // also resets to p
       std::printf("%.4f,%.4f,%.4f,%.2f,%.3f\n", p.x(), p.y(), p.z(), 1e3 * point_distance(plant, q),
                   1e3 * exact.residual_m);

@@ -18,7 +18,6 @@
 // targets' RMS and the open-loop reference's error per time step t (CSV): where along the
 // episode the network misses.
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -177,32 +176,31 @@ int main(int argc, char** argv) {
     }
   }
   if (!per_step_path.empty()) {
-    // The network as the last λ's last round left it.
-    std::map<int, std::pair<double, double>> err2_tgt2;
-    std::map<int, size_t> n_at;
-    // The same in the controller's metric: sqrt(Σ dᵀ Quu d / Σ tr Quu) (rad; equals the RMS for
-    // Quu = s I), so that directions the cost does not feel count less.
-    std::map<int, std::array<double, 3>> quu;  // Σ dᵀQd, Σ uᵀQu, Σ tr Q
+    // The network as the last λ's last round left it. Per time step: plain sums and the same in
+    // the controller's metric, sqrt(Σ dᵀ Quu d / Σ tr Quu) (rad; equals the RMS for Quu = s I),
+    // so that directions the cost does not feel count less.
+    struct StepSums {
+      double error2 = 0.0, target2 = 0.0;                   // Σ d², Σ u²
+      double quu_error = 0.0, quu_target = 0.0, trace = 0.0;  // Σ dᵀQd, Σ uᵀQu, Σ tr Q
+      size_t values = 0;
+    };
+    std::map<int, StepSums> at_step;
     const std::vector<float> mean = last_net->forward(test.images.data(), test.joint_info.data(), test.count);
     for (size_t k = 0; k < test.count; ++k) {
-      auto& [e2, t2] = err2_tgt2[test_time_step[k]];
-      for (size_t a = 0; a < dU; ++a) {
-        const double target = test.target_action[k * dU + a];
-        e2 += (target - mean[k * dU + a]) * (target - mean[k * dU + a]);
-        t2 += target * target;
-      }
-      n_at[test_time_step[k]] += dU;
-      std::array<double, 3>& q = quu[test_time_step[k]];
-      for (size_t a = 0; a < dU; ++a) {
-        q[2] += test.precision[(k * dU + a) * dU + a];
-        for (size_t b = 0; b < dU; ++b) {
-          const double Q = test.precision[(k * dU + a) * dU + b];
-          const double da = test.target_action[k * dU + a] - mean[k * dU + a];
-          const double db = test.target_action[k * dU + b] - mean[k * dU + b];
-          q[0] += da * Q * db;
-          q[1] += test.target_action[k * dU + a] * Q * test.target_action[k * dU + b];
+      StepSums& sums = at_step[test_time_step[k]];
+      const float* u = test.target_action.data() + k * dU;
+      const float* Q = test.precision.data() + k * dU * dU;
+      for (size_t i = 0; i < dU; ++i) {
+        const double di = u[i] - mean[k * dU + i];
+        sums.error2 += di * di;
+        sums.target2 += double(u[i]) * u[i];
+        sums.trace += Q[i * dU + i];
+        for (size_t j = 0; j < dU; ++j) {
+          sums.quu_error += di * Q[i * dU + j] * (u[j] - mean[k * dU + j]);
+          sums.quu_target += double(u[i]) * Q[i * dU + j] * u[j];
         }
       }
+      sums.values += dU;
     }
     FILE* f = std::fopen(per_step_path.c_str(), "w");
     if (f == nullptr) {
@@ -210,11 +208,11 @@ int main(int argc, char** argv) {
       return 2;
     }
     std::fprintf(f, "time_step,heldout_rms,heldout_target_rms,open_loop_rms,heldout_quu_rms,heldout_target_quu_rms,values\n");
-    for (const auto& [t, e] : err2_tgt2) {
-      const double n = static_cast<double>(n_at[t]);
-      const std::array<double, 3>& q = quu[t];
-      std::fprintf(f, "%d,%.5f,%.5f,%.5f,%.5f,%.5f,%zu\n", t, std::sqrt(e.first / n), std::sqrt(e.second / n),
-                   std::sqrt(open_loop2_at[t] / n), std::sqrt(q[0] / q[2]), std::sqrt(q[1] / q[2]), n_at[t]);
+    for (const auto& [t, sums] : at_step) {
+      const double n = static_cast<double>(sums.values);
+      std::fprintf(f, "%d,%.5f,%.5f,%.5f,%.5f,%.5f,%zu\n", t, std::sqrt(sums.error2 / n), std::sqrt(sums.target2 / n),
+                   std::sqrt(open_loop2_at[t] / n), std::sqrt(sums.quu_error / sums.trace),
+                   std::sqrt(sums.quu_target / sums.trace), sums.values);
     }
     std::fclose(f);
   }
