@@ -369,7 +369,8 @@ Status validate_consistency(const BlobView& v, BlobError* error, const uint32_t*
       return fail(error, Status::kActionDimMismatch, cnn_off + cnn_header_offset::kActionDim,
                   "cnn.action_dim");
     }
-    if (v.cnn.dims.joint_dim != 2 * v.layout.joints) {
+    // The CNN reads the first joint_dim entries of x: [q, qd] (Table I) or all of x.
+    if (v.cnn.dims.joint_dim != 2 * v.layout.joints && v.cnn.dims.joint_dim != v.layout.state_dim) {
       return fail(error, Status::kJointCountMismatch, cnn_off + cnn_header_offset::kJointDim,
                   "cnn.joint_dim");
     }

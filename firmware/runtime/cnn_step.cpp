@@ -7,16 +7,16 @@
 namespace gpsplace {
 
 Status cnn_policy_step(const BlobView& blob, const CnnWorkspace& workspace, const CnnImage& image,
-                       const float* joint_info, const float* theta, const float* noise_chol,
+                       const float* state, const float* theta, const float* noise_chol,
                        Rng* noise, float* action, float* increment, float* setpoint,
                        CnnStatus* cnn_status) {
   if (cnn_status != nullptr) *cnn_status = CnnStatus::kOk;
-  if (joint_info == nullptr || theta == nullptr || action == nullptr || increment == nullptr ||
+  if (state == nullptr || theta == nullptr || action == nullptr || increment == nullptr ||
       setpoint == nullptr || (noise != nullptr && noise_chol == nullptr)) {
     return Status::kNullArgument;
   }
   if (!blob.has_cnn) return Status::kNoCnnPolicy;
-  const CnnStatus cs = cnn_infer(blob.cnn, workspace, image, joint_info, action);
+  const CnnStatus cs = cnn_infer(blob.cnn, workspace, image, state, action);
   if (cs != CnnStatus::kOk) {
     if (cnn_status != nullptr) *cnn_status = cs;
     return Status::kCnnInferenceFailed;

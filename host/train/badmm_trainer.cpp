@@ -136,8 +136,9 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   const int dX = 2 * n + 6 * P;
   const int dU = n;
   cnn::CnnArchitecture arch = config.cnn.architecture;
-  if (static_cast<int>(arch.action_dim) != dU || static_cast<int>(arch.joint_dim) != 2 * n) {
-    throw ConfigError(base.source_file + ": the CNN's joint and action sizes must be 2n and n for this arm");
+  arch.joint_dim = static_cast<uint32_t>(config.cnn.robot_input == CnnRobotInput::kState ? dX : 2 * n);
+  if (static_cast<int>(arch.action_dim) != dU) {
+    throw ConfigError(base.source_file + ": the CNN's action size must be n for this arm");
   }
   const int J = static_cast<int>(arch.joint_dim);
   const size_t image_bytes = arch.image_bytes();

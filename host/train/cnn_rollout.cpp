@@ -30,37 +30,34 @@ void check_camera_matches_cnn(const BlobView& blob, const sim::Plant& plant) {
                              std::to_string(cam.height) +
                              "x3 (plant.camera.width/height of the config must match the network)");
   }
-  if (static_cast<int>(d.joint_dim) != 2 * plant.dofs()) {
+  if (static_cast<int>(d.joint_dim) != 2 * plant.dofs() && d.joint_dim != blob.layout.state_dim) {
     throw std::runtime_error("the blob's CNN reads " + std::to_string(d.joint_dim) +
-                             " joint values, the arm has " + std::to_string(plant.dofs()) + " joints");
+                             " state values, the arm has " + std::to_string(plant.dofs()) +
+                             " joints (2n values) and a state of " + std::to_string(blob.layout.state_dim));
   }
 }
 
 namespace {
 
-void start_log(ObservationLog* log, const sim::Plant& plant) {
+// The log keeps what the blob's CNN reads: the first joint_dim entries of x ([q; qd] without a
+// CNN).
+void start_log(ObservationLog* log, const sim::Plant& plant, const BlobView& blob) {
   if (log == nullptr) return;
   const sim::CameraConfig& cam = plant.plant_config().camera;
   log->height = cam.height;
   log->width = cam.width;
   log->channels = 3;
-  log->joint_dim = 2 * plant.dofs();
+  log->joint_dim = blob.has_cnn ? static_cast<int>(blob.cnn.dims.joint_dim) : 2 * plant.dofs();
   log->images.clear();
   log->joint_info.clear();
   log->images.reserve(static_cast<size_t>(plant.horizon()) * cam.width * cam.height * 3);
   log->joint_info.reserve(static_cast<size_t>(plant.horizon()) * log->joint_dim);
 }
 
-void joint_info_of(const SensorFrame& frame, int n, float* out) {
-  for (int j = 0; j < n; ++j) {
-    out[j] = frame.q[j];
-    out[n + j] = frame.qd[j];
-  }
-}
-
-void append_observation(ObservationLog* log, const sim::Image& image, const float* joint_info) {
+// `state`: x_t as the runtime built it; x begins with [q; qd].
+void append_observation(ObservationLog* log, const sim::Image& image, const float* state) {
   log->images.insert(log->images.end(), image.rgb.begin(), image.rgb.end());
-  log->joint_info.insert(log->joint_info.end(), joint_info, joint_info + log->joint_dim);
+  log->joint_info.insert(log->joint_info.end(), state, state + log->joint_dim);
 }
 
 }  // namespace
@@ -77,19 +74,18 @@ Rollout run_cnn_episode(sim::Plant& plant, const BlobView& blob, const CnnPolicy
   }
   Rng rng;
   rng_seed(&rng, seed);
-  start_log(log, plant);
+  start_log(log, plant, blob);
   sim::Image image;
-  std::vector<float> joint_info(2 * n), theta(n), action(n);
+  std::vector<float> theta(n), action(n);
   return run_episode(plant, blob, start, seed,
-                     [&](int, const sim::Plant& p, const SensorFrame& frame, const float*, float* increment,
+                     [&](int, const sim::Plant& p, const SensorFrame& frame, const float* x, float* increment,
                          float* setpoint) {
                        p.render(image);
-                       joint_info_of(frame, n, joint_info.data());
                        for (int j = 0; j < n; ++j) theta[j] = frame.q[j];
                        const CnnImage cnn_image{image.rgb.data(), static_cast<uint32_t>(image.height),
                                                 static_cast<uint32_t>(image.width), 3};
                        CnnStatus cs = CnnStatus::kOk;
-                       const Status s = cnn_policy_step(blob, runtime.workspace(), cnn_image, joint_info.data(),
+                       const Status s = cnn_policy_step(blob, runtime.workspace(), cnn_image, x,
                                                         theta.data(), noise ? noise_chol.data() : nullptr,
                                                         noise ? &rng : nullptr, action.data(), increment,
                                                         setpoint, &cs);
@@ -97,7 +93,7 @@ Rollout run_cnn_episode(sim::Plant& plant, const BlobView& blob, const CnnPolicy
                          throw std::runtime_error(std::string("CNN step failed: ") + status_name(s) + " (" +
                                                   cnn_status_name(cs) + ")");
                        }
-                       if (log != nullptr) append_observation(log, image, joint_info.data());
+                       if (log != nullptr) append_observation(log, image, x);
                      });
 }
 
@@ -118,21 +114,20 @@ Rollout run_tvlg_episode_observed(sim::Plant& plant, const BlobView& blob, const
   }
   Rng rng;
   rng_seed(&rng, seed);
-  start_log(log, plant);
+  start_log(log, plant, blob);
   sim::Image image;
-  std::vector<float> joint_info(2 * n), theta(n);
+  std::vector<float> theta(n);
   return run_episode(plant, blob, start, seed,
                      [&](int t, const sim::Plant& p, const SensorFrame& frame, const float* x, float* increment,
                          float* setpoint) {
                        p.render(image);
-                       joint_info_of(frame, n, joint_info.data());
                        for (int j = 0; j < n; ++j) theta[j] = frame.q[j];
                        const Status s = tvlg_step(blob, &workspace, controller_condition, static_cast<uint32_t>(t),
                                                   x, theta.data(), noise ? &rng : nullptr, increment, setpoint);
                        if (s != Status::kOk) {
                          throw std::runtime_error(std::string("runtime step failed: ") + status_name(s));
                        }
-                       append_observation(log, image, joint_info.data());
+                       append_observation(log, image, x);
                      });
 }
 

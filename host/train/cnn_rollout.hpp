@@ -1,12 +1,12 @@
 #pragma once
 // Episodes driven by the blob's CNN policy through the runtime, exactly as deployed: per control
-// step the plant's camera image (sim::Plant::render) and the joint angles and velocities go
-// through cnn_policy_step (cnn_step.hpp: cnn_infer, optional exploration noise, the safety
+// step the plant's camera image (sim::Plant::render) and the runtime's state x_t (of which the
+// CNN reads [q; qd] or all) go through cnn_policy_step (cnn_step.hpp: cnn_infer, optional exploration noise, the safety
 // clamp), and the runtime's state x_t (build_state) is recorded for the dynamics fit. Same
 // indexing as rollout.hpp: T + 1 states, T increments.
 //
 // For CNN training the episodes (CNN or TVLG) can also record their observations: the image and
-// the joint info [q; qd] of every step t < T.
+// what the blob's CNN reads of x_t (its first joint_dim entries) at every step t < T.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -36,7 +36,7 @@ struct ObservationLog {
   int height = 0, width = 0, channels = 3;
   int joint_dim = 0;
   std::vector<uint8_t> images;    // T x H x W x C
-  std::vector<float> joint_info;  // T x J, [q (rad); qd (rad/s)] as the runtime reads them
+  std::vector<float> joint_info;  // T x J: x_t[0 : J], [q (rad); qd (rad/s)] first, as the runtime reads it
 };
 
 // The blob's CNN expects camera images of exactly its input size; throws std::runtime_error

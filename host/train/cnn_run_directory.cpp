@@ -83,7 +83,8 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
                        {"conv1", a.conv1_channels}, {"conv2", a.conv2_channels},
                        {"pool_after_conv2", a.pool_after_conv2}, {"fc1", a.fc1_outputs}, {"fc2", a.fc2_outputs},
                        {"image_features", a.soft_argmax ? "soft_argmax" : "flatten"},
-                       {"linear_skip", a.linear_skip}};
+                       {"linear_skip", a.linear_skip},
+                       {"robot_input", config.cnn.robot_input == CnnRobotInput::kState ? "state" : "joints"}};
   double sampling = 0, dynamics = 0, traj = 0, policy = 0, iter_wall = 0;
   for (const auto& it : result.history) {
     sampling += it.seconds_sampling;

@@ -39,6 +39,14 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   } else {
     cnn.fail("image_features", "flatten or soft_argmax, got '" + features + "'");
   }
+  const std::string robot = cnn.text("robot_input", "joints");
+  if (robot == "joints") {
+    c.cnn.robot_input = CnnRobotInput::kJoints;
+  } else if (robot == "state") {
+    c.cnn.robot_input = CnnRobotInput::kState;
+  } else {
+    cnn.fail("robot_input", "joints or state, got '" + robot + "'");
+  }
   c.cnn.softmax_gain = cnn.number("softmax_gain", c.cnn.softmax_gain, 1e-3, 1e3);
   a.image_width = static_cast<uint32_t>(c.base.plant.camera.width);
   a.image_height = static_cast<uint32_t>(c.base.plant.camera.height);

@@ -8,7 +8,8 @@
 //            image_features (flatten | soft_argmax, cnn_section.hpp) and softmax_gain (the
 //            soft-argmax's initial β), linear_skip (true: FC3's output plus a linear map of
 //            FC2's input, folded into FC2 and FC3 for the blob, linear_skip_fold.hpp; false =
-//            Table I); the input size is the camera's (plant.camera.width/height). Training (eq. 11):
+//            Table I), robot_input (joints | state, CnnRobotInput); the input size is the
+//            camera's (plant.camera.width/height). Training (eq. 11):
 //            learning_rate (Adam), weight_decay (λ = 0.005), batch_size, train_steps (Adam
 //            steps per policy step), seed, image_normalisation (global | per_channel),
 //            calibration_samples (observations for the int8 post-training quantisation),
@@ -65,8 +66,19 @@ struct PoseRegressionSettings {
   bool object_offset = false;
 };
 
+// What the network reads of the robot besides the image: the first J entries of the state x
+// (blob.hpp; the trainer sets architecture.joint_dim from it and the arm).
+enum class CnnRobotInput {
+  kJoints,  // [q; qd], J = 2n (Table I)
+  // all of x, J = dX: also the end-effector points and their velocities in the base frame, as
+  // the controllers and Levine et al.'s visuomotor policies see the arm. The action can then
+  // follow the controllers' u = K x + k without the network learning forward kinematics.
+  kState,
+};
+
 struct CnnTrainingSettings {
-  cnn::CnnArchitecture architecture;  // image size set from the camera
+  cnn::CnnArchitecture architecture;  // image size set from the camera, joint_dim by the trainer
+  CnnRobotInput robot_input = CnnRobotInput::kJoints;
   // Soft-argmax features: the softmax gain β the network starts from (it is learnt). At β = 1
   // a softmax over a 32 × 32 map of ReLU outputs of order 1 is nearly uniform.
   double softmax_gain = 1.0;

@@ -17,12 +17,15 @@ PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayou
   const int n = plant.dofs();
   const sim::CameraConfig& cam = plant.plant_config().camera;
   const size_t image_bytes = static_cast<size_t>(cam.width) * cam.height * 3;
-  if (visited.joint_dim != 2 * n || visited.joint_info.size() != static_cast<size_t>(T) * 2 * n ||
+  const int dX = static_cast<int>(layout.state_dim);
+  // J: what the CNN reads of x, [q; qd] (2n) or all of it (dX).
+  const int J = visited.joint_dim;
+  if ((J != 2 * n && J != dX) || visited.joint_info.size() != static_cast<size_t>(T) * J ||
       visited.width != cam.width || visited.height != cam.height || visited.channels != 3 ||
       visited.images.size() != static_cast<size_t>(T) * image_bytes) {
     throw std::invalid_argument("perturbed states: the observation log (" + std::to_string(visited.width) + "x" +
                                 std::to_string(visited.height) + " images, " + std::to_string(visited.joint_dim) +
-                                " joint values) does not match the plant's camera and arm or T = " +
+                                " state values) does not match the plant's camera and arm or T = " +
                                 std::to_string(T));
   }
   if (config.per_step < 0 || !(config.joint_sigma >= 0.0) || !(config.velocity_sigma >= 0.0)) {
@@ -30,14 +33,13 @@ PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayou
   }
   PerturbedStates out;
   const size_t count = static_cast<size_t>(T) * static_cast<size_t>(config.per_step);
-  const int dX = static_cast<int>(layout.state_dim);
   out.X.setZero(static_cast<Eigen::Index>(count), dX);
   out.observations.width = cam.width;
   out.observations.height = cam.height;
   out.observations.channels = 3;
-  out.observations.joint_dim = 2 * n;
+  out.observations.joint_dim = J;
   out.observations.images.reserve(count * image_bytes);
-  out.observations.joint_info.reserve(count * 2 * n);
+  out.observations.joint_info.reserve(count * J);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   const Eigen::VectorXd lower = plant.joint_lower(), upper = plant.joint_upper();
@@ -46,7 +48,7 @@ PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayou
   SensorFrame frame;
   sim::Image image;
   for (int t = 0; t < T; ++t) {
-    const float* info = visited.joint_info.data() + static_cast<size_t>(t) * 2 * n;
+    const float* info = visited.joint_info.data() + static_cast<size_t>(t) * J;
     for (int c = 0; c < config.per_step; ++c) {
       for (int j = 0; j < n; ++j) {
         q[j] = std::min(upper[j], std::max(lower[j], info[j] + config.joint_sigma * normal(rng)));
@@ -58,9 +60,8 @@ PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayou
       for (int i = 0; i < dX; ++i) out.X(row, i) = x[static_cast<size_t>(i)];
       plant.render_at(q, image);
       out.observations.images.insert(out.observations.images.end(), image.rgb.begin(), image.rgb.end());
-      // The joint info as the runtime reads it: the sensor frame's floats.
-      for (int j = 0; j < n; ++j) out.observations.joint_info.push_back(frame.q[j]);
-      for (int j = 0; j < n; ++j) out.observations.joint_info.push_back(frame.qd[j]);
+      // What the runtime's CNN reads: the first J entries of x as build_state made it.
+      out.observations.joint_info.insert(out.observations.joint_info.end(), x.begin(), x.begin() + J);
       out.time_step.push_back(t);
     }
   }

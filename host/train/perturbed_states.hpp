@@ -31,11 +31,12 @@ struct PerturbedStateConfig {
 struct PerturbedStates {
   std::vector<int> time_step;   // of each state
   Eigen::MatrixXd X;            // states × dX, x' as build_state makes it (float → double)
-  ObservationLog observations;  // the image and joint info [q'; qd'] of each state
+  ObservationLog observations;  // the image and x'[0 : J] (the CNN's input) of each state
   size_t count() const { return time_step.size(); }
 };
 
-// `visited` is the episode's observation log (its joint info gives q and qd of each step);
+// `visited` is the episode's observation log (J = 2n or dX; its joint info starts with q and qd
+// of each step);
 // `plant` must still hold that episode's condition. Deterministic in `seed`. Throws
 // std::invalid_argument if the log does not match the plant (joints, image size) or T.
 PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayoutView& layout,

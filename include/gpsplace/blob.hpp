@@ -43,7 +43,9 @@
 // kSectionCnnPolicy, kSectionObservationNormalisation: the CNN policy and the normalisation of
 //   its observations, optional but only together; payload layout in cnn_section.hpp. The loader
 //   validates them with the CNN runtime's validators (a rejection is Status::kCnnSectionInvalid
-//   with the CnnStatus name as the error field) and checks action_dim == n, joint_dim == 2n.
+//   with the CnnStatus name as the error field) and checks action_dim == n and joint_dim == 2n
+//   (the network reads [q, qd], Table I) or joint_dim == dX (it reads all of x, with the
+//   end-effector points and velocities the controllers see).
 #include <stddef.h>
 #include <stdint.h>
 

@@ -106,8 +106,9 @@ CnnStatus cnn_prepare(const CnnModelView& model, void* arena, size_t arena_bytes
                       CnnWorkspace* out);
 
 // One forward pass: image (checked against the model's input dims, never read out of bounds)
-// and joint_info [joint_dim] (angles rad, velocities rad/s) to action [action_dim] (joint
-// increments, rad). No other checks: the model and workspace come from validate + prepare.
+// and joint_info [joint_dim] (the first joint_dim entries of the state x: joint angles rad and
+// velocities rad/s, then, when joint_dim > 2n, end-effector points m and their velocities m/s)
+// to action [action_dim] (joint increments, rad). No other checks: the model and workspace come from validate + prepare.
 CnnStatus cnn_infer(const CnnModelView& model, const CnnWorkspace& workspace,
                     const CnnImage& image, const float* joint_info, float* action);
 

@@ -14,7 +14,9 @@
 //   20      u32 conv2_channels   C2
 //   24      u32 pool_after_conv2 0 (Table I) or 1 (section IV.A.3 variant)
 //   28      u32 fc1_outputs      F1; 0 = no FC1 (Fig. 3 variant: features feed FC2 directly)
-//   32      u32 joint_dim        J (12: joint angles and velocities)
+//   32      u32 joint_dim        J: the network reads the first J entries of the state x
+//                                (blob.hpp): 2n = 12, joint angles and velocities (Table I),
+//                                or dX, with the end-effector points and their velocities
 //   36      u32 fc2_outputs      F2
 //   40      u32 action_dim       A (6 joint increments, rad)
 //   44      u32 image_features   kCnnFeaturesFlatten (0, Table I) or kCnnFeaturesSoftArgmax (1)
@@ -82,7 +84,8 @@
 //
 // ---- kSectionObservationNormalisation -----------------------------------------------------
 //   0  u32 joint_dim J     4  u32 image_channels C     8, 12  u32 reserved 0
-//   16 arrays: joint_mean [J], joint_std [J] (rad, rad/s), image_mean [C], image_std [C]
+//   16 arrays: joint_mean [J], joint_std [J] (units of x: rad, rad/s, m, m/s), image_mean [C],
+//      image_std [C]
 //      (units of the pixel scaled to [0, 1]; a global normalisation repeats one value).
 //   The network input is x = (u8 / 255 - image_mean[c]) / image_std[c] per pixel and
 //   (j - joint_mean[k]) / joint_std[k] per joint value; std > 0.

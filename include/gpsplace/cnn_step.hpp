@@ -1,7 +1,7 @@
 #pragma once
 // One control step of the blob's CNN policy (paper section III; eq. 6 with the CNN's action):
 //
-//   a_t = cnn_infer(image_t, [q_t; qd_t]) + L eps_t,  eps_t ~ N(0, I) (or no noise),
+//   a_t = cnn_infer(image_t, x_t[0 : J]) + L eps_t,  eps_t ~ N(0, I) (or no noise),
 //   setpoint = safety_clamp(theta_t, a_t)  (safety_clamp.hpp),  increment = setpoint - theta_t.
 //
 // L is the lower Cholesky factor of the policy covariance (dU x dU, row-major), supplied by the
@@ -18,13 +18,15 @@
 
 namespace gpsplace {
 
-// `workspace` from cnn_prepare(blob.cnn, ...). joint_info: [q (n), qd (n)] (rad, rad/s), the
-// CNN's joint_dim = 2n values; theta = q. `noise_chol` may be null only when `noise` is null.
+// `workspace` from cnn_prepare(blob.cnn, ...). state: x_t (build_state, layout.state_dim
+// floats), of which the CNN reads the first J = joint_dim: [q (n), qd (n)] (rad, rad/s) when
+// J = 2n, all of x when J = dX (blob.hpp); theta = q. `noise_chol` may be null only when
+// `noise` is null.
 // Writes n floats to action (the CNN's output plus noise, unclamped), increment and setpoint.
 // kNoCnnPolicy without CNN sections; kCnnInferenceFailed with *cnn_status (nullable) set when
 // cnn_infer refuses the image (kImageSizeMismatch: the camera does not match the network).
 Status cnn_policy_step(const BlobView& blob, const CnnWorkspace& workspace, const CnnImage& image,
-                       const float* joint_info, const float* theta, const float* noise_chol,
+                       const float* state, const float* theta, const float* noise_chol,
                        Rng* noise, float* action, float* increment, float* setpoint,
                        CnnStatus* cnn_status);
 

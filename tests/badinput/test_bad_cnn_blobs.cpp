@@ -114,7 +114,19 @@ TEST(BadBlobs, CnnSectionStructure) {
     wrong_dims = c.sections;
     wrong_dims[4].second = pj.first;
     wrong_dims[5].second = pj.second;
-    expect_rejected(f + "joint_dim 6 vs 2n 4", fuzzinput::assemble_blob(wrong_dims), {Status::kJointCountMismatch, kAny, "cnn.joint_dim"});
+    expect_rejected(f + "joint_dim 6 vs 2n 4 and dX 10", fuzzinput::assemble_blob(wrong_dims), {Status::kJointCountMismatch, kAny, "cnn.joint_dim"});
+    // A network that reads all of x (J = dX = 2n + 6P = 10) is a valid blob.
+    cnn::CnnArchitecture a_state = a_joint;
+    a_state.joint_dim = 10;
+    auto ps = fuzzinput::cnn_payloads(a_state, int8, 7);
+    std::vector<Section> state_dims = c.sections;
+    state_dims[4].second = ps.first;
+    state_dims[5].second = ps.second;
+    const Bytes state_blob = fuzzinput::assemble_blob(state_dims);
+    BlobError state_error{};
+    BlobView state_view;
+    EXPECT_EQ(load(state_blob, state_blob.size(), &state_error, &state_view), Status::kOk) << f << state_error.field;
+    EXPECT_EQ(state_view.cnn.dims.joint_dim, state_view.layout.state_dim) << f;
     wrong_dims = c.sections;
     wrong_dims[5].second = pj.second;
     expect_rejected(f + "normalisation joint_dim 6 vs cnn 4", fuzzinput::assemble_blob(wrong_dims), {Status::kCnnSectionInvalid, kAny, "kNormalisationMismatch"});

@@ -568,6 +568,42 @@ TEST(CnnTrainConfig, LinearSkipKeyAndARun) {
   EXPECT_EQ(s["architecture"]["fc2"], a.fc2_outputs);  // the trained network's FC2, before the fold
 }
 
+// cnn.robot_input: joints (Table I, J = 2n) by default; state makes the network read all of x
+// (J = dX = 2n + 6P), in both blobs, whose normalisation then spans the end-effector points;
+// the run evaluates through the runtime.
+TEST(CnnTrainConfig, RobotInputStateKeyAndARun) {
+  const std::string dir = unique_temp("gpsplace_cnn_robot_input");
+  std::filesystem::remove_all(dir);
+  auto with_cnn_key = [&](const std::string& line) { return tiny_config_with_cnn_key(dir, "r.yaml", line); };
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.robot_input, CnnRobotInput::kJoints);
+  try {
+    load_cnn_train_config(with_cnn_key("  robot_input: pose"));
+    FAIL() << "accepted robot_input: pose";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cnn.robot_input"), std::string::npos) << e.what();
+  }
+  const std::string config = with_cnn_key("  image_features: soft_argmax\n  robot_input: state");
+  ASSERT_EQ(load_cnn_train_config(config).cnn.robot_input, CnnRobotInput::kState);
+  const std::vector<CnnDims> dims = train_and_evaluate_cnn_blobs(config, dir + "/run");
+  ASSERT_EQ(dims.size(), 2u);
+  ValidatedBlob blob;
+  std::string message;
+  ASSERT_TRUE(read_blob_file(dir + "/run/policy.blob", &blob, &message)) << message;
+  const uint32_t n = blob.view.layout.joints, dX = blob.view.layout.state_dim;
+  ASSERT_GT(dX, 2 * n);
+  for (const CnnDims& d : dims) EXPECT_EQ(d.joint_dim, dX);
+  const ObservationNormalisationView& norm = blob.view.cnn.normalisation;
+  ASSERT_EQ(norm.joint_dim, dX);
+  // The end-effector points (m, base frame) of a UR10 reaching over its table: fitted, not the
+  // identity normalisation, and within the arm's 1.3 m reach.
+  for (uint32_t k = 2 * n; k < 2 * n + 3 * blob.view.layout.points; ++k) {
+    EXPECT_LT(std::abs(norm.joint_mean[k]), 1.5f) << k;
+    EXPECT_NE(norm.joint_std[k], 1.0f) << k;
+  }
+  const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
+  EXPECT_EQ(s["architecture"]["robot_input"], "state");
+}
+
 // cnn.pose_regression: off by default, range errors name the key; on, every policy step trains
 // the target-position term on a pool of rendered images that grows to its cap, and the run
 // reports the head's error on the pool and on held-out images.

@@ -78,6 +78,38 @@ TEST(PerturbedStates, ZeroSigmaGivesTheVisitedStates) {
   }
 }
 
+// A log of what a cnn.robot_input: state network reads (J = dX: all of x) gives perturbed
+// observations that are all of x' too: the rows of X in float, q' and qd' from the log's first
+// 2n entries.
+TEST(PerturbedStates, AStateLogGivesTheWholeStateOfEachPerturbedState) {
+  sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  VisitedEpisode e = visit(plant);
+  const int n = plant.dofs();
+  const size_t dX = e.layout.state_dim;
+  std::vector<float> state_info;
+  for (int t = 0; t < kSteps; ++t)
+    for (size_t i = 0; i < dX; ++i) state_info.push_back(static_cast<float>(e.X(t, static_cast<Eigen::Index>(i))));
+  e.log.joint_info = state_info;
+  e.log.joint_dim = static_cast<int>(dX);
+  const PerturbedStates p =
+      perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{2, 0.01, 0.05}, 5);
+  ASSERT_EQ(p.observations.joint_dim, static_cast<int>(dX));
+  ASSERT_EQ(p.observations.joint_info.size(), p.count() * dX);
+  double moved = 0.0;
+  for (size_t i = 0; i < p.count(); ++i) {
+    for (size_t k = 0; k < dX; ++k) {
+      EXPECT_EQ(p.observations.joint_info[i * dX + k], static_cast<float>(p.X(static_cast<Eigen::Index>(i), k))) << i;
+    }
+    for (int j = 0; j < n; ++j) moved += std::abs(p.X(static_cast<Eigen::Index>(i), j) - e.X(p.time_step[i], j));
+  }
+  EXPECT_GT(moved, 0.0);  // σ_q > 0: the joints (and with them the points) moved
+  // A log whose J is neither 2n nor dX is refused.
+  e.log.joint_dim = static_cast<int>(dX) - 1;
+  e.log.joint_info.resize(static_cast<size_t>(kSteps) * (dX - 1));
+  EXPECT_THROW(perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{1, 0.01, 0.05}, 1),
+               std::invalid_argument);
+}
+
 TEST(PerturbedStates, JointsSpreadBySigmaAndTheSeedFixesThem) {
   sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   const VisitedEpisode e = visit(plant);

@@ -94,7 +94,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gpsplace_policy_holdout: %s\n", error.c_str());
     return 2;
   }
-  const gpsplace::cnn::CnnArchitecture& arch = config.cnn.architecture;
+  gpsplace::cnn::CnnArchitecture arch = config.cnn.architecture;
+  // The dump says what the network reads of the state (cnn.robot_input): [q; qd] or all of x.
+  if (dump.set.count > 0) arch.joint_dim = static_cast<uint32_t>(dump.set.joint_info.size() / dump.set.count);
   if (dump.image_height != static_cast<int>(arch.image_height) || dump.image_width != static_cast<int>(arch.image_width)) {
     std::fprintf(stderr, "gpsplace_policy_holdout: %s: images are %dx%d, the config's network expects %ux%u\n",
                  dump_dir.c_str(), dump.image_width, dump.image_height, arch.image_width, arch.image_height);
