@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <thread>
 
@@ -493,6 +494,34 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         for (size_t r = 0; r < L.replay.size(); ++r) {
           add_perturbed(m, round_age(L, r), L.replay[r].kept, 0);
           add_perturbed(m, round_age(L, r), L.replay[r].label_only, L.replay[r].kept.size());
+        }
+      }
+      // Cross-condition states (CnnTrainingSettings::cross_condition_states): condition a's
+      // visited states in condition b's scene, labelled by b's controller. Rendered here, one
+      // thread: plants[b] holds condition b's fixture after its sampling round.
+      if (config.cnn.cross_condition_states > 0 && M > 1) {
+        std::mt19937_64 draw(episode_seed(base.seed, itr, M, 1 << 20));
+        sim::Image cross_image;
+        std::vector<int> others;
+        Eigen::VectorXd q(n);
+        for (int a = 0; a < M; ++a) {
+          const std::vector<KeptSample>& kept = learners[a].samples;
+          for (size_t s = 0; s < kept.size(); ++s) {
+            for (int t = 0; t < T; ++t) {
+              others.clear();
+              for (int b = 0; b < M; ++b)
+                if (b != a) others.push_back(b);
+              std::shuffle(others.begin(), others.end(), draw);
+              const size_t count = std::min(others.size(), static_cast<size_t>(config.cnn.cross_condition_states));
+              const Eigen::VectorXd x = kept[s].rollout.X.row(t).transpose();
+              q = x.head(n);
+              for (size_t c = 0; c < count; ++c) {
+                plants[static_cast<size_t>(others[c])]->render_at(q, cross_image);
+                add_state(others[c], static_cast<int>(s), t, 0, true, x, cross_image.rgb.data(),
+                          kept[s].observations.joint_info.data() + static_cast<size_t>(t) * J);
+              }
+            }
+          }
         }
       }
       if (config.cnn.precision_weighting == PrecisionWeighting::kIsotropic) {

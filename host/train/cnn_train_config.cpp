@@ -86,6 +86,7 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   ps.joint_sigma = perturbed.number("joint_sigma", ps.joint_sigma, 0.0, 1.0);
   ps.velocity_sigma = perturbed.number("velocity_sigma", ps.velocity_sigma, 0.0, 100.0);
   perturbed.reject_unknown_keys();
+  c.cnn.cross_condition_states = cnn.integer("cross_condition_states", c.cnn.cross_condition_states, 0, 100);
   YamlSection pose = cnn.section("pose_regression");
   PoseRegressionSettings& pr = c.cnn.pose_regression;
   pr.images_per_iteration = pose.integer("images_per_iteration", pr.images_per_iteration, 0, 100000);

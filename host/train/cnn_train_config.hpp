@@ -17,6 +17,7 @@
 //            precision_weighting (controller | task_curvature | unit_trace | isotropic),
 //            refit_joint_normalisation (true | false), perturbed_states {per_step,
 //            joint_sigma, velocity_sigma} (perturbed_states.hpp; per_step 0 = off, the paper),
+//            cross_condition_states (per visited state, 0 = off, the paper; see below),
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
 // badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
@@ -104,6 +105,14 @@ struct CnnTrainingSettings {
   // controllers in the policy step (perturbed_states.hpp). Off by default: the paper's robot
   // has only the states it visited.
   PerturbedStateConfig perturbed_states;
+  // Cross-condition states: every visited state of this round's kept samples of condition a is
+  // also rendered with the fixture of `cross_condition_states` other conditions b (distinct,
+  // drawn per state; all others when >= M - 1) and labelled with b's controller at that step,
+  // u = K_b,t x_a + k_b,t (clamped as every target is). The robot input then no longer tells
+  // which target the action is for, only the image does: without them the policy step can fit
+  // its targets from the joints alone (held-out error with blank images 0.0238 rad against
+  // 0.0224 with them). 0 = off: the paper labels each state by its own condition only.
+  int cross_condition_states = 0;
   PoseRegressionSettings pose_regression;
 };
 

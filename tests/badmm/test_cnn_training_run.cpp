@@ -382,6 +382,58 @@ TEST(CnnTraining, PerturbedStatesJoinThePolicyStepAfterTheVisitedOnes) {
   EXPECT_EQ(result.history[1].policy_set_size, 960);
 }
 
+// cnn.cross_condition_states: this round's visited states of each condition a, seen in every
+// other condition's scene (5 is clamped to M - 1 = 3), join the policy step after everything
+// else, labelled for that other condition: the same robot input as the visited state, another
+// image, another target action.
+TEST(CnnTraining, CrossConditionStatesAreVisitedStatesInAnotherConditionsScene) {
+  CnnTrainConfig config = two_round_replay_config("gpsplace_cnn_cross", 2);
+  config.cnn.cross_condition_states = 5;
+  constexpr size_t kPerCondition = 2 * 20;  // kept samples x T of this round
+  const size_t image_bytes = 16 * 16 * 3, J = 12, dU = 6;
+  int steps = 0;
+  CnnTrainCallbacks callbacks;
+  callbacks.on_policy_step = [&](const PolicyStepRecord& r) {
+    ++steps;
+    ASSERT_NE(r.set, nullptr);
+    const size_t visited = r.iteration == 0 ? 160 : 320;
+    ASSERT_EQ(r.set->count, visited + 3 * 160);
+    size_t other_targets = 0;
+    for (size_t k = 0; k < 3 * 160; ++k) {
+      const size_t i = visited + k, a = k / (3 * kPerCondition), s = k % (3 * kPerCondition) / 60,
+                   t = k % 60 / 3;
+      ASSERT_EQ(r.perturbed[i], 1) << i;
+      EXPECT_NE(r.condition[i], static_cast<int>(a)) << i;
+      EXPECT_EQ(r.sample[i], static_cast<int>(s)) << i;
+      EXPECT_EQ(r.time_step[i], static_cast<int>(t)) << i;
+      if (k % 3 == 0) {  // the three copies of one state go to the three other conditions
+        EXPECT_EQ(r.condition[i] + r.condition[i + 1] + r.condition[i + 2], 0 + 1 + 2 + 3 - static_cast<int>(a)) << i;
+      }
+      const size_t v = a * kPerCondition + s * 20 + t;  // this round's visited state (a, s, t)
+      ASSERT_EQ(r.condition[v], static_cast<int>(a));
+      for (size_t j = 0; j < J; ++j) EXPECT_EQ(r.set->joint_info[i * J + j], r.set->joint_info[v * J + j]) << i;
+      EXPECT_NE(std::vector<uint8_t>(r.set->images.begin() + i * image_bytes, r.set->images.begin() + (i + 1) * image_bytes),
+                std::vector<uint8_t>(r.set->images.begin() + v * image_bytes, r.set->images.begin() + (v + 1) * image_bytes))
+          << i;
+      bool differs = false;
+      for (size_t u = 0; u < dU; ++u) differs |= r.set->target_action[i * dU + u] != r.set->target_action[v * dU + u];
+      other_targets += differs;
+    }
+    EXPECT_GT(other_targets, 3 * 160 * 9 / 10);
+  };
+  const CnnTrainResult result = train_cnn_badmm(config, callbacks);
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  EXPECT_EQ(steps, 2);
+  // The key: off by default, a range error names it.
+  EXPECT_EQ(load_cnn_train_config(tiny_config(unique_temp("gpsplace_cnn_cross"), 16)).cnn.cross_condition_states, 0);
+  try {
+    load_cnn_train_config(tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_cross"), "c.yaml", "  cross_condition_states: -1"));
+    FAIL() << "accepted cross_condition_states: -1";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cnn.cross_condition_states"), std::string::npos) << e.what();
+  }
+}
+
 // sampling.label_runs: per condition and round that many more CNN episodes join the policy
 // step only: after the kept visited states of every round (the dual step reads this round's by
 // offset) and before the perturbed states, numbered after the round's kept samples; the kept
