@@ -7,6 +7,7 @@
 #include "gpsplace/blob_view.hpp"
 #include "gpsplace/cnn.hpp"
 #include "gpsplace/crc32.hpp"
+#include "gpsplace/finite.hpp"
 
 namespace gpsplace {
 namespace {
@@ -20,20 +21,6 @@ Status fail(BlobError* error, Status status, uint32_t offset, const char* field)
   return status;
 }
 
-// Finite means the exponent is not all ones (that pattern encodes Inf and NaN).
-bool is_finite_bits(float value) {
-  uint32_t bits;
-  memcpy(&bits, &value, sizeof bits);
-  return (bits & 0x7f800000u) != 0x7f800000u;
-}
-
-// Index of the first non-finite of n floats, or n.
-uint32_t first_non_finite(const float* values, uint32_t n) {
-  for (uint32_t i = 0; i < n; ++i) {
-    if (!is_finite_bits(values[i])) return i;
-  }
-  return n;
-}
 
 const float* floats_at(const uint8_t* blob, uint32_t offset) {
   return reinterpret_cast<const float*>(blob + offset);

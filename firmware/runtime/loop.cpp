@@ -1,23 +1,12 @@
 // Target loop state machine (loop.hpp).
 #include "gpsplace/loop.hpp"
 
+#include "gpsplace/finite.hpp"
+
 #include <string.h>
 
 namespace gpsplace {
 namespace {
-
-bool finite(float v) {
-  uint32_t bits;
-  memcpy(&bits, &v, sizeof bits);
-  return (bits & 0x7f800000u) != 0x7f800000u;
-}
-
-bool all_finite(const float* v, uint32_t n) {
-  for (uint32_t i = 0; i < n; ++i) {
-    if (!finite(v[i])) return false;
-  }
-  return true;
-}
 
 // The held state: the last safe setpoint (if any), no increment, nothing new.
 void fill_held(const Loop& loop, uint32_t joints, Status status, LoopOutput* out) {

@@ -50,6 +50,7 @@ const char* status_name(Status status) {
     case Status::kCnnSectionInvalid: return "kCnnSectionInvalid";
     case Status::kNoCnnPolicy: return "kNoCnnPolicy";
     case Status::kCnnInferenceFailed: return "kCnnInferenceFailed";
+    case Status::kNonFiniteAction: return "kNonFiniteAction";
     case Status::kStatusCount: break;
   }
   return "kUnknownStatus";

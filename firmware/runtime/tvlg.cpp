@@ -234,10 +234,15 @@ void gaussian_fill6(Rng* rng, float* eps) {
 //     dX = 30: 5 x 39 + 7 = 202 instructions.
 //   L eps: rows i, i+1 are 12 consecutive floats, so three VLDMs of 12 bring all of L (the
 //     upper-triangle entries are loaded but unused); 21 VMLA.
+//   finiteness of u: z = u_0 - u_0, then z += u_i z for i = 1..5 (one VSUB, five VMLA): z is
+//     +0 when every u_i is finite and NaN as soon as one is NaN or Inf (Inf - Inf, Inf * 0 and
+//     NaN * 0 are NaN; finite * 0 is +-0 and +0 + -0 = +0 when rounding to nearest). Its bits are
+//     returned: 0, or non-zero for an action tvlg_step must refuse; then the clamp runs on a
+//     step of 0 and so writes the hold of safety_hold (safety_clamp.hpp), u keeps the NaN.
 //   clamp: per joint 4 compare-and-select pairs (VCMP, VMRS, IT, VMOV), a VNEG and the VADD.
-void step6(const float* gain, const float* x, uint32_t dx, const void* noise, const float* eps,
-           float* u, const float* theta, const SafetyView* safety, float* increment,
-           float* setpoint) {
+uint32_t step6(const float* gain, const float* x, uint32_t dx, const void* noise, const float* eps,
+               float* u, const float* theta, const SafetyView* safety, float* increment,
+               float* setpoint) {
   uint32_t blocks, rest;
   __asm__ volatile(
       "add %[rest], %[dx], %[dx], lsl #1\n\t"
@@ -299,6 +304,22 @@ void step6(const float* gain, const float* x, uint32_t dx, const void* noise, co
       "vmla.f32 s5, s23, s11\n"
       "5:\n\t"
       "vstmia %[u], {s0-s5}\n\t"
+      "vsub.f32 s31, s0, s0\n\t"
+      "vmla.f32 s31, s1, s31\n\t"
+      "vmla.f32 s31, s2, s31\n\t"
+      "vmla.f32 s31, s3, s31\n\t"
+      "vmla.f32 s31, s4, s31\n\t"
+      "vmla.f32 s31, s5, s31\n\t"
+      "vmov %[rest], s31\n\t"
+      "cbz %[rest], 7f\n\t"
+      "movs %[blocks], #0\n\t"  // not finite: the step becomes 0, so the clamp writes the hold
+      "vmov s0, %[blocks]\n\t"
+      "vmov s1, %[blocks]\n\t"
+      "vmov s2, %[blocks]\n\t"
+      "vmov s3, %[blocks]\n\t"
+      "vmov s4, %[blocks]\n\t"
+      "vmov s5, %[blocks]\n"
+      "7:\n\t"
       "ldrd %[K], %[x], [%[safety], %[lower_offset]]\n\t"  // lower, upper
       "ldr %[blocks], [%[safety], %[increment_offset]]\n\t"
       "vldmia %[blocks], {s6-s11}\n\t"
@@ -326,7 +347,8 @@ void step6(const float* gain, const float* x, uint32_t dx, const void* noise, co
         [increment_offset] "n"(offsetof(SafetyView, max_increment))
       : "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13",
         "s14", "s15", "s16", "s17", "s18", "s19", "s20", "s21", "s22", "s23", "s24", "s25", "s26",
-        "s27", "s28", "s29", "s30", "cc", "memory");
+        "s27", "s28", "s29", "s30", "s31", "cc", "memory");
+  return rest;
 }
 #undef GPSPLACE_CLAMP_JOINT
 #endif  // GPSPLACE_ARM_VFP
@@ -389,6 +411,14 @@ __attribute__((noinline)) void step_generic(const BlobView& blob, const TvlgWork
   safety_clamp(blob.safety, u, theta, du, increment, setpoint);
 }
 
+// After the clamp, so that the finite case costs nothing more than the test (safety_clamp.hpp).
+// The refusal of an action that is not finite (safety_clamp.hpp): the hold, and the status.
+Status refuse_step(const SafetyView& safety, const float* theta, uint32_t du, float* increment,
+                   float* setpoint) {
+  safety_hold(safety, theta, du, increment, setpoint);
+  return Status::kNonFiniteAction;
+}
+
 }  // namespace
 
 Status tvlg_step(const BlobView& blob, TvlgWorkspace* workspace, uint32_t condition, uint32_t t,
@@ -410,12 +440,15 @@ Status tvlg_step(const BlobView& blob, TvlgWorkspace* workspace, uint32_t condit
     } else {
       for (uint32_t i = 0; i < 6; ++i) eps[i] = 0.0f;
     }
-    step6(gain, x, tvlg.state_dim, noise, eps, workspace->u, theta, &blob.safety,
-          increment, setpoint);
-    return Status::kOk;
+    const uint32_t non_finite = step6(gain, x, tvlg.state_dim, noise, eps, workspace->u, theta,
+                                      &blob.safety, increment, setpoint);
+    return non_finite != 0 ? Status::kNonFiniteAction : Status::kOk;  // step6 wrote the hold
   }
 #endif
   step_generic(blob, *workspace, condition, t, x, theta, noise, increment, setpoint);
+  if (!all_finite(workspace->u, tvlg.action_dim)) {
+    return refuse_step(blob.safety, theta, tvlg.action_dim, increment, setpoint);
+  }
   return Status::kOk;
 }
 

@@ -24,7 +24,8 @@ namespace gpsplace {
 // `noise` is null.
 // Writes n floats to action (the CNN's output plus noise, unclamped), increment and setpoint.
 // kNoCnnPolicy without CNN sections; kCnnInferenceFailed with *cnn_status (nullable) set when
-// cnn_infer refuses the image (kImageSizeMismatch: the camera does not match the network).
+// cnn_infer refuses the image (kImageSizeMismatch: the camera does not match the network);
+// kNonFiniteAction, with the hold in increment and setpoint, when the action has a NaN or Inf.
 Status cnn_policy_step(const BlobView& blob, const CnnWorkspace& workspace, const CnnImage& image,
                        const float* state, const float* theta, const float* noise_chol,
                        Rng* noise, float* action, float* increment, float* setpoint,

@@ -7,9 +7,15 @@
 //   increment_i = setpoint_i - theta_i   (the action the trainer records)
 // The TVLG executor (tvlg.cpp) and the CNN step (cnn_step.cpp) both call it, so a TVLG and a CNN
 // action of the same value give the same setpoint bits.
+//
+// An action that is not finite is never turned into motion. Finite blob values can still
+// overflow (gains of 1e38 of opposite signs make K x = Inf - Inf = NaN), and a NaN passes every
+// comparison of the clamp unchanged; so the callers test u first and, when any entry is NaN or
+// Inf, write the hold of safety_hold for all joints and return Status::kNonFiniteAction.
 #include <stdint.h>
 
 #include "gpsplace/blob_view.hpp"
+#include "gpsplace/finite.hpp"
 
 namespace gpsplace {
 
@@ -22,6 +28,19 @@ inline void safety_clamp(const SafetyView& safety, const float* u, const float* 
     step = step > m ? m : step;
     step = step < -m ? -m : step;
     float target = theta[i] + step;
+    target = target > safety.upper[i] ? safety.upper[i] : target;
+    target = target < safety.lower[i] ? safety.lower[i] : target;
+    setpoint[i] = target;
+    increment[i] = target - theta[i];
+  }
+}
+
+// The hold: no step, setpoint_i = clamp(theta_i, lower_i, upper_i) (what safety_clamp gives for
+// u = 0), increment_i = setpoint_i - theta_i.
+inline void safety_hold(const SafetyView& safety, const float* theta, uint32_t n, float* increment,
+                        float* setpoint) {
+  for (uint32_t i = 0; i < n; ++i) {
+    float target = theta[i];
     target = target > safety.upper[i] ? safety.upper[i] : target;
     target = target < safety.lower[i] ? safety.lower[i] : target;
     setpoint[i] = target;

@@ -59,6 +59,7 @@ enum class Status : uint8_t {
   kCnnSectionInvalid,     // the CNN policy or observation-normalisation section was rejected
   kNoCnnPolicy,           // a CNN step on a blob without the CNN sections
   kCnnInferenceFailed,    // cnn_infer refused its input (e.g. the image size; see its CnnStatus)
+  kNonFiniteAction,       // the policy's action overflowed to NaN or Inf; the outputs hold theta
   kStatusCount            // not a status: the number of codes
 };
 

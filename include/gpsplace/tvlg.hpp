@@ -36,6 +36,8 @@ Status tvlg_workspace_init(const BlobView& blob, Arena* arena, TvlgWorkspace* wo
 // One control step of condition `condition` at time `t` (< T) from state x (dX floats) and
 // measured joint angles theta (n floats). `noise` is the episode's generator, or null for the
 // noiseless mean. Writes n floats to `increment` and `setpoint` (rad).
+// kNonFiniteAction when u = K x + k (+ L eps) has a NaN or Inf (finite gains can overflow); the
+// outputs are then the hold (setpoint = theta within the limits, safety_clamp.hpp).
 Status tvlg_step(const BlobView& blob, TvlgWorkspace* workspace, uint32_t condition, uint32_t t,
                  const float* x, const float* theta, Rng* noise, float* increment,
                  float* setpoint);

@@ -32,7 +32,8 @@ constexpr int kAny = -1;              // offset not checked
 
 inline Bytes base_blob() { return host::write_blob(fuzzinput::small_spec(2, 3, 2, 1, 7)); }
 
-// Loads `bytes[0, capacity)` from an exact-size heap copy.
+// Loads `bytes[0, capacity)` from an exact-size heap copy, freed on return: the pointers of
+// *view_out dangle, so only its scalar fields (dimensions, has_cnn) may be read.
 inline Status load(const Bytes& bytes, size_t capacity, BlobError* error, BlobView* view_out = nullptr) {
   std::unique_ptr<uint8_t[]> copy(new uint8_t[capacity == 0 ? 1 : capacity]);
   if (capacity != 0) std::memcpy(copy.get(), bytes.data(), capacity);

@@ -4,7 +4,10 @@
 // inconsistent with the rest of the blob. Each rejected with its own status and CnnStatus name,
 // loaded from an exact-size buffer.
 #include "bad_blob_util.hpp"
+#include "gpsplace/cnn.hpp"
 #include "gpsplace/cnn_status.hpp"
+#include "gpsplace/cnn_step.hpp"
+#include "gpsplace/rng.hpp"
 
 namespace gpsplace {
 namespace {
@@ -154,6 +157,54 @@ TEST(BadBlobs, CnnFloatValues) {
   expect_rejected("image_std NaN", cnn_with(c, 5, 68, bits(kNaN)), {Status::kCnnSectionInvalid, nat, "k"});
   expect_rejected("normalisation reserved", cnn_with(c, 5, 8, 1), {Status::kCnnSectionInvalid, nat, "kReservedNotZero"});
   expect_rejected("normalisation channels 4 vs 3", cnn_with(c, 5, 4, 4), {Status::kCnnSectionInvalid, nat, "k"});
+}
+
+// A valid CNN blob whose action is not finite at run time: a noise factor of 3e38 (finite) times
+// a Gaussian draw beyond 1.14 overflows. The step refuses it and writes the hold; the same step
+// without noise succeeds. Float and int8 networks alike.
+TEST(CnnPolicyStep, ANonFiniteActionIsRefusedWithTheHold) {
+  for (bool int8 : {false, true}) {
+    SCOPED_TRACE(int8 ? "int8" : "float");
+    const Bytes b = cnn_base(int8).bytes();
+    std::vector<uint32_t> storage((b.size() + 3) / 4);  // 4-byte aligned, outlives the view
+    std::memcpy(storage.data(), b.data(), b.size());
+    BlobError error{};
+    BlobView view;
+    ASSERT_EQ(blob_load(reinterpret_cast<const uint8_t*>(storage.data()), b.size(), &view, &error),
+              Status::kOk) << error.field;
+    std::vector<uint8_t> arena(cnn_arena_bytes(view.cnn));
+    CnnWorkspace ws;
+    ASSERT_EQ(cnn_prepare(view.cnn, arena.data(), arena.size(), &ws), CnnStatus::kOk);
+    const CnnDims& d = view.cnn.dims;
+    std::vector<uint8_t> pixels(d.image_height * d.image_width * d.image_channels);
+    for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<uint8_t>(17 * i);
+    const CnnImage image{pixels.data(), d.image_height, d.image_width, d.image_channels};
+    const uint32_t n = view.safety.joints;
+    ASSERT_EQ(n, 2u);
+    std::vector<float> x(view.layout.state_dim, 0.1f);
+    const float theta[2] = {0.3f, -3.5f};  // joint 1 beyond its lower limit -3.1: held at it
+    float action[2], inc[2], sp[2];
+    ASSERT_EQ(cnn_policy_step(view, ws, image, x.data(), theta, nullptr, nullptr, action, inc, sp, nullptr),
+              Status::kOk);
+    EXPECT_TRUE(std::isfinite(sp[0]) && std::isfinite(sp[1]));
+    // A generator whose first draw is beyond 1.2 in magnitude, so that 3e38 eps_0 = +-Inf.
+    Rng rng;
+    for (uint64_t seed = 1;; ++seed) {
+      rng_seed(&rng, seed);
+      Rng probe = rng;
+      if (std::fabs(rng_gaussian(&probe)) > 1.2f) break;
+    }
+    const float chol[4] = {3e38f, 0.0f, 0.0f, 0.01f};
+    CnnStatus cnn_status = CnnStatus::kOk;
+    EXPECT_EQ(cnn_policy_step(view, ws, image, x.data(), theta, chol, &rng, action, inc, sp, &cnn_status),
+              Status::kNonFiniteAction);
+    EXPECT_EQ(cnn_status, CnnStatus::kOk);
+    EXPECT_TRUE(std::isinf(action[0]));
+    EXPECT_EQ(sp[0], 0.3f);
+    EXPECT_EQ(inc[0], 0.0f);
+    EXPECT_EQ(sp[1], view.safety.lower[1]);
+    EXPECT_EQ(inc[1], view.safety.lower[1] - theta[1]);
+  }
 }
 
 // Int8 layout of the base model (C = 3, C1 = 4, C2 = 3, F1 = 4, J = 4, F2 = 5, A = 2):

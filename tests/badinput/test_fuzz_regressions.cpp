@@ -46,7 +46,9 @@ int replay_dir(const std::string& kind, int (*entry)(const uint8_t*, size_t)) {
 }
 
 TEST(FuzzRegressions, BlobInputs) {
-  replay_dir("blob", replay_blob_loader);
+  // overflowing_gains_ur10.blob (fuzzinput::overflowing_gains_spec): finite gains and limits
+  // that make K x = Inf - Inf at the middle of the limits; the loop's setpoint was NaN.
+  EXPECT_GE(replay_dir("blob", replay_blob_loader), 2);
   // Valid blobs of every shape the seed corpus has, and their one-byte mutations near the front.
   const std::vector<std::vector<uint8_t>> blobs = {
       host::write_blob(fuzzinput::small_spec(1, 1, 1, 0, 1)),

@@ -60,6 +60,22 @@ void check_setpoint(const BlobView& v, const float* theta, const float* inc, con
   }
 }
 
+// A step either succeeds with a finite setpoint within the limits, or refuses an action that
+// overflowed (finite gains of 1e38 at a state of 1e38 rad) and writes the hold: no step.
+void check_step(const BlobView& v, Status st, const float* theta, const float* inc, const float* sp,
+                const char* what) {
+  FUZZ_CHECK(st == Status::kOk || st == Status::kNonFiniteAction, what);
+  check_setpoint(v, theta, inc, sp);
+  if (st == Status::kNonFiniteAction) {
+    for (uint32_t i = 0; i < v.safety.joints; ++i) {
+      const float held = theta[i] > v.safety.upper[i]   ? v.safety.upper[i]
+                         : theta[i] < v.safety.lower[i] ? v.safety.lower[i]
+                                                        : theta[i];
+      FUZZ_CHECK(sp[i] == held, "a refused action holds theta");
+    }
+  }
+}
+
 void exercise_tvlg(const BlobView& v) {
   const size_t arena_bytes = runtime_arena_bytes(v);
   Heap memory(arena_bytes);
@@ -75,11 +91,9 @@ void exercise_tvlg(const BlobView& v) {
   Rng rng;
   rng_seed(&rng, 7);
   for (uint32_t c = 0; c < v.tvlg.conditions; ++c) {
-    FUZZ_CHECK(tvlg_step(v, &ws, c, 0, x, theta, &rng, inc, sp) == Status::kOk, "tvlg_step t=0");
-    check_setpoint(v, theta, inc, sp);
-    FUZZ_CHECK(tvlg_step(v, &ws, c, v.tvlg.horizon - 1, x, theta, nullptr, inc, sp) == Status::kOk,
+    check_step(v, tvlg_step(v, &ws, c, 0, x, theta, &rng, inc, sp), theta, inc, sp, "tvlg_step t=0");
+    check_step(v, tvlg_step(v, &ws, c, v.tvlg.horizon - 1, x, theta, nullptr, inc, sp), theta, inc, sp,
                "tvlg_step t=T-1");
-    check_setpoint(v, theta, inc, sp);
   }
   FUZZ_CHECK(tvlg_step(v, &ws, v.tvlg.conditions, 0, x, theta, nullptr, inc, sp) ==
                  Status::kConditionOutOfRange, "condition M refused");

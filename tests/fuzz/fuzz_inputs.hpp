@@ -211,6 +211,24 @@ inline std::pair<std::vector<uint8_t>, std::vector<uint8_t>> cnn_payloads(
   return {cnn_bytes, cnn::export_observation_normalisation_section(norm)};
 }
 
+// A valid UR10-shaped blob whose controller overflows on the target: joints 0 and 1 have limits
+// around +1.5e38 and -1.5e38 rad (finite, accepted), and row 0 of every K has K_00 = K_01 = 3, so
+// at an arm in the middle of its limits u_0 = k_0 + (+Inf) + (-Inf) = NaN. Before the runtime
+// refused non-finite actions, the loop turned that into a NaN setpoint.
+inline host::BlobSpec overflowing_gains_spec() {
+  host::BlobSpec spec = small_spec(1, 2, 6, 3, 11);
+  spec.safety.lower[0] = 1e38;
+  spec.safety.upper[0] = 2e38;
+  spec.safety.lower[1] = -2e38;
+  spec.safety.upper[1] = -1e38;
+  const uint32_t dx = spec.tvlg.state_dim;
+  for (uint32_t b = 0; b < spec.tvlg.conditions * spec.tvlg.horizon; ++b) {
+    spec.tvlg.K[b * 6 * dx + 0] = 3.0;  // row 0, column 0 (row-major)
+    spec.tvlg.K[b * 6 * dx + 1] = 3.0;  // row 0, column 1
+  }
+  return spec;
+}
+
 // A controller blob (small_spec) with the two CNN sections appended.
 inline std::vector<uint8_t> cnn_blob(uint32_t joints, uint32_t points, const cnn::CnnArchitecture& a,
                                      bool int8, uint64_t seed) {

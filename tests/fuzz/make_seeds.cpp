@@ -43,6 +43,7 @@ int blob_seeds(const std::string& dir) {
   emit("small_m2_t3_n2_p1.blob", host::write_blob(fuzzinput::small_spec(2, 3, 2, 1, 2)));
   emit("ur10_m1_t2.blob", host::write_blob(fuzzinput::small_spec(1, 2, 6, 3, 3)));
   emit("no_metadata_m3_t2_n3_p1.blob", host::write_blob(fuzzinput::small_spec(3, 2, 3, 1, 4, false)));
+  emit("overflowing_gains_ur10.blob", host::write_blob(fuzzinput::overflowing_gains_spec()));
   emit("n8_p1_m1_t1.blob", host::write_blob(fuzzinput::small_spec(1, 1, 8, 1, 5)));
   // The demo controller shape (M = 4, T = 20, UR10 dims) cut to two steps to stay small.
   host::BlobSpec demo = host::demo_blob_spec(6);

@@ -20,11 +20,13 @@
   X(tvlg_noise_statistics_match_covariance)          \
   X(tvlg_clamps_increment_then_position)             \
   X(tvlg_step_follows_documented_order_bit_for_bit)  \
+  X(tvlg_refuses_an_action_that_overflows)           \
   X(tvlg_rejects_out_of_range_indices)               \
   X(arena_too_small_is_reported)                     \
   X(build_state_matches_double_reference)            \
   X(loop_runs_episode_to_done)                       \
   X(loop_faults_on_bad_frames_and_holds_setpoint)    \
+  X(loop_faults_on_an_action_that_overflows)         \
   X(loop_watchdog_faults_when_frames_stop)           \
   X(loop_rejects_invalid_transitions)                \
   X(replay_hash_depends_on_every_output)

@@ -110,6 +110,33 @@ void loop_runs_episode_to_done() {
   GP_CHECK(g_loop.state == LoopState::kRunning && g_loop.t == 0);
 }
 
+// Gains that are finite in the blob but overflow at a real state: the tick is refused, the loop
+// faults with kNonFiniteAction and holds the last safe setpoint.
+void loop_faults_on_an_action_that_overflows() {
+  GP_CHECK(make_fixture(kUr10Dims, 21, &g_fixture));
+  const uint32_t dx = 30, du = 6;
+  float* gain = g_fixture.steps + tvlg_step_floats(dx, du);  // condition 0, t = 1
+  for (uint32_t j = 0; j < 6; ++j) gain[j * du + 2] = (j % 2 == 0 ? 3e38f : -3e38f);  // row 2
+  const size_t size = encode_fixture(g_fixture, g_blob, sizeof g_blob);
+  GP_CHECK(size != 0);
+  GP_CHECK_STATUS(blob_load(g_blob, size, &g_view, nullptr), Status::kOk);
+  const LoopModel model{&g_view, loop_default_params()};
+  GP_CHECK_STATUS(boot(model), Status::kOk);
+  GP_CHECK_STATUS(loop_arm(model, &g_loop, 0, 9, false, 0), Status::kOk);
+  SensorFrame frame;
+  Rng rng;
+  rng_seed(&rng, 8);
+  make_frame(&rng, 6, &frame);
+  for (uint32_t j = 0; j < 6; ++j) frame.q[j] = (j % 2 == 0 ? 0.9f : -0.9f);  // K_2j q_j = +-Inf
+  LoopOutput first, out;
+  GP_CHECK_STATUS(loop_step(model, &g_loop, frame, 1, &first), Status::kOk);  // t = 0 is sound
+  GP_CHECK_STATUS(loop_step(model, &g_loop, frame, 2, &out), Status::kNonFiniteAction);
+  GP_CHECK(out.state == LoopState::kFault && !out.new_setpoint && out.setpoint_valid);
+  GP_CHECK(same_floats(out.setpoint, first.setpoint, 6));
+  GP_CHECK(g_loop.fault_reason == Status::kNonFiniteAction);
+  GP_CHECK_STATUS(loop_step(model, &g_loop, frame, 3, &out), Status::kFaulted);
+}
+
 void loop_faults_on_bad_frames_and_holds_setpoint() {
   GP_CHECK(setup());
   const LoopModel model{&g_view, loop_default_params()};

@@ -250,6 +250,50 @@ void tvlg_step_follows_documented_order_bit_for_bit() {
   check_documented_order_and_noise_stream(FixtureDims{2, 5, 3, 2});  // the generic path
 }
 
+namespace {
+
+// Time step 1 of condition 0 gets gains of 3e38, finite and accepted by the loader, that
+// overflow for x = (2, -2, 0, ...): row 0 gives K x = +Inf, row 1 (K_10 = K_11) Inf - Inf = NaN.
+void check_overflowing_gains_are_refused(const FixtureDims& dims) {
+  GP_CHECK(make_fixture(dims, 6, &g_fixture));
+  const uint32_t dx = 2 * dims.joints + 6 * dims.points, du = dims.joints;
+  float* gain = g_fixture.steps + tvlg_step_floats(dx, du);  // condition 0, t = 1
+  gain[0 * du + 0] = 3e38f;  // K_00 (column-major: column j at j du)
+  gain[0 * du + 1] = 3e38f;  // K_10
+  gain[1 * du + 1] = 3e38f;  // K_11
+  const size_t size = encode_fixture(g_fixture, g_blob, sizeof g_blob);
+  GP_CHECK(size != 0);
+  GP_CHECK_STATUS(blob_load(g_blob, size, &g_exec.blob, nullptr), Status::kOk);
+  arena_init(&g_exec.arena, g_arena_memory, sizeof g_arena_memory);
+  GP_CHECK_STATUS(tvlg_workspace_init(g_exec.blob, &g_exec.arena, &g_exec.ws), Status::kOk);
+  float x[kMaxStateDim] = {};
+  x[0] = 2.0f;
+  x[1] = -2.0f;
+  float theta[kMaxJoints];
+  for (uint32_t i = 0; i < du; ++i) theta[i] = 0.1f * static_cast<float>(i) - 0.2f;
+  theta[0] = 3.5f;  // beyond the upper limit 3: the hold is the limit, not theta
+  Rng rng;
+  rng_seed(&rng, 3);
+  for (int noisy = 0; noisy < 2; ++noisy) {
+    float inc[kMaxJoints], sp[kMaxJoints];
+    GP_CHECK_STATUS(tvlg_step(g_exec.blob, &g_exec.ws, 0, 1, x, theta, noisy ? &rng : nullptr, inc, sp),
+                    Status::kNonFiniteAction);
+    GP_CHECK(g_exec.ws.u[1] != g_exec.ws.u[1]);  // NaN, kept for inspection
+    GP_CHECK(sp[0] == 3.0f && inc[0] == 3.0f - 3.5f);
+    for (uint32_t i = 1; i < du; ++i) GP_CHECK(sp[i] == theta[i] && inc[i] == 0.0f);
+    // The other steps are untouched by the bad one.
+    GP_CHECK_STATUS(tvlg_step(g_exec.blob, &g_exec.ws, 0, 0, x, theta, noisy ? &rng : nullptr, inc, sp),
+                    Status::kOk);
+  }
+}
+
+}  // namespace
+
+void tvlg_refuses_an_action_that_overflows() {
+  check_overflowing_gains_are_refused(FixtureDims{1, 2, 6, 3});  // the dU = 6 path of the target
+  check_overflowing_gains_are_refused(FixtureDims{1, 2, 3, 2});  // the generic path
+}
+
 void tvlg_rejects_out_of_range_indices() {
   GP_CHECK(setup(kUr10Dims, 1, &g_exec));
   float x[30] = {}, theta[6] = {}, inc[6], sp[6];
