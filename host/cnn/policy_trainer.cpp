@@ -286,6 +286,26 @@ void make_precisions_isotropic(PolicyTrainingSet* set, size_t action_dim) {
       for (size_t b = 0; b < dU; ++b) set->precision[(i * dU + a) * dU + b] = a == b ? scale : 0.0f;
 }
 
+bool ramp_precisions_over_time(PolicyTrainingSet* set, const std::vector<int>& time_step, int horizon,
+                               double final_weight, size_t action_dim) {
+  const size_t n = set->count, dU = action_dim;
+  if (time_step.size() != n || set->precision.size() != n * dU * dU || horizon < 1 ||
+      !(final_weight >= 1.0)) {
+    return false;
+  }
+  for (int t : time_step) {
+    if (t < 0 || t >= horizon) return false;
+  }
+  const double slope = horizon > 1 ? (final_weight - 1.0) / (horizon - 1) : 0.0;
+  const double mean = horizon > 1 ? 1.0 + 0.5 * (final_weight - 1.0) : 1.0;
+  for (size_t i = 0; i < n; ++i) {
+    const float w = static_cast<float>((1.0 + slope * time_step[i]) / mean);
+    float* q = set->precision.data() + i * dU * dU;
+    for (size_t e = 0; e < dU * dU; ++e) q[e] *= w;
+  }
+  return true;
+}
+
 bool policy_covariance_from_precisions(const float* precision, size_t count, size_t action_dim,
                                        Eigen::MatrixXd* covariance) {
   if (count == 0 || precision == nullptr || covariance == nullptr) return false;

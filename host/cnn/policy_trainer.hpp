@@ -119,6 +119,15 @@ ActionRms action_rms(const CnnPolicyNet& net, const PolicyTrainingSet& set, size
 // mean tr(Quu)/dU: a plain squared action error at eq. 11's scale (so lambda keeps its meaning).
 void make_precisions_isotropic(PolicyTrainingSet* set, size_t action_dim);
 
+// cnn.late_step_weight: scales sample i's precision by w(t_i), a linear ramp over the horizon T
+// from 1 at t = 0 to final_weight at t = T - 1, divided by the ramp's mean over the T steps,
+//   w(t) = (1 + (W - 1) t / (T - 1)) / (1 + (W - 1) / 2),
+// so eq. 11's loss keeps its scale (and lambda its meaning) when every step has as many samples.
+// time_step: set->count entries in [0, T). Returns false (set unchanged) on a size mismatch, a
+// step outside [0, T) or W < 1.
+bool ramp_precisions_over_time(PolicyTrainingSet* set, const std::vector<int>& time_step, int horizon,
+                               double final_weight, size_t action_dim);
+
 // The policy covariance of BADMM's policy step: the inverse of the mean precision,
 // Sigma_pi = (1/N sum_i Quu_i)^-1. precision: count x dU x dU row-major. Returns false (and
 // leaves *covariance unchanged) if count == 0 or the mean is not positive definite.

@@ -527,6 +527,12 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       if (config.cnn.precision_weighting == PrecisionWeighting::kIsotropic) {
         cnn::make_precisions_isotropic(&set, static_cast<size_t>(dU));
       }
+      if (config.cnn.late_step_weight != 1.0 &&
+          !cnn::ramp_precisions_over_time(&set, record.time_step, T, config.cnn.late_step_weight,
+                                          static_cast<size_t>(dU))) {
+        error = "internal: the policy step's time steps do not match its training set";
+        break;
+      }
       if (itr == 0 && inner == 0) {
         net.set_normalisation(cnn::fit_observation_normalisation(arch, set.images.data(), set.joint_info.data(),
                                                                  set.count, config.cnn.image_normalisation));

@@ -60,6 +60,7 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["epsilon"] = config.sampling.epsilon;
   j["label_runs"] = config.sampling.label_runs;
   j["cross_condition_states"] = config.cnn.cross_condition_states;
+  j["late_step_weight"] = config.cnn.late_step_weight;
   const PoseRegressionSettings& pose = config.cnn.pose_regression;
   j["pose_regression"] = pose.images_per_iteration > 0
                              ? nlohmann::json{{"images_per_iteration", pose.images_per_iteration},

@@ -18,6 +18,7 @@
 //            refit_joint_normalisation (true | false), perturbed_states {per_step,
 //            joint_sigma, velocity_sigma} (perturbed_states.hpp; per_step 0 = off, the paper),
 //            cross_condition_states (per visited state, 0 = off, the paper; see below),
+//            late_step_weight (>= 1, 1 = off, the paper; see below),
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
 // badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
@@ -113,6 +114,11 @@ struct CnnTrainingSettings {
   // its targets from the joints alone (held-out error with blank images 0.0238 rad against
   // 0.0224 with them). 0 = off: the paper labels each state by its own condition only.
   int cross_condition_states = 0;
+  // The policy step's weight of the last time step relative to the first, a linear ramp
+  // normalised to mean 1 (cnn::ramp_precisions_over_time), applied after precision_weighting.
+  // The insertion is decided in the last steps, which the policy step fits worst (held-out
+  // error at t = 15-19 two to three times that at t = 0-9). 1 = off: every step counts the same.
+  double late_step_weight = 1.0;
   PoseRegressionSettings pose_regression;
 };
 

@@ -342,6 +342,57 @@ TEST(CnnTraining, PolicyStepRecordAndIsotropicWeighting) {
   }
 }
 
+// cnn.late_step_weight: after the isotropic weighting, precision i is s I times the ramp
+// (1 + (W - 1) t / 19) / (1 + (W - 1) / 2): the last step W times the first, mean 1.
+TEST(CnnTraining, LateStepWeightRampsThePolicyStepOverTheHorizon) {
+  CnnTrainConfig config = two_round_replay_config("gpsplace_cnn_late", 1);
+  config.cnn.precision_weighting = PrecisionWeighting::kIsotropic;
+  config.cnn.late_step_weight = 4.0;
+  int steps = 0;
+  CnnTrainCallbacks callbacks;
+  callbacks.on_policy_step = [&](const PolicyStepRecord& r) {
+    ++steps;
+    ASSERT_NE(r.set, nullptr);
+    const cnn::PolicyTrainingSet& set = *r.set;
+    const size_t dU = config.cnn.architecture.action_dim;
+    ASSERT_EQ(r.time_step.size(), set.count);
+    ASSERT_EQ(r.time_step[0], 0);
+    const double first = set.precision[0];  // s times the ramp's w(0) = 1 / 2.5
+    EXPECT_GT(first, 0.0);
+    double mean = 0.0;
+    for (size_t i = 0; i < set.count; ++i) {
+      const double w = (1.0 + 3.0 * r.time_step[i] / 19.0) / 2.5;
+      for (size_t a = 0; a < dU; ++a) {
+        for (size_t b = 0; b < dU; ++b) {
+          const float q = set.precision[(i * dU + a) * dU + b];
+          if (a == b) {
+            EXPECT_NEAR(q, first * w / 0.4, 1e-5 * first) << i;
+          } else {
+            EXPECT_EQ(q, 0.0f);
+          }
+        }
+      }
+      mean += set.precision[i * dU * dU] / set.count;
+    }
+    EXPECT_NEAR(mean, first / 0.4, 1e-5 * first);  // mean 1 over the steps: s itself
+  };
+  const CnnTrainResult result = train_cnn_badmm(config, callbacks);
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  EXPECT_EQ(steps, 1);
+  // The key: 1 (off) by default, a range error names it.
+  EXPECT_EQ(load_cnn_train_config(tiny_config(unique_temp("gpsplace_cnn_late"), 16)).cnn.late_step_weight, 1.0);
+  EXPECT_EQ(load_cnn_train_config(tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_late"), "c.yaml",
+                                                           "  late_step_weight: 3.5"))
+                .cnn.late_step_weight,
+            3.5);
+  try {
+    load_cnn_train_config(tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_late"), "c.yaml", "  late_step_weight: 0.5"));
+    FAIL() << "accepted late_step_weight: 0.5";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cnn.late_step_weight"), std::string::npos) << e.what();
+  }
+}
+
 // cnn.perturbed_states: per_step simulator states after every visited one join the policy
 // step, after all visited states (the dual step reads the visited ones by offset), flagged in
 // the record, with the sample and time step they were drawn around.

@@ -47,6 +47,43 @@ PolicyTrainingSet synthetic_set(const CnnArchitecture& a, size_t count, uint64_t
 
 CnnArchitecture trainer_arch() { return small_architecture(16, true, 15); }
 
+// cnn.late_step_weight: precision i times (1 + (W - 1) t_i / (T - 1)) / (1 + (W - 1) / 2).
+TEST(PolicyTrainer, RampPrecisionsOverTimeWeighsTheLastStepWTimesTheFirstAtMeanOne) {
+  constexpr int T = 5;
+  constexpr size_t dU = 2, n = 2 * T;
+  PolicyTrainingSet set;
+  set.count = n;
+  std::vector<int> time_step;
+  for (size_t i = 0; i < n; ++i) {
+    time_step.push_back(static_cast<int>(i % T));
+    const float q[4] = {2.0f + i, 0.5f, 0.5f, 1.0f + 0.25f * i};
+    set.precision.insert(set.precision.end(), q, q + 4);
+  }
+  const std::vector<float> before = set.precision;
+  // Refused, the set unchanged: a time step per sample, steps inside [0, T), W >= 1.
+  EXPECT_FALSE(ramp_precisions_over_time(&set, std::vector<int>(n - 1, 0), T, 3.0, dU));
+  std::vector<int> outside = time_step;
+  outside[3] = T;
+  EXPECT_FALSE(ramp_precisions_over_time(&set, outside, T, 3.0, dU));
+  EXPECT_FALSE(ramp_precisions_over_time(&set, time_step, T, 0.5, dU));
+  EXPECT_EQ(set.precision, before);
+  ASSERT_TRUE(ramp_precisions_over_time(&set, time_step, T, 3.0, dU));
+  double mean_weight = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const double w = (1.0 + 0.5 * time_step[i]) / 2.0;  // slope (3 - 1) / 4, mean 1 + (3 - 1) / 2
+    for (size_t e = 0; e < dU * dU; ++e) {
+      EXPECT_FLOAT_EQ(set.precision[i * dU * dU + e], static_cast<float>(w * before[i * dU * dU + e])) << i;
+    }
+    mean_weight += set.precision[i * dU * dU + 1] / before[i * dU * dU + 1] / n;
+  }
+  EXPECT_NEAR(mean_weight, 1.0, 1e-6);
+  EXPECT_FLOAT_EQ(set.precision[(T - 1) * 4 + 1] / set.precision[1], 3.0f);  // last / first
+  // W = 1 leaves every precision as it was.
+  const std::vector<float> ramped = set.precision;
+  ASSERT_TRUE(ramp_precisions_over_time(&set, time_step, T, 1.0, dU));
+  EXPECT_EQ(set.precision, ramped);
+}
+
 TEST(PolicyTrainer, LossIsEq11WithWeightDecayOnWeightsOnly) {
   const CnnArchitecture a = trainer_arch();
   CnnPolicyNet net(a, 3);
