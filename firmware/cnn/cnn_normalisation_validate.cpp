@@ -9,7 +9,7 @@ namespace {
 CnnStatus take_std(cnn_detail::SectionReader* reader, uint32_t count, const float** out) {
   const CnnStatus s = reader->take_array(count, out);
   if (s != CnnStatus::kOk) return s;
-  if (!cnn_detail::all_finite(*out, count)) return CnnStatus::kNonFiniteValue;
+  if (!all_finite(*out, count)) return CnnStatus::kNonFiniteValue;
   for (uint32_t i = 0; i < count; ++i) {
     if (!((*out)[i] > 0.0f)) return CnnStatus::kNonPositiveStd;
   }
@@ -19,7 +19,7 @@ CnnStatus take_std(cnn_detail::SectionReader* reader, uint32_t count, const floa
 CnnStatus take_mean(cnn_detail::SectionReader* reader, uint32_t count, const float** out) {
   const CnnStatus s = reader->take_array(count, out);
   if (s != CnnStatus::kOk) return s;
-  return cnn_detail::all_finite(*out, count) ? CnnStatus::kOk : CnnStatus::kNonFiniteValue;
+  return all_finite(*out, count) ? CnnStatus::kOk : CnnStatus::kNonFiniteValue;
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include "gpsplace/cnn_section.hpp"
 #include "gpsplace/cnn_status.hpp"
+#include "gpsplace/finite.hpp"
 
 namespace gpsplace {
 namespace cnn_detail {
@@ -45,20 +46,6 @@ class SectionReader {
 inline uint32_t read_u32(const uint8_t* p) {
   return static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) |
          (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24);
-}
-
-// IEEE-754 finiteness without libm: exponent bits not all ones.
-inline bool is_finite_f32(float v) {
-  uint32_t bits;
-  __builtin_memcpy(&bits, &v, sizeof(bits));
-  return (bits & 0x7f800000u) != 0x7f800000u;
-}
-
-inline bool all_finite(const float* v, uint64_t count) {
-  for (uint64_t i = 0; i < count; ++i) {
-    if (!is_finite_f32(v[i])) return false;
-  }
-  return true;
 }
 
 }  // namespace cnn_detail

@@ -8,8 +8,6 @@
 namespace gpsplace {
 namespace {
 
-using cnn_detail::all_finite;
-using cnn_detail::is_finite_f32;
 using cnn_detail::read_u32;
 using cnn_detail::SectionReader;
 
@@ -46,7 +44,8 @@ CnnStatus check_dims(const CnnDims& d) {
 
 CnnStatus take_finite(SectionReader* reader, uint64_t count, const float** out) {
   CNN_TRY(reader->take_array(count, out));
-  return all_finite(*out, count) ? CnnStatus::kOk : CnnStatus::kNonFiniteValue;
+  // take_array bounded count by the section's length, so it fits 32 bits.
+  return all_finite(*out, static_cast<uint32_t>(count)) ? CnnStatus::kOk : CnnStatus::kNonFiniteValue;
 }
 
 CnnStatus read_float_layer(SectionReader* reader, uint64_t weights, uint32_t outputs,
@@ -99,7 +98,7 @@ CnnStatus read_float_model(SectionReader* reader, CnnModelView* m) {
   if (cnn_soft_argmax(d)) {
     CNN_TRY(reader->take_array(1, &m->softmax_gain_f32));
     // beta > 0 (and finite) keeps every exponent beta (a - max a) <= 0: no overflow.
-    if (!is_finite_f32(*m->softmax_gain_f32) || !(*m->softmax_gain_f32 > 0.0f)) {
+    if (!finite_bits(*m->softmax_gain_f32) || !(*m->softmax_gain_f32 > 0.0f)) {
       return CnnStatus::kBadSoftmaxGain;
     }
   }
@@ -120,7 +119,7 @@ CnnStatus read_int8_model(SectionReader* reader, CnnModelView* m) {
   for (uint32_t t = 0; t < tensors; ++t) {
     memcpy(&m->quant[t].scale, entry + t * kCnnQuantEntryBytes, 4);
     memcpy(&m->quant[t].zero_point, entry + t * kCnnQuantEntryBytes + 4, 4);
-    if (!is_finite_f32(m->quant[t].scale) || !(m->quant[t].scale > 0.0f)) {
+    if (!finite_bits(m->quant[t].scale) || !(m->quant[t].scale > 0.0f)) {
       return CnnStatus::kNonPositiveScale;
     }
     if (m->quant[t].zero_point < -128 || m->quant[t].zero_point > 127) {
@@ -164,7 +163,7 @@ CnnStatus read_int8_model(SectionReader* reader, CnnModelView* m) {
   CNN_TRY(reader->take_array(d.action_dim, &m->layers[kCnnFc3].output_scale));
   for (uint32_t o = 0; o < d.action_dim; ++o) {
     const float s = m->layers[kCnnFc3].output_scale[o];
-    if (!is_finite_f32(s) || !(s > 0.0f)) return CnnStatus::kNonPositiveScale;
+    if (!finite_bits(s) || !(s > 0.0f)) return CnnStatus::kNonPositiveScale;
   }
   return CnnStatus::kOk;
 }
