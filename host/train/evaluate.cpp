@@ -91,6 +91,9 @@ EvalRun eval_run_of(int condition, const Eigen::Vector3d& target, const Rollout&
   if (run.has_attitude) run.attitude_error_deg = std::fabs(*m.attitude_error_rad) * 180.0 / M_PI;
   run.success = m.success && rollout.finite;
   run.constraint_ok = m.constraint_ok;
+  run.max_contact_depth_mm = 1000.0 * m.max_contact_depth_m;
+  run.max_penetration_mm = 1000.0 * m.max_geometric_penetration_m;
+  run.corridor_ok = m.corridor_ok;
   run.setpoints = rollout.setpoints;
   return run;
 }
@@ -118,6 +121,10 @@ std::string eval_report_json(const EvalReport& report) {
     j["placement_error_cm"] = r.placement_error_cm;
     j["attitude_error_deg"] = r.has_attitude ? nlohmann::json(r.attitude_error_deg) : nlohmann::json(nullptr);
     j["success"] = r.success;
+    j["constraint_ok"] = r.constraint_ok;
+    j["max_contact_depth_mm"] = r.max_contact_depth_mm;
+    j["max_penetration_mm"] = r.max_penetration_mm;
+    j["corridor_ok"] = r.corridor_ok;
     runs.push_back(j);
   }
   nlohmann::json out;

@@ -21,6 +21,12 @@ struct EvalRun {
   double attitude_error_deg = 0.0;
   bool success = false;
   bool constraint_ok = false;
+  // Behind constraint_ok (sim::Metrics): the deepest object-fixture contact and the deepest
+  // object point inside a fixture over the episode (mm), and whether the object ends inside
+  // its corridor. A run can end within the tolerance and still fail on them (pressed in).
+  double max_contact_depth_mm = 0.0;
+  double max_penetration_mm = 0.0;
+  bool corridor_ok = false;
   Eigen::MatrixXd setpoints;  // T×n, as commanded
 };
 

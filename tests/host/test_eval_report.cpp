@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "train/evaluate.hpp"
 #include "train/rollout.hpp"
 
@@ -33,6 +35,23 @@ TEST(EvalReport, RunEntryInCentimetresAndDegrees) {
   EXPECT_TRUE(run.success);
   EXPECT_TRUE(run.constraint_ok);
   EXPECT_EQ(run.setpoints, r.setpoints);
+  // Within the tolerance but pressed 2.5 mm into the fixture: no success, and the JSON says why.
+  Rollout pressed = finished_episode(0.0042, false, true);
+  pressed.final_metrics.max_contact_depth_m = 0.0011;
+  pressed.final_metrics.max_geometric_penetration_m = 0.0025;
+  pressed.final_metrics.corridor_ok = true;
+  EvalReport report;
+  report.task = "peg";
+  report.runs.push_back(eval_run_of(1, target, pressed));
+  finish_eval_report(&report);
+  const nlohmann::json j = nlohmann::json::parse(eval_report_json(report));
+  const nlohmann::json& e = j["runs"][0];
+  EXPECT_FALSE(e["success"].get<bool>());
+  EXPECT_FALSE(e["constraint_ok"].get<bool>());
+  EXPECT_TRUE(e["corridor_ok"].get<bool>());
+  EXPECT_NEAR(e["max_contact_depth_mm"].get<double>(), 1.1, 1e-12);
+  EXPECT_NEAR(e["max_penetration_mm"].get<double>(), 2.5, 1e-12);
+  EXPECT_NEAR(e["placement_error_cm"].get<double>(), 0.42, 1e-12);
   EXPECT_FALSE(eval_run_of(0, target, finished_episode(0.001, true, true)).has_attitude);
 }
 
