@@ -272,6 +272,16 @@ TEST(CnnTraining, NonFiniteLossStopsWithAMessageAndKeepsTheLastGoodBlob) {
 // replay_iterations: 2 — the policy step trains on this round's and the previous round's kept
 // samples: 4 conditions × (N − 1 = 2) × T = 20 steps = 160 time steps a round.
 // The tiny config with short policy steps over this round and the previous one.
+// The config file at `path` must be refused with a ConfigError whose message names `key`.
+void expect_config_error_naming(const std::string& path, const std::string& key) {
+  try {
+    load_cnn_train_config(path);
+    ADD_FAILURE() << "accepted " << path << " (expected an error naming " << key << ")";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
+}
+
 CnnTrainConfig two_round_replay_config(const std::string& name, int iterations) {
   CnnTrainConfig config = load_cnn_train_config(tiny_config(unique_temp(name), 16));
   config.base.iterations = iterations;
@@ -385,12 +395,9 @@ TEST(CnnTraining, LateStepWeightRampsThePolicyStepOverTheHorizon) {
                                                            "  late_step_weight: 3.5"))
                 .cnn.late_step_weight,
             3.5);
-  try {
-    load_cnn_train_config(tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_late"), "c.yaml", "  late_step_weight: 0.5"));
-    FAIL() << "accepted late_step_weight: 0.5";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("cnn.late_step_weight"), std::string::npos) << e.what();
-  }
+  expect_config_error_naming(
+      tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_late"), "c.yaml", "  late_step_weight: 0.5"),
+      "cnn.late_step_weight");
 }
 
 // cnn.perturbed_states: per_step simulator states after every visited one join the policy
@@ -477,12 +484,9 @@ TEST(CnnTraining, CrossConditionStatesAreVisitedStatesInAnotherConditionsScene) 
   EXPECT_EQ(steps, 2);
   // The key: off by default, a range error names it.
   EXPECT_EQ(load_cnn_train_config(tiny_config(unique_temp("gpsplace_cnn_cross"), 16)).cnn.cross_condition_states, 0);
-  try {
-    load_cnn_train_config(tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_cross"), "c.yaml", "  cross_condition_states: -1"));
-    FAIL() << "accepted cross_condition_states: -1";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("cnn.cross_condition_states"), std::string::npos) << e.what();
-  }
+  expect_config_error_naming(
+      tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_cross"), "c.yaml", "  cross_condition_states: -1"),
+      "cnn.cross_condition_states");
 }
 
 // sampling.label_runs: per condition and round that many more CNN episodes join the policy
@@ -576,19 +580,9 @@ TEST(CnnTrainConfig, ImageFeaturesKeyAndASoftArgmaxRun) {
   std::filesystem::remove_all(dir);
   auto with_cnn_key = [&](const std::string& line) { return tiny_config_with_cnn_key(dir, "f.yaml", line); };
   EXPECT_FALSE(load_cnn_train_config(tiny_config(dir, 16)).cnn.architecture.soft_argmax);
-  try {
-    load_cnn_train_config(with_cnn_key("  image_features: corners"));
-    FAIL() << "accepted image_features: corners";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("cnn.image_features"), std::string::npos) << e.what();
-  }
+  expect_config_error_naming(with_cnn_key("  image_features: corners"), "cnn.image_features");
   EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.softmax_gain, 1.0);
-  try {
-    load_cnn_train_config(with_cnn_key("  softmax_gain: 0"));
-    FAIL() << "accepted softmax_gain: 0";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("cnn.softmax_gain"), std::string::npos) << e.what();
-  }
+  expect_config_error_naming(with_cnn_key("  softmax_gain: 0"), "cnn.softmax_gain");
   const std::string config = with_cnn_key("  image_features: soft_argmax\n  softmax_gain: 5");
   EXPECT_TRUE(load_cnn_train_config(config).cnn.architecture.soft_argmax);
   EXPECT_EQ(load_cnn_train_config(config).cnn.softmax_gain, 5.0);
@@ -651,12 +645,7 @@ TEST(CnnTrainConfig, LinearSkipKeyAndARun) {
   std::filesystem::remove_all(dir);
   auto with_cnn_key = [&](const std::string& line) { return tiny_config_with_cnn_key(dir, "s.yaml", line); };
   EXPECT_FALSE(load_cnn_train_config(tiny_config(dir, 16)).cnn.architecture.linear_skip);
-  try {
-    load_cnn_train_config(with_cnn_key("  linear_skip: 3"));
-    FAIL() << "accepted linear_skip: 3";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("cnn.linear_skip"), std::string::npos) << e.what();
-  }
+  expect_config_error_naming(with_cnn_key("  linear_skip: 3"), "cnn.linear_skip");
   const std::string config = with_cnn_key("  image_features: soft_argmax\n  linear_skip: true");
   const gpsplace::cnn::CnnArchitecture a = load_cnn_train_config(config).cnn.architecture;
   ASSERT_TRUE(a.linear_skip);
@@ -679,12 +668,7 @@ TEST(CnnTrainConfig, RobotInputStateKeyAndARun) {
   std::filesystem::remove_all(dir);
   auto with_cnn_key = [&](const std::string& line) { return tiny_config_with_cnn_key(dir, "r.yaml", line); };
   EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.robot_input, CnnRobotInput::kJoints);
-  try {
-    load_cnn_train_config(with_cnn_key("  robot_input: pose"));
-    FAIL() << "accepted robot_input: pose";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("cnn.robot_input"), std::string::npos) << e.what();
-  }
+  expect_config_error_naming(with_cnn_key("  robot_input: pose"), "cnn.robot_input");
   const std::string config = with_cnn_key("  image_features: soft_argmax\n  robot_input: state");
   ASSERT_EQ(load_cnn_train_config(config).cnn.robot_input, CnnRobotInput::kState);
   const std::vector<CnnDims> dims = train_and_evaluate_cnn_blobs(config, dir + "/run");
@@ -749,12 +733,8 @@ TEST(CnnTrainConfig, PoseRegressionKeysAndARun) {
   }
   ASSERT_FALSE(result.blob.empty());
   // With the object's offset in the labels (a non-boolean names the key) the run trains too.
-  try {
-    load_cnn_train_config(with_cnn_key("  pose_regression: {object_offset: 2}"));
-    FAIL() << "accepted object_offset: 2";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("pose_regression.object_offset"), std::string::npos) << e.what();
-  }
+  expect_config_error_naming(with_cnn_key("  pose_regression: {object_offset: 2}"),
+                             "pose_regression.object_offset");
   EXPECT_FALSE(pr.object_offset);
   config.cnn.pose_regression.object_offset = true;
   config.base.iterations = 1;
