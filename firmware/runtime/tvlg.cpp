@@ -411,8 +411,8 @@ __attribute__((noinline)) void step_generic(const BlobView& blob, const TvlgWork
   safety_clamp(blob.safety, u, theta, du, increment, setpoint);
 }
 
-// After the clamp, so that the finite case costs nothing more than the test (safety_clamp.hpp).
 // The refusal of an action that is not finite (safety_clamp.hpp): the hold, and the status.
+// Tested after the clamp, so that a finite action costs only the test.
 Status refuse_step(const SafetyView& safety, const float* theta, uint32_t du, float* increment,
                    float* setpoint) {
   safety_hold(safety, theta, du, increment, setpoint);

@@ -10,7 +10,7 @@
 //
 // An action that is not finite is never turned into motion. Finite blob values can still
 // overflow (gains of 1e38 of opposite signs make K x = Inf - Inf = NaN), and a NaN passes every
-// comparison of the clamp unchanged; so the callers test u first and, when any entry is NaN or
+// comparison of the clamp unchanged; so the callers test u and, when any entry is NaN or
 // Inf, write the hold of safety_hold for all joints and return Status::kNonFiniteAction.
 #include <stdint.h>
 
