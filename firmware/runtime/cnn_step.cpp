@@ -35,12 +35,7 @@ Status cnn_policy_step(const BlobView& blob, const CnnWorkspace& workspace, cons
       action[i] = acc;
     }
   }
-  if (!all_finite(action, du)) {  // safety_clamp.hpp: never motion from NaN or Inf
-    safety_hold(blob.safety, theta, du, increment, setpoint);
-    return Status::kNonFiniteAction;
-  }
-  safety_clamp(blob.safety, action, theta, du, increment, setpoint);
-  return Status::kOk;
+  return safety_clamp(blob.safety, action, theta, du, increment, setpoint);
 }
 
 }  // namespace gpsplace

@@ -379,10 +379,10 @@ namespace {
 
 // tvlg_step for any dU after the argument checks (out of line, so that the dU = 6 path of the
 // target keeps its registers).
-__attribute__((noinline)) void step_generic(const BlobView& blob, const TvlgWorkspace& workspace,
-                                            uint32_t condition, uint32_t t, const float* x,
-                                            const float* theta, Rng* noise, float* increment,
-                                            float* setpoint) {
+__attribute__((noinline)) Status step_generic(const BlobView& blob, const TvlgWorkspace& workspace,
+                                              uint32_t condition, uint32_t t, const float* x,
+                                              const float* theta, Rng* noise, float* increment,
+                                              float* setpoint) {
   const TvlgView& tvlg = blob.tvlg;
   const uint32_t dx = tvlg.state_dim, du = tvlg.action_dim;
   const float* gain = tvlg_step_block(tvlg, condition, t);
@@ -407,16 +407,9 @@ __attribute__((noinline)) void step_generic(const BlobView& blob, const TvlgWork
     }
   }
 
-  // Safety: the increment first, then the absolute position (eq. 6 plus the safety section).
-  safety_clamp(blob.safety, u, theta, du, increment, setpoint);
-}
-
-// The refusal of an action that is not finite (safety_clamp.hpp): the hold, and the status.
-// Tested after the clamp, so that a finite action costs only the test.
-Status refuse_step(const SafetyView& safety, const float* theta, uint32_t du, float* increment,
-                   float* setpoint) {
-  safety_hold(safety, theta, du, increment, setpoint);
-  return Status::kNonFiniteAction;
+  // Safety: the increment first, then the absolute position (eq. 6 plus the safety section);
+  // a NaN or Inf in u is refused with the hold.
+  return safety_clamp(blob.safety, u, theta, du, increment, setpoint);
 }
 
 }  // namespace
@@ -445,11 +438,7 @@ Status tvlg_step(const BlobView& blob, TvlgWorkspace* workspace, uint32_t condit
     return non_finite != 0 ? Status::kNonFiniteAction : Status::kOk;  // step6 wrote the hold
   }
 #endif
-  step_generic(blob, *workspace, condition, t, x, theta, noise, increment, setpoint);
-  if (!all_finite(workspace->u, tvlg.action_dim)) {
-    return refuse_step(blob.safety, theta, tvlg.action_dim, increment, setpoint);
-  }
-  return Status::kOk;
+  return step_generic(blob, *workspace, condition, t, x, theta, noise, increment, setpoint);
 }
 
 }  // namespace gpsplace

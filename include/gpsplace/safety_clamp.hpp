@@ -10,30 +10,16 @@
 //
 // An action that is not finite is never turned into motion. Finite blob values can still
 // overflow (gains of 1e38 of opposite signs make K x = Inf - Inf = NaN), and a NaN passes every
-// comparison of the clamp unchanged; so the callers test u and, when any entry is NaN or
-// Inf, write the hold of safety_hold for all joints and return Status::kNonFiniteAction.
+// comparison of the clamp unchanged; so when any u_i is NaN or Inf the clamp writes the hold of
+// safety_hold for all joints instead and returns Status::kNonFiniteAction. (The dU = 6 assembly
+// of tvlg.cpp does the same in its own registers.)
 #include <stdint.h>
 
 #include "gpsplace/blob_view.hpp"
 #include "gpsplace/finite.hpp"
+#include "gpsplace/status.hpp"
 
 namespace gpsplace {
-
-// u, theta: n floats (rad); writes n floats to increment and setpoint (rad).
-inline void safety_clamp(const SafetyView& safety, const float* u, const float* theta, uint32_t n,
-                         float* increment, float* setpoint) {
-  for (uint32_t i = 0; i < n; ++i) {
-    const float m = safety.max_increment[i];
-    float step = u[i];
-    step = step > m ? m : step;
-    step = step < -m ? -m : step;
-    float target = theta[i] + step;
-    target = target > safety.upper[i] ? safety.upper[i] : target;
-    target = target < safety.lower[i] ? safety.lower[i] : target;
-    setpoint[i] = target;
-    increment[i] = target - theta[i];
-  }
-}
 
 // The hold: no step, setpoint_i = clamp(theta_i, lower_i, upper_i) (what safety_clamp gives for
 // u = 0), increment_i = setpoint_i - theta_i.
@@ -46,6 +32,28 @@ inline void safety_hold(const SafetyView& safety, const float* theta, uint32_t n
     setpoint[i] = target;
     increment[i] = target - theta[i];
   }
+}
+
+// u, theta: n floats (rad); writes n floats to increment and setpoint (rad). kOk, or
+// kNonFiniteAction with the hold.
+inline Status safety_clamp(const SafetyView& safety, const float* u, const float* theta, uint32_t n,
+                           float* increment, float* setpoint) {
+  if (!all_finite(u, n)) {
+    safety_hold(safety, theta, n, increment, setpoint);
+    return Status::kNonFiniteAction;
+  }
+  for (uint32_t i = 0; i < n; ++i) {
+    const float m = safety.max_increment[i];
+    float step = u[i];
+    step = step > m ? m : step;
+    step = step < -m ? -m : step;
+    float target = theta[i] + step;
+    target = target > safety.upper[i] ? safety.upper[i] : target;
+    target = target < safety.lower[i] ? safety.lower[i] : target;
+    setpoint[i] = target;
+    increment[i] = target - theta[i];
+  }
+  return Status::kOk;
 }
 
 }  // namespace gpsplace
