@@ -20,6 +20,7 @@ add_library(gpsplace_cnn_export STATIC
   cnn_export.cpp
   cnn_describe.cpp
   linear_skip_fold.cpp
+  target_estimate_fold.cpp
 )
 target_include_directories(gpsplace_cnn_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(gpsplace_cnn_export PUBLIC gpsplace_cnn_runtime

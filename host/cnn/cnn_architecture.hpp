@@ -28,6 +28,16 @@ struct CnnArchitecture {
   // structure only: the blob never holds it, deployable_weights (linear_skip_fold.hpp) folds S
   // into FC2 and FC3 exactly, so dims() is never asked for a network with it.
   bool linear_skip = false;
+  // > 0: the network estimates where the target is, p̂ = T f + t (L = target_outputs numbers, the
+  // normalised target position of target_position_images.hpp, from the image features f), and
+  // reads the robot inputs marked relative as (x_j − x*_j(p̂))/s_j instead of (x_j − m_j)/s_j:
+  // the held object's points against where the image says they should go
+  // (target_estimate_fold.hpp). A training-time structure like linear_skip: the fold makes it a
+  // plain network. 0 = Table I.
+  uint32_t target_outputs = 0;
+  // false (only with target_outputs > 0): FC2 reads the robot inputs alone, so the image reaches
+  // the action only through the target's estimate. true = Table I's concat [features, joints].
+  bool image_to_fc2 = true;
 
   static CnnArchitecture table_i() { return CnnArchitecture{}; }
   static CnnArchitecture section_iv_a3() {
@@ -46,6 +56,9 @@ struct CnnArchitecture {
   }
   uint32_t flat_features() const { return cnn_flat_features(dims()); }
   uint32_t concat_inputs() const { return cnn_concat_inputs(dims()); }
+  uint32_t image_feature_count() const { return concat_inputs() - joint_dim; }
+  // FC2's inputs in training: [features, joints], or the joints alone without image_to_fc2.
+  uint32_t fc2_inputs() const { return image_to_fc2 ? concat_inputs() : joint_dim; }
   uint32_t image_bytes() const { return image_height * image_width * image_channels; }
 };
 

@@ -124,6 +124,7 @@ std::vector<uint8_t> export_cnn_section_float32(const CnnFloatWeights& w) {
   const CnnDims d = a.dims();
   const bool fc1 = a.fc1_outputs > 0;
   if (a.linear_skip) return {};  // not a runtime layer: export deployable_weights (linear_skip_fold.hpp)
+  if (a.target_outputs > 0) return {};  // likewise (target_estimate_fold.hpp)
   if (w.conv1_weight.size() != cnn_conv1_weight_count(d) || w.conv1_bias.size() != a.conv1_channels ||
       w.conv2_weight.size() != cnn_conv2_weight_count(d) || w.conv2_bias.size() != a.conv2_channels ||
       w.softmax_gain.size() != (a.soft_argmax ? 1u : 0u) ||

@@ -23,7 +23,8 @@ struct CnnFloatActivations {
   std::vector<float> action;    // [A], with the linear skip's S c if the network has one
 };
 
-// One sample: image H x W x C bytes (HWC), joint_info [J].
+// One sample: image H x W x C bytes (HWC), joint_info [J]. A network with a target estimate
+// (architecture.target_outputs > 0) must be folded first (target_estimate_fold.hpp).
 CnnFloatActivations cnn_float_reference(const CnnFloatWeights& weights,
                                         const ObservationNormalisation& normalisation,
                                         const uint8_t* image, const float* joint_info);

@@ -141,6 +141,10 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     *error = "the network has a linear skip: quantise its deployable_weights (linear_skip_fold.hpp)";
     return false;
   }
+  if (a.target_outputs > 0) {
+    *error = "the network has a target estimate: quantise its deployable_weights (target_estimate_fold.hpp)";
+    return false;
+  }
   Range input, conv1, conv2, points, fc1, joints, fc2;
   for (size_t s = 0; s < count; ++s) {
     const CnnFloatActivations act = cnn_float_reference(

@@ -30,15 +30,22 @@ TorchPolicyModuleImpl::TorchPolicyModuleImpl(const CnnArchitecture& architecture
     grid_x = register_buffer("grid_x", xs.repeat({hf}).reshape({1, 1, hf * wf}));
     grid_y = register_buffer("grid_y", ys.repeat_interleave(wf).reshape({1, 1, hf * wf}));
   }
-  fc2 = register_module("fc2", torch::nn::Linear(arch.concat_inputs(), arch.fc2_outputs));
+  fc2 = register_module("fc2", torch::nn::Linear(arch.fc2_inputs(), arch.fc2_outputs));
   fc3 = register_module("fc3", torch::nn::Linear(arch.fc2_outputs, arch.action_dim));
   if (arch.linear_skip) {  // created last and zero: the network starts as the one without it
     skip = register_module(
-        "skip", torch::nn::Linear(torch::nn::LinearOptions(arch.concat_inputs(), arch.action_dim).bias(false)));
+        "skip", torch::nn::Linear(torch::nn::LinearOptions(arch.fc2_inputs(), arch.action_dim).bias(false)));
     torch::NoGradGuard no_grad;
     skip->weight.zero_();
   }
   const int64_t C = arch.image_channels, J = arch.joint_dim;
+  if (arch.target_outputs > 0) {  // no relative input until the trainer sets the constants
+    const int64_t L = arch.target_outputs;
+    target_head = register_module("target_head", torch::nn::Linear(arch.image_feature_count(), L));
+    target_points_map = register_buffer("target_points_map", torch::zeros({J, L}));
+    target_points_offset = register_buffer("target_points_offset", torch::zeros({1, J}));
+    relative_input = register_buffer("relative_input", torch::zeros({1, J}));
+  }
   image_mean = register_buffer("image_mean", torch::zeros({1, C, 1, 1}));
   image_std = register_buffer("image_std", torch::ones({1, C, 1, 1}));
   joint_mean = register_buffer("joint_mean", torch::zeros({1, J}));
@@ -68,10 +75,19 @@ torch::Tensor TorchPolicyModuleImpl::image_features(const torch::Tensor& images_
   return x;
 }
 
+torch::Tensor TorchPolicyModuleImpl::fc2_input(const torch::Tensor& features, const torch::Tensor& joints) {
+  torch::Tensor j = (joints - joint_mean) / joint_std;
+  if (target_head) {
+    // Relative inputs: (x_j − x*_j)/s_j = z_j − (x*_j − m_j)/s_j, x* = map p̂ + offset.
+    const torch::Tensor target_points = target_head->forward(features).matmul(target_points_map.t()) + target_points_offset;
+    j = j - relative_input * (target_points - joint_mean) / joint_std;
+  }
+  return arch.image_to_fc2 ? torch::cat({features, j}, 1) : j;
+}
+
 torch::Tensor TorchPolicyModuleImpl::forward(const torch::Tensor& images_u8,
                                              const torch::Tensor& joints) {
-  const torch::Tensor j = (joints - joint_mean) / joint_std;
-  const torch::Tensor x = torch::cat({image_features(images_u8), j}, 1);
+  const torch::Tensor x = fc2_input(image_features(images_u8), joints);
   const torch::Tensor u = fc3->forward(torch::relu(fc2->forward(x)));
   return skip ? u + skip->forward(x) : u;
 }
@@ -147,6 +163,8 @@ bool CnnPolicyNet::rescale_joint_normalisation(const std::vector<float>& joint_m
   TorchPolicyModuleImpl& m = *impl_->module;
   const int64_t J = m.arch.joint_dim;
   ObservationNormalisation& n = impl_->normalisation;
+  // With a target estimate the relative inputs' offsets depend on m: not a column rescaling.
+  if (m.target_head) return false;
   if (static_cast<int64_t>(joint_mean.size()) != J || static_cast<int64_t>(joint_std.size()) != J) return false;
   for (int64_t k = 0; k < J; ++k) {
     if (!(joint_std[k] > 0.0f) || !std::isfinite(joint_std[k]) || !std::isfinite(joint_mean[k])) return false;
@@ -187,6 +205,13 @@ CnnFloatWeights CnnPolicyNet::weights() const {
   w.fc3_weight = to_vector(m.fc3->weight);
   w.fc3_bias = to_vector(m.fc3->bias);
   if (m.skip) w.skip_weight = to_vector(m.skip->weight);
+  if (m.target_head) {
+    w.target_weight = to_vector(m.target_head->weight);
+    w.target_bias = to_vector(m.target_head->bias);
+    w.target_points_map = to_vector(m.target_points_map);
+    w.target_points_offset = to_vector(m.target_points_offset);
+    w.relative_input = to_vector(m.relative_input);
+  }
   return w;
 }
 
@@ -208,6 +233,19 @@ bool CnnPolicyNet::set_weights(const CnnFloatWeights& w) {
   }
   sizes_ok = sizes_ok && w.architecture.linear_skip == m.arch.linear_skip &&
              w.skip_weight.size() == (m.skip ? n(m.skip->weight) : 0u);
+  if (m.target_head) {
+    sizes_ok = sizes_ok && w.architecture.target_outputs == m.arch.target_outputs &&
+               w.architecture.image_to_fc2 == m.arch.image_to_fc2 &&
+               w.target_weight.size() == n(m.target_head->weight) && w.target_bias.size() == n(m.target_head->bias) &&
+               w.target_points_map.size() == n(m.target_points_map) &&
+               w.target_points_offset.size() == n(m.target_points_offset) &&
+               w.relative_input.size() == n(m.relative_input);
+    for (float r : w.relative_input) sizes_ok = sizes_ok && (r == 0.0f || r == 1.0f);
+  } else {
+    sizes_ok = sizes_ok && w.architecture.target_outputs == 0 && w.target_weight.empty() &&
+               w.target_bias.empty() && w.target_points_map.empty() && w.target_points_offset.empty() &&
+               w.relative_input.empty();
+  }
   if (m.log_softmax_gain.defined()) {
     sizes_ok = sizes_ok && w.softmax_gain.size() == 1 && w.softmax_gain[0] > 0.0f &&
                std::isfinite(w.softmax_gain[0]);
@@ -232,6 +270,13 @@ bool CnnPolicyNet::set_weights(const CnnFloatWeights& w) {
   copy_into(m.fc3->weight, w.fc3_weight);
   copy_into(m.fc3->bias, w.fc3_bias);
   if (m.skip) copy_into(m.skip->weight, w.skip_weight);
+  if (m.target_head) {
+    copy_into(m.target_head->weight, w.target_weight);
+    copy_into(m.target_head->bias, w.target_bias);
+    copy_into(m.target_points_map, w.target_points_map);
+    copy_into(m.target_points_offset, w.target_points_offset);
+    copy_into(m.relative_input, w.relative_input);
+  }
   return true;
 }
 

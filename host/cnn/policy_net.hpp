@@ -6,6 +6,9 @@
 //   -> [FC1 (F1) + ReLU] -> concat normalised joint info (J) -> FC2 (F2) + ReLU -> FC3 (A)
 //   [+ S · concat with architecture.linear_skip; weights() then holds S, and the blob's form is
 //   deployable_weights(weights()), linear_skip_fold.hpp].
+//   With architecture.target_outputs > 0 the features also give the target's estimate
+//   p̂ = T f + t and the relative joint inputs enter as (x_j − x*_j(p̂))/s_j; without
+//   image_to_fc2 FC2 reads those inputs alone (the blob's form: target_estimate_fold.hpp).
 // libtorch runs single-threaded (at::set_num_threads(1)) so results are reproducible.
 #include <cstddef>
 #include <cstdint>

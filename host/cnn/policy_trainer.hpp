@@ -50,6 +50,8 @@ struct PolicyTrainerConfig {
   // on a minibatch of the PoseTrainingSet passed to train(). The head is not part of the policy
   // (nothing of it is exported); it shapes the image path so that its features say where the
   // target is between the training targets. Not weight-decayed (it has no capacity to spare).
+  // A network with a target estimate (architecture.target_outputs == pose_outputs) brings its
+  // own head, T of p̂ = T f + t: the term then trains that, and it is part of the policy.
   size_t pose_outputs = 0;
   double pose_weight = 0.0;
 };

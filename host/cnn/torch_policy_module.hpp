@@ -20,6 +20,8 @@ struct TorchPolicyModuleImpl : torch::nn::Module {
   // output, else the feature points or the flattened map). What the target-position head of
   // cnn.pose_regression reads (policy_trainer.hpp).
   torch::Tensor image_features(const torch::Tensor& images_u8);
+  // FC2's input (arch.fc2_inputs() columns) for image features f and raw joints.
+  torch::Tensor fc2_input(const torch::Tensor& features, const torch::Tensor& joints);
 
   void set_normalisation(const ObservationNormalisation& n);
 
@@ -31,6 +33,11 @@ struct TorchPolicyModuleImpl : torch::nn::Module {
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, fc3{nullptr};
   // With arch.linear_skip: S, [A][Ncat] without bias, added to FC3's output; undefined otherwise.
   torch::nn::Linear skip{nullptr};
+  // With arch.target_outputs = L > 0: T, [L][Nf] with bias t, the target's estimate from the
+  // image features; undefined otherwise. The constants of x*(p̂) (cnn_float_weights.hpp) are
+  // buffers: target_points_map [J, L], target_points_offset and relative_input [1, J].
+  torch::nn::Linear target_head{nullptr};
+  torch::Tensor target_points_map, target_points_offset, relative_input;
   // Soft-argmax features: log of the softmax gain beta (a parameter: beta = exp(log_gain) stays
   // > 0 as it is learnt); undefined otherwise. Coordinate grids 2x - (W-1) and 2y - (H-1).
   torch::Tensor log_softmax_gain;

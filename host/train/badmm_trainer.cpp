@@ -12,10 +12,10 @@
 #include "blob/blob_writer.hpp"
 #include "cnn/cnn_export.hpp"
 #include "cnn/cnn_quantise.hpp"
-#include "cnn/linear_skip_fold.hpp"
 #include "cnn/observation_normalisation.hpp"
 #include "cnn/policy_net.hpp"
 #include "cnn/policy_trainer.hpp"
+#include "cnn/target_estimate_fold.hpp"
 #include "config/yaml_section.hpp"
 #include "gps/cost_placement.hpp"
 #include "gps/lqg_forward.hpp"
@@ -102,7 +102,8 @@ std::vector<float> lower_cholesky_rowmajor(const Eigen::MatrixXd& covariance) {
 
 std::vector<uint8_t> cnn_blob_of(const std::vector<gps::LinearGaussianPolicy>& controllers, int T,
                                  const DeploymentInfo& info, const cnn::CnnPolicyNet& net) {
-  const std::vector<uint8_t> section = cnn::export_cnn_section_float32(cnn::deployable_weights(net.weights()));
+  const std::vector<uint8_t> section =
+      cnn::export_cnn_section_float32(cnn::deployable_weights(net.weights(), net.normalisation()));
   if (section.empty()) throw std::runtime_error("internal: the CNN weights do not match the architecture");
   return cnn_policy_blob(export_controller_blob(controllers, T, info), section,
                          cnn::export_observation_normalisation_section(net.normalisation()));
@@ -137,7 +138,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   const int dX = 2 * n + 6 * P;
   const int dU = n;
   cnn::CnnArchitecture arch = config.cnn.architecture;
-  arch.joint_dim = static_cast<uint32_t>(config.cnn.robot_input == CnnRobotInput::kState ? dX : 2 * n);
+  arch.joint_dim = static_cast<uint32_t>(config.cnn.robot_input == CnnRobotInput::kJoints ? 2 * n : dX);
   if (static_cast<int>(arch.action_dim) != dU) {
     throw ConfigError(base.source_file + ": the CNN's action size must be n for this arm");
   }
@@ -154,23 +155,6 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     L.terms = make_badmm_terms(T + 1, dX, dU, T, config.badmm.dual.initial_weight);
   }
 
-  cnn::CnnPolicyNet net(arch, config.cnn.seed);
-  net.set_normalisation(cnn::identity_normalisation(arch));
-  if (arch.soft_argmax) {
-    cnn::CnnFloatWeights start = net.weights();
-    start.softmax_gain = {static_cast<float>(config.cnn.softmax_gain)};
-    if (!net.set_weights(start)) {  // the config's range keeps beta finite and > 0
-      CnnTrainResult failed;
-      failed.error = "cnn.softmax_gain: cannot start the network at beta = " + std::to_string(config.cnn.softmax_gain);
-      return failed;
-    }
-  }
-  cnn::PolicyTrainerConfig trainer_config;
-  trainer_config.learning_rate = config.cnn.learning_rate;
-  trainer_config.weight_decay = config.cnn.weight_decay;
-  trainer_config.batch_size = static_cast<size_t>(config.cnn.batch_size);
-  trainer_config.iterations = static_cast<size_t>(config.cnn.train_steps);
-  trainer_config.seed = config.cnn.seed;
   // Target-position images (cnn.pose_regression): a plant of their own (each image resets it to
   // a new target), the box of the training targets, a held-out set rendered once.
   const PoseRegressionSettings& pose_settings = config.cnn.pose_regression;
@@ -194,6 +178,52 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
                                     {pose_plant->start_pose()}, static_cast<size_t>(pose_settings.holdout),
                                     base.seed * 1000003u + 17u, pose_settings.object_offset, &pose_holdout);
     }
+  }
+  const bool target_relative = config.cnn.robot_input == CnnRobotInput::kTargetRelative;
+  if (target_relative) arch.target_outputs = static_cast<uint32_t>(pose_box.outputs());
+  cnn::CnnPolicyNet net(arch, config.cnn.seed);
+  net.set_normalisation(cnn::identity_normalisation(arch));
+  if (arch.soft_argmax) {
+    cnn::CnnFloatWeights start = net.weights();
+    start.softmax_gain = {static_cast<float>(config.cnn.softmax_gain)};
+    if (!net.set_weights(start)) {  // the config's range keeps beta finite and > 0
+      CnnTrainResult failed;
+      failed.error = "cnn.softmax_gain: cannot start the network at beta = " + std::to_string(config.cnn.softmax_gain);
+      return failed;
+    }
+  }
+  if (target_relative) {
+    // x*(p̂) of the object's points (cnn_float_weights.hpp): the fixture at p̂'s target,
+    // c + h ⊙ p̂ on the labelled axes, carries its points rigidly, so x*_k = x*_k(c) + h_a p̂_a.
+    cnn::CnnFloatWeights start = net.weights();
+    pose_plant->reset_to_target(pose_box.centre, plants[0]->condition(0).attitude_rad, base.seed);
+    const std::vector<Eigen::Vector3d> centre_points = pose_plant->target_points();
+    const size_t outputs = pose_box.outputs();
+    if (J != dX || start.relative_input.size() != static_cast<size_t>(J) ||
+        start.target_points_map.size() != J * outputs || centre_points.size() != static_cast<size_t>(P)) {
+      throw std::runtime_error("internal: the target estimate's constants do not fit the network");
+    }
+    for (int k = 0; k < P; ++k) {
+      for (int axis = 0; axis < 3; ++axis) {
+        const size_t j = static_cast<size_t>(2 * n + 3 * k + axis);
+        start.relative_input[j] = 1.0f;
+        start.target_points_offset[j] = static_cast<float>(centre_points[static_cast<size_t>(k)][axis]);
+        for (size_t l = 0; l < outputs; ++l) {
+          if (pose_box.axes[l] == axis) {
+            start.target_points_map[j * outputs + l] = static_cast<float>(pose_box.half_range[axis]);
+          }
+        }
+      }
+    }
+    if (!net.set_weights(start)) throw std::runtime_error("internal: the target estimate's constants do not fit the network");
+  }
+  cnn::PolicyTrainerConfig trainer_config;
+  trainer_config.learning_rate = config.cnn.learning_rate;
+  trainer_config.weight_decay = config.cnn.weight_decay;
+  trainer_config.batch_size = static_cast<size_t>(config.cnn.batch_size);
+  trainer_config.iterations = static_cast<size_t>(config.cnn.train_steps);
+  trainer_config.seed = config.cnn.seed;
+  if (pose_on) {
     trainer_config.pose_outputs = target_position_outputs(pose_box, pose_settings.object_offset,
                                                           pose_plant->object_points_in_flange().size());
     trainer_config.pose_weight = pose_settings.weight;
@@ -674,8 +704,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     }
     cnn::CnnInt8Model model;
     std::string qerr;
-    if (cnn::quantise_cnn(cnn::deployable_weights(net.weights()), net.normalisation(), images.data(), joints.data(),
-                          want, &model, &qerr)) {
+    if (cnn::quantise_cnn(cnn::deployable_weights(net.weights(), net.normalisation()), net.normalisation(),
+                          images.data(), joints.data(), want, &model, &qerr)) {
       const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
       if (!section.empty()) {
         try {

@@ -86,7 +86,8 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
                        {"pool_after_conv2", a.pool_after_conv2}, {"fc1", a.fc1_outputs}, {"fc2", a.fc2_outputs},
                        {"image_features", a.soft_argmax ? "soft_argmax" : "flatten"},
                        {"linear_skip", a.linear_skip},
-                       {"robot_input", config.cnn.robot_input == CnnRobotInput::kState ? "state" : "joints"}};
+                       {"robot_input", robot_input_name(config.cnn.robot_input)},
+                       {"image_to_fc2", a.image_to_fc2}};
   double sampling = 0, dynamics = 0, traj = 0, policy = 0, iter_wall = 0;
   for (const auto& it : result.history) {
     sampling += it.seconds_sampling;

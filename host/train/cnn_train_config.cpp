@@ -6,6 +6,15 @@
 
 namespace gpsplace::host {
 
+const char* robot_input_name(CnnRobotInput input) {
+  switch (input) {
+    case CnnRobotInput::kJoints: return "joints";
+    case CnnRobotInput::kState: return "state";
+    case CnnRobotInput::kTargetRelative: return "target_relative";
+  }
+  return "unknown";
+}
+
 CnnTrainConfig load_cnn_train_config(const std::string& path) {
   CnnTrainConfig c;
   c.base = load_train_config(path);  // every other section, and the file's existence
@@ -44,9 +53,12 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     c.cnn.robot_input = CnnRobotInput::kJoints;
   } else if (robot == "state") {
     c.cnn.robot_input = CnnRobotInput::kState;
+  } else if (robot == "target_relative") {
+    c.cnn.robot_input = CnnRobotInput::kTargetRelative;
   } else {
-    cnn.fail("robot_input", "joints or state, got '" + robot + "'");
+    cnn.fail("robot_input", "joints, state or target_relative, got '" + robot + "'");
   }
+  a.image_to_fc2 = cnn.boolean("image_to_fc2", a.image_to_fc2);
   c.cnn.softmax_gain = cnn.number("softmax_gain", c.cnn.softmax_gain, 1e-3, 1e3);
   a.image_width = static_cast<uint32_t>(c.base.plant.camera.width);
   a.image_height = static_cast<uint32_t>(c.base.plant.camera.height);
@@ -98,6 +110,17 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   pr.object_offset = pose.boolean("object_offset", pr.object_offset);
   pose.reject_unknown_keys();
   cnn.reject_unknown_keys();
+  if (c.cnn.robot_input == CnnRobotInput::kTargetRelative) {
+    // The estimate is the pose term's head: without the term nothing says p̂ is the target.
+    if (pr.images_per_iteration == 0) {
+      cnn.fail("robot_input", "joints or state without cnn.pose_regression (target_relative trains its target "
+                              "estimate with it)");
+    }
+    if (pr.object_offset) pose.fail("object_offset", "false with robot_input: target_relative");
+    if (c.cnn.refit_joint_normalisation) cnn.fail("refit_joint_normalisation", "false with robot_input: target_relative");
+  } else if (!a.image_to_fc2) {
+    cnn.fail("image_to_fc2", "true without robot_input: target_relative (the image would not reach the action)");
+  }
   // Each pool halves the map; the soft-argmax needs a map of at least 2x2.
   const uint32_t min_side = a.pool_after_conv2 ? 8 : 4;
   if (a.image_width < min_side || a.image_height < min_side) {

@@ -8,7 +8,9 @@
 //            image_features (flatten | soft_argmax, cnn_section.hpp) and softmax_gain (the
 //            soft-argmax's initial β), linear_skip (true: FC3's output plus a linear map of
 //            FC2's input, folded into FC2 and FC3 for the blob, linear_skip_fold.hpp; false =
-//            Table I), robot_input (joints | state, CnnRobotInput); the input size is the
+//            Table I), robot_input (joints | state | target_relative, CnnRobotInput),
+//            image_to_fc2 (false: with target_relative only, the image reaches the action
+//            only through the target's estimate; true = Table I); the input size is the
 //            camera's (plant.camera.width/height). Training (eq. 11):
 //            learning_rate (Adam), weight_decay (λ = 0.005), batch_size, train_steps (Adam
 //            steps per policy step), seed, image_normalisation (global | per_channel),
@@ -76,7 +78,14 @@ enum class CnnRobotInput {
   // the controllers and Levine et al.'s visuomotor policies see the arm. The action can then
   // follow the controllers' u = K x + k without the network learning forward kinematics.
   kState,
+  // all of x, J = dX, with the end-effector points taken against where the image says they
+  // should go: the network estimates the target from its image features (trained by the
+  // cnn.pose_regression term, which this needs) and reads (x_k − x*_k(p̂))/s_k for the points
+  // (architecture.target_outputs, target_estimate_fold.hpp). The controllers' feedback acts on
+  // that offset; at a target between the training ones it is the same function of what is seen.
+  kTargetRelative,
 };
+const char* robot_input_name(CnnRobotInput input);  // the config's word: joints, state, target_relative
 
 struct CnnTrainingSettings {
   cnn::CnnArchitecture architecture;  // image size set from the camera, joint_dim by the trainer

@@ -691,6 +691,46 @@ TEST(CnnTrainConfig, RobotInputStateKeyAndARun) {
   EXPECT_EQ(s["architecture"]["robot_input"], "state");
 }
 
+// cnn.robot_input: target_relative needs the pose term (it trains the network's estimate of
+// the target) and refuses the object's offset labels and a joint re-normalisation;
+// image_to_fc2: false only with it. A run exports plain networks of J = dX inputs (the estimate
+// folded into FC2, target_estimate_fold.hpp) that eval runs, float and int8.
+TEST(CnnTrainConfig, RobotInputTargetRelativeKeysAndARun) {
+  const std::string dir = unique_temp("gpsplace_cnn_target_relative");
+  std::filesystem::remove_all(dir);
+  auto with_cnn_key = [&](const std::string& line) { return tiny_config_with_cnn_key(dir, "t.yaml", line); };
+  const std::string pose = "  pose_regression: {images_per_iteration: 30, weight: 50.0, pool: 50, holdout: 20}";
+  EXPECT_TRUE(load_cnn_train_config(tiny_config(dir, 16)).cnn.architecture.image_to_fc2);
+  expect_config_error_naming(with_cnn_key("  robot_input: target_relative"), "cnn.robot_input");
+  expect_config_error_naming(
+      with_cnn_key("  robot_input: target_relative\n  pose_regression: {images_per_iteration: 30, object_offset: true}"),
+      "pose_regression.object_offset");
+  expect_config_error_naming(
+      with_cnn_key("  robot_input: target_relative\n  refit_joint_normalisation: true\n" + pose),
+      "cnn.refit_joint_normalisation");
+  expect_config_error_naming(with_cnn_key("  image_to_fc2: false"), "cnn.image_to_fc2");
+  expect_config_error_naming(with_cnn_key("  robot_input: target_relative\n  image_to_fc2: 3\n" + pose),
+                             "cnn.image_to_fc2");
+  const std::string config = with_cnn_key("  image_features: soft_argmax\n  fc1_outputs: 0\n"
+                                          "  robot_input: target_relative\n  image_to_fc2: false\n" + pose);
+  const CnnTrainConfig loaded = load_cnn_train_config(config);
+  ASSERT_EQ(loaded.cnn.robot_input, CnnRobotInput::kTargetRelative);
+  EXPECT_FALSE(loaded.cnn.architecture.image_to_fc2);
+  const std::vector<CnnDims> dims = train_and_evaluate_cnn_blobs(config, dir + "/run");
+  ASSERT_EQ(dims.size(), 2u);
+  ValidatedBlob blob;
+  std::string message;
+  ASSERT_TRUE(read_blob_file(dir + "/run/policy.blob", &blob, &message)) << message;
+  for (const CnnDims& d : dims) {
+    EXPECT_EQ(d.joint_dim, blob.view.layout.state_dim);
+    EXPECT_EQ(d.fc2_outputs, loaded.cnn.architecture.fc2_outputs);
+    EXPECT_EQ(d.image_features, kCnnFeaturesSoftArgmax);
+  }
+  const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
+  EXPECT_EQ(s["architecture"]["robot_input"], "target_relative");
+  EXPECT_EQ(s["architecture"]["image_to_fc2"], false);
+}
+
 // cnn.pose_regression: off by default, range errors name the key; on, every policy step trains
 // the target-position term on a pool of rendered images that grows to its cap, and the run
 // reports the head's error on the pool and on held-out images.
