@@ -338,9 +338,12 @@ Metrics Plant::metrics() const {
   const Eigen::Isometry3d object = s.object_pose();
   double sum = 0.0;
   for (const Eigen::Vector3d& p : s.points_object) {
-    sum += (object * p - s.target_frame * p).norm();
+    const Eigen::Vector3d offset = object * p - s.target_frame * p;
+    sum += offset.norm();
+    m.placement_offset_m += offset;
   }
   m.placement_error_m = sum / static_cast<double>(s.points_object.size());
+  m.placement_offset_m /= static_cast<double>(s.points_object.size());
   if (s.task->reports_attitude()) {
     const Eigen::Vector3d x = object.linear().col(0);
     m.attitude_error_rad = wrap_angle(std::atan2(x.y(), x.x()) - s.yaw_ref - s.current.attitude_rad);

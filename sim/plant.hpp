@@ -33,6 +33,9 @@ struct Observation {  // all in the base frame, SI units
 
 struct Metrics {
   double placement_error_m = 0.0;                 // mean distance of the P points to targets
+  // Mean of the P points' offsets from their targets, base frame (m): says whether a miss is
+  // beside the target (x, y) or above it (z; the peg in the hole's mouth, not down it).
+  Eigen::Vector3d placement_offset_m = Eigen::Vector3d::Zero();
   std::optional<double> attitude_error_rad;       // about base z, in (−π, π]; book only
   bool constraint_ok = true;   // penetration within tolerance all episode, corridor held now
   bool success = false;        // placement_error_m < tolerance && constraint_ok

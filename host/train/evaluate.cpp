@@ -87,6 +87,7 @@ EvalRun eval_run_of(int condition, const Eigen::Vector3d& target, const Rollout&
   run.condition = condition;
   run.target = target;
   run.placement_error_cm = 100.0 * m.placement_error_m;
+  run.placement_offset_cm = 100.0 * m.placement_offset_m;
   run.has_attitude = m.attitude_error_rad.has_value();
   if (run.has_attitude) run.attitude_error_deg = std::fabs(*m.attitude_error_rad) * 180.0 / M_PI;
   run.success = m.success && rollout.finite;
@@ -119,6 +120,7 @@ std::string eval_report_json(const EvalReport& report) {
     j["condition"] = r.condition;
     j["target"] = {r.target[0], r.target[1], r.target[2]};
     j["placement_error_cm"] = r.placement_error_cm;
+    j["placement_offset_cm"] = {r.placement_offset_cm[0], r.placement_offset_cm[1], r.placement_offset_cm[2]};
     j["attitude_error_deg"] = r.has_attitude ? nlohmann::json(r.attitude_error_deg) : nlohmann::json(nullptr);
     j["success"] = r.success;
     j["constraint_ok"] = r.constraint_ok;

@@ -17,6 +17,7 @@ struct EvalRun {
   int condition = 0;
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  // anchor target, base frame, m
   double placement_error_cm = 0.0;
+  Eigen::Vector3d placement_offset_cm = Eigen::Vector3d::Zero();  // sim::Metrics::placement_offset_m
   bool has_attitude = false;
   double attitude_error_deg = 0.0;
   bool success = false;

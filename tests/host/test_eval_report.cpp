@@ -37,6 +37,7 @@ TEST(EvalReport, RunEntryInCentimetresAndDegrees) {
   EXPECT_EQ(run.setpoints, r.setpoints);
   // Within the tolerance but pressed 2.5 mm into the fixture: no success, and the JSON says why.
   Rollout pressed = finished_episode(0.0042, false, true);
+  pressed.final_metrics.placement_offset_m = Eigen::Vector3d(0.001, -0.002, 0.0035);
   pressed.final_metrics.max_contact_depth_m = 0.0011;
   pressed.final_metrics.max_geometric_penetration_m = 0.0025;
   pressed.final_metrics.corridor_ok = true;
@@ -52,6 +53,10 @@ TEST(EvalReport, RunEntryInCentimetresAndDegrees) {
   EXPECT_NEAR(e["max_contact_depth_mm"].get<double>(), 1.1, 1e-12);
   EXPECT_NEAR(e["max_penetration_mm"].get<double>(), 2.5, 1e-12);
   EXPECT_NEAR(e["placement_error_cm"].get<double>(), 0.42, 1e-12);
+  ASSERT_EQ(e["placement_offset_cm"].size(), 3u);
+  EXPECT_NEAR(e["placement_offset_cm"][0].get<double>(), 0.1, 1e-12);
+  EXPECT_NEAR(e["placement_offset_cm"][1].get<double>(), -0.2, 1e-12);
+  EXPECT_NEAR(e["placement_offset_cm"][2].get<double>(), 0.35, 1e-12);
   EXPECT_FALSE(eval_run_of(0, target, finished_episode(0.001, true, true)).has_attitude);
 }
 

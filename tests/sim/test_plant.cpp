@@ -133,6 +133,11 @@ TEST(PegTask, MisalignedPegIsStoppedByTheBlock) {
   EXPECT_LT(m.max_contact_depth_m, tolerance);
   EXPECT_LT(m.max_geometric_penetration_m, tolerance);
   EXPECT_GT(m.placement_error_m, 0.04);
+  // Stopped on the block beside the hole: the mean offset is the 5 cm sideways and the hole's
+  // depth upwards, and no longer than the mean distance.
+  EXPECT_NEAR(m.placement_offset_m.y(), off.y(), 0.01);
+  EXPECT_GT(m.placement_offset_m.z(), depth - tolerance);
+  EXPECT_LE(m.placement_offset_m.norm(), m.placement_error_m + 1e-12);
   EXPECT_FALSE(m.success);
 }
 
