@@ -853,7 +853,8 @@ TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
 
 TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   for (const char* name : {"peg_cnn", "peg_cnn_fast", "peg_cnn_iva3", "peg_cnn_nofc1", "peg_cnn_fast_onpolicy",
-                           "peg_cnn_fast_perturbed", "peg_cnn_fast_enlarged", "peg_cnn_fast_softargmax"}) {
+                           "peg_cnn_fast_perturbed", "peg_cnn_fast_enlarged", "peg_cnn_fast_softargmax",
+                           "peg_cnn_fast_target_relative"}) {
     const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
     ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
   }
@@ -896,6 +897,18 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(soft.cnn.weight_decay, enlarged.cnn.weight_decay);
   EXPECT_EQ(soft.cnn.perturbed_states.per_step, enlarged.cnn.perturbed_states.per_step);
   EXPECT_EQ(soft.base.iterations, enlarged.base.iterations);
+  // peg_cnn_fast_softargmax.yaml with the target estimate and the pose term that trains it.
+  const CnnTrainConfig relative =
+      load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_target_relative.yaml");
+  EXPECT_EQ(relative.cnn.robot_input, CnnRobotInput::kTargetRelative);
+  EXPECT_FALSE(relative.cnn.architecture.image_to_fc2);
+  EXPECT_EQ(relative.cnn.pose_regression.images_per_iteration, 400);
+  EXPECT_EQ(relative.cnn.pose_regression.weight, 1000.0);
+  EXPECT_EQ(soft.cnn.robot_input, CnnRobotInput::kJoints);
+  EXPECT_EQ(relative.cnn.architecture.soft_argmax, soft.cnn.architecture.soft_argmax);
+  EXPECT_EQ(relative.cnn.train_steps, soft.cnn.train_steps);
+  EXPECT_EQ(relative.cnn.weight_decay, soft.cnn.weight_decay);
+  EXPECT_EQ(relative.base.iterations, soft.base.iterations);
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
