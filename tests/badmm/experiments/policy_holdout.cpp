@@ -88,6 +88,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gpsplace_policy_holdout: %s\n", e.what());
     return 2;
   }
+  if (config.cnn.robot_input == gpsplace::host::CnnRobotInput::kTargetRelative) {
+    // Its estimate is trained by the pose term, whose images a policy-step dump does not hold.
+    std::fprintf(stderr, "gpsplace_policy_holdout: %s: key 'cnn.robot_input': target_relative is not supported "
+                 "(no target-position images in a dump); use joints or state\n", config_path.c_str());
+    return 2;
+  }
   gpsplace::host::PolicyStepDump dump;
   std::string error;
   if (!gpsplace::host::read_policy_step_dump(dump_dir, &dump, &error)) {
