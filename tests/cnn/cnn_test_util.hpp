@@ -66,6 +66,22 @@ inline std::vector<float> random_joints(const CnnArchitecture& a, size_t count, 
   return j;
 }
 
+// `count` random observations (images from `seed`, joints from seed + 1) and the per-channel
+// normalisation fitted on them: the inputs of a network-versus-reference comparison.
+struct RandomBatch {
+  std::vector<uint8_t> images;
+  std::vector<float> joints;
+  ObservationNormalisation normalisation;
+};
+inline RandomBatch random_batch(const CnnArchitecture& a, size_t count, uint64_t seed) {
+  RandomBatch b;
+  b.images = random_images(a, count, seed);
+  b.joints = random_joints(a, count, seed + 1);
+  b.normalisation =
+      fit_observation_normalisation(a, b.images.data(), b.joints.data(), count, ImageNormalisation::kPerChannel);
+  return b;
+}
+
 // Max |a - b| over max |b|: the error relative to the output's magnitude.
 inline double relative_error(const std::vector<float>& a, const std::vector<float>& b) {
   double err = 0.0, mag = 0.0;

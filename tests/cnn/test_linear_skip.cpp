@@ -54,10 +54,10 @@ TEST(LinearSkip, StartsAtZeroAndTheFoldedNetworkIsTheSameFunctionInTheRuntime) {
 
     CnnPolicyNet net = net_with_random_skip(a, 5);
     const size_t count = 8;
-    const std::vector<uint8_t> images = random_images(a, count, 7);
-    const std::vector<float> joints = random_joints(a, count, 8);
-    const ObservationNormalisation norm =
-        fit_observation_normalisation(a, images.data(), joints.data(), count, ImageNormalisation::kPerChannel);
+    const RandomBatch batch = random_batch(a, count, 7);
+    const std::vector<uint8_t>& images = batch.images;
+    const std::vector<float>& joints = batch.joints;
+    const ObservationNormalisation& norm = batch.normalisation;
     net.set_normalisation(norm);
     const std::vector<float> torch_actions = net.forward(images.data(), joints.data(), count);
 

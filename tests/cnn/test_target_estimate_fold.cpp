@@ -66,10 +66,10 @@ TEST(TargetEstimate, TheFoldedNetworkIsTheSameFunctionInTheRuntime) {
       EXPECT_EQ(a.fc2_inputs(), image_to_fc2 ? a.concat_inputs() : a.joint_dim) << name;
       CnnPolicyNet net = estimate_net(a, 21);
       const size_t count = 8, A = a.action_dim;
-      const std::vector<uint8_t> images = random_images(a, count, 22);
-      const std::vector<float> joints = random_joints(a, count, 23);
-      const ObservationNormalisation norm =
-          fit_observation_normalisation(a, images.data(), joints.data(), count, ImageNormalisation::kPerChannel);
+      const RandomBatch batch = random_batch(a, count, 22);
+      const std::vector<uint8_t>& images = batch.images;
+      const std::vector<float>& joints = batch.joints;
+      const ObservationNormalisation& norm = batch.normalisation;
       net.set_normalisation(norm);
       const std::vector<float> torch_actions = net.forward(images.data(), joints.data(), count);
 
@@ -119,10 +119,10 @@ TEST(TargetEstimate, RelativeInputsSeeThePointsOnlyAgainstTheEstimatedTarget) {
   const CnnArchitecture a = estimate_architecture(false, false);
   CnnPolicyNet net = estimate_net(a, 31);
   const size_t count = 6;
-  const std::vector<uint8_t> images = random_images(a, count, 32);
-  const std::vector<float> joints = random_joints(a, count, 33);
-  net.set_normalisation(
-      fit_observation_normalisation(a, images.data(), joints.data(), count, ImageNormalisation::kPerChannel));
+  const RandomBatch batch = random_batch(a, count, 32);
+  const std::vector<uint8_t>& images = batch.images;
+  const std::vector<float>& joints = batch.joints;
+  net.set_normalisation(batch.normalisation);
   CnnFloatWeights w = net.weights();
   std::fill(w.target_weight.begin(), w.target_weight.end(), 0.0f);
   ASSERT_TRUE(net.set_weights(w));
