@@ -27,7 +27,6 @@ struct PolicyTrainer::Optimiser {
   Optimiser(TorchPolicyModule& module, const PolicyTrainerConfig& config) : lr(config.learning_rate) {
     if (module->target_head && config.pose_outputs == module->arch.target_outputs) {
       pose_head = module->target_head;  // the network's own estimate: the term trains what is exported
-      owns_pose_head = false;
     } else if (config.pose_outputs > 0) {
       const int64_t features = static_cast<int64_t>(module->arch.image_feature_count());
       pose_head = torch::nn::Linear(features, static_cast<int64_t>(config.pose_outputs));
@@ -37,7 +36,7 @@ struct PolicyTrainer::Optimiser {
   // Everything Adam updates: the network's parameters, then the pose head's if it is the trainer's.
   std::vector<torch::Tensor> trained_parameters(TorchPolicyModule& module) const {
     std::vector<torch::Tensor> params = module->parameters();
-    if (pose_head && owns_pose_head) {
+    if (pose_head && (!module->target_head || pose_head.get() != module->target_head.get())) {
       for (const torch::Tensor& p : pose_head->parameters()) params.push_back(p);
     }
     return params;
@@ -47,7 +46,6 @@ struct PolicyTrainer::Optimiser {
   }
   double lr;
   torch::nn::Linear pose_head{nullptr};
-  bool owns_pose_head = true;
   std::unique_ptr<torch::optim::Adam> adam;
 };
 

@@ -109,6 +109,28 @@ std::vector<uint8_t> cnn_blob_of(const std::vector<gps::LinearGaussianPolicy>& c
                          cnn::export_observation_normalisation_section(net.normalisation()));
 }
 
+// The target estimate's constants (cnn_float_weights.hpp) for the object's P points, whose
+// inputs start at `first_input` (x = [q; qd; points; ...]): the fixture at p̂'s target c + h ⊙ p̂
+// on the labelled axes carries its points rigidly, so x*_k = x*_k(c) + h_a p̂_a. `centre_points`:
+// the points' targets with the fixture at c. Returns false (weights unchanged) on a size mismatch.
+bool set_target_points(const TargetPositionBox& box, const std::vector<Eigen::Vector3d>& centre_points,
+                       int first_input, cnn::CnnFloatWeights* w) {
+  const size_t outputs = box.outputs(), J = w->relative_input.size();
+  const size_t end = static_cast<size_t>(first_input) + 3 * centre_points.size();
+  if (end > J || w->target_points_map.size() != J * outputs || w->target_points_offset.size() != J) return false;
+  for (size_t k = 0; k < centre_points.size(); ++k) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const size_t j = static_cast<size_t>(first_input) + 3 * k + static_cast<size_t>(axis);
+      w->relative_input[j] = 1.0f;
+      w->target_points_offset[j] = static_cast<float>(centre_points[k][axis]);
+      for (size_t l = 0; l < outputs; ++l) {
+        if (box.axes[l] == axis) w->target_points_map[j * outputs + l] = static_cast<float>(box.half_range[axis]);
+      }
+    }
+  }
+  return true;
+}
+
 // The trajectory step (a) of one condition on the BADMM cost.
 std::string trajectory_step(const TrainConfig& base, ConditionLearner& L, gps::KlTrajOptResult* opt) {
   const gps::EtaCostBuilder builder = [&L](double eta, gps::QuadraticCost* out) {
@@ -193,29 +215,11 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     }
   }
   if (target_relative) {
-    // x*(p̂) of the object's points (cnn_float_weights.hpp): the fixture at p̂'s target,
-    // c + h ⊙ p̂ on the labelled axes, carries its points rigidly, so x*_k = x*_k(c) + h_a p̂_a.
-    cnn::CnnFloatWeights start = net.weights();
     pose_plant->reset_to_target(pose_box.centre, plants[0]->condition(0).attitude_rad, base.seed);
-    const std::vector<Eigen::Vector3d> centre_points = pose_plant->target_points();
-    const size_t outputs = pose_box.outputs();
-    if (J != dX || start.relative_input.size() != static_cast<size_t>(J) ||
-        start.target_points_map.size() != J * outputs || centre_points.size() != static_cast<size_t>(P)) {
+    cnn::CnnFloatWeights start = net.weights();
+    if (J != dX || !set_target_points(pose_box, pose_plant->target_points(), 2 * n, &start) || !net.set_weights(start)) {
       throw std::runtime_error("internal: the target estimate's constants do not fit the network");
     }
-    for (int k = 0; k < P; ++k) {
-      for (int axis = 0; axis < 3; ++axis) {
-        const size_t j = static_cast<size_t>(2 * n + 3 * k + axis);
-        start.relative_input[j] = 1.0f;
-        start.target_points_offset[j] = static_cast<float>(centre_points[static_cast<size_t>(k)][axis]);
-        for (size_t l = 0; l < outputs; ++l) {
-          if (pose_box.axes[l] == axis) {
-            start.target_points_map[j * outputs + l] = static_cast<float>(pose_box.half_range[axis]);
-          }
-        }
-      }
-    }
-    if (!net.set_weights(start)) throw std::runtime_error("internal: the target estimate's constants do not fit the network");
   }
   cnn::PolicyTrainerConfig trainer_config;
   trainer_config.learning_rate = config.cnn.learning_rate;
