@@ -44,10 +44,23 @@ struct PolicyTrainer::Optimiser {
   void reset_moments(TorchPolicyModule& module) {
     adam = std::make_unique<torch::optim::Adam>(trained_parameters(module), torch::optim::AdamOptions(lr));
   }
+  void set_step_size(double step_size) {
+    for (torch::optim::OptimizerParamGroup& group : adam->param_groups()) {
+      group.options().set_lr(step_size);
+    }
+  }
   double lr;
   torch::nn::Linear pose_head{nullptr};
   std::unique_ptr<torch::optim::Adam> adam;
 };
+
+double adam_step_size(const PolicyTrainerConfig& config, size_t step, size_t steps) {
+  if (config.final_learning_rate < 0.0 || steps < 2) return config.learning_rate;
+  const double phase = static_cast<double>(std::min(step, steps - 1)) / static_cast<double>(steps - 1);
+  const double pi = 3.14159265358979323846;
+  return config.final_learning_rate +
+         (config.learning_rate - config.final_learning_rate) * 0.5 * (1.0 + std::cos(pi * phase));
+}
 
 namespace {
 
@@ -192,6 +205,7 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set, const PoseT
   const std::vector<torch::Tensor> params = optimiser_->trained_parameters(module);
   for (size_t it = 0; it < config_.iterations; ++it) {
     next_minibatch(rng_, order, cursor, index);
+    optimiser_->set_step_size(adam_step_size(config_, it, config_.iterations));
     optimiser_->adam->zero_grad();
     torch::Tensor loss = eq11_loss(module, set, index, config_.weight_decay);
     double pose_value = 0.0;

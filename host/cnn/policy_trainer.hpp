@@ -38,7 +38,12 @@ struct PoseTrainingSet {
 };
 
 struct PolicyTrainerConfig {
-  double learning_rate = 1e-3;  // Adam
+  double learning_rate = 1e-3;  // Adam's step size at the first Adam step of a train() call
+  // Adam's step size at the last step of a train() call, reached by a half cosine from
+  // learning_rate (adam_step_size); negative = learning_rate, a constant step size. A decaying
+  // step lets the last steps settle below the noise floor a constant step leaves on minibatches
+  // of 25 (the fit the policy is exported with).
+  double final_learning_rate = -1.0;
   double weight_decay = 0.005;  // lambda of eq. 11
   size_t batch_size = 25;       // samples per Adam step (capped at the set size)
   size_t iterations = 100;      // Adam steps per train() call
@@ -55,6 +60,12 @@ struct PolicyTrainerConfig {
   size_t pose_outputs = 0;
   double pose_weight = 0.0;
 };
+
+// Adam's step size at step `step` (0-based) of a train() call of `steps` steps:
+//   lr_i = lr_f + (lr_0 - lr_f) (1 + cos(pi i / (steps - 1))) / 2,
+// lr_0 at the first step and lr_f at the last; lr_0 throughout when final_learning_rate < 0 or
+// steps < 2.
+double adam_step_size(const PolicyTrainerConfig& config, size_t step, size_t steps);
 
 enum class PolicyTrainStatus {
   kOk,

@@ -223,6 +223,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   }
   cnn::PolicyTrainerConfig trainer_config;
   trainer_config.learning_rate = config.cnn.learning_rate;
+  trainer_config.final_learning_rate = config.cnn.final_learning_rate;
   trainer_config.weight_decay = config.cnn.weight_decay;
   trainer_config.batch_size = static_cast<size_t>(config.cnn.batch_size);
   trainer_config.iterations = static_cast<size_t>(config.cnn.train_steps);

@@ -64,6 +64,7 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   a.image_height = static_cast<uint32_t>(c.base.plant.camera.height);
   a.image_channels = 3;
   c.cnn.learning_rate = cnn.number("learning_rate", c.cnn.learning_rate, 1e-9, 10.0);
+  c.cnn.final_learning_rate = cnn.number("final_learning_rate", -1.0, 0.0, c.cnn.learning_rate);
   c.cnn.weight_decay = cnn.number("weight_decay", c.cnn.weight_decay, 0.0, 1e3);
   c.cnn.batch_size = cnn.integer("batch_size", c.cnn.batch_size, 1, 100000);
   c.cnn.train_steps = cnn.integer("train_steps", c.cnn.train_steps, 1, 1000000);

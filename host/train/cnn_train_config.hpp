@@ -12,7 +12,8 @@
 //            image_to_fc2 (false: with target_relative only, the image reaches the action
 //            only through the target's estimate; true = Table I); the input size is the
 //            camera's (plant.camera.width/height). Training (eq. 11):
-//            learning_rate (Adam), weight_decay (λ = 0.005), batch_size, train_steps (Adam
+//            learning_rate (Adam), final_learning_rate (Adam's step size at a policy step's
+//            last step, cosine from learning_rate; absent = constant), weight_decay (λ = 0.005), batch_size, train_steps (Adam
 //            steps per policy step), seed, image_normalisation (global | per_channel),
 //            calibration_samples (observations for the int8 post-training quantisation),
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
@@ -94,6 +95,9 @@ struct CnnTrainingSettings {
   // a softmax over a 32 × 32 map of ReLU outputs of order 1 is nearly uniform.
   double softmax_gain = 1.0;
   double learning_rate = 1e-3;
+  // Adam's step size at a policy step's last Adam step, a half cosine from learning_rate
+  // (cnn::adam_step_size); < 0 (the key absent) = learning_rate throughout.
+  double final_learning_rate = -1.0;
   double weight_decay = 0.005;        // λ, eq. 11
   int batch_size = 25;
   int train_steps = 200;              // Adam steps per BADMM policy step

@@ -806,6 +806,20 @@ TEST(CnnTrainConfig, LabelRunsKey) {
   }
 }
 
+// cnn.final_learning_rate: absent = a constant step size; at most learning_rate; it reaches the
+// policy trainer's schedule (PolicyTrainer.StepSizeFollowsAHalfCosineToTheFinalRate).
+TEST(CnnTrainConfig, FinalLearningRateKey) {
+  EXPECT_LT(load_cnn_train_config(tiny_config(unique_temp("gpsplace_cnn_lr"), 16)).cnn.final_learning_rate, 0.0);
+  EXPECT_EQ(load_cnn_train_config(tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_lr"), "c.yaml",
+                                                           "  final_learning_rate: 1.0e-4"))
+                .cnn.final_learning_rate,
+            1e-4);
+  for (const char* bad : {"  final_learning_rate: 1.0", "  final_learning_rate: -1.0e-4"}) {
+    expect_config_error_naming(tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_lr"), "c.yaml", bad),
+                               "cnn.final_learning_rate");
+  }
+}
+
 TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
   const std::string dir = unique_temp("gpsplace_cnn_keys");
   const std::string text = read_text(tiny_config(dir, 16));

@@ -146,6 +146,43 @@ TEST(PolicyTrainer, SameSeedsGiveBitIdenticalWeights) {
   EXPECT_EQ(results[0].fc3_bias, results[1].fc3_bias);
 }
 
+TEST(PolicyTrainer, StepSizeFollowsAHalfCosineToTheFinalRate) {
+  PolicyTrainerConfig config;
+  config.learning_rate = 1e-3;
+  EXPECT_EQ(adam_step_size(config, 0, 100), 1e-3);  // no final rate: constant
+  EXPECT_EQ(adam_step_size(config, 99, 100), 1e-3);
+  config.final_learning_rate = 1e-4;
+  EXPECT_DOUBLE_EQ(adam_step_size(config, 0, 101), 1e-3);
+  EXPECT_DOUBLE_EQ(adam_step_size(config, 50, 101), 0.5 * (1e-3 + 1e-4));
+  EXPECT_DOUBLE_EQ(adam_step_size(config, 100, 101), 1e-4);
+  EXPECT_DOUBLE_EQ(adam_step_size(config, 0, 1), 1e-3);  // one step: the first rate
+  for (size_t i = 1; i < 101; ++i) {
+    EXPECT_LT(adam_step_size(config, i, 101), adam_step_size(config, i - 1, 101)) << "step " << i;
+  }
+}
+
+// The schedule reaches Adam: with a final rate of 0 the last of two steps moves nothing, so the
+// weights equal those after the first step alone (same seed, same first minibatch).
+TEST(PolicyTrainer, AZeroFinalStepSizeLeavesTheLastStepWithoutEffect) {
+  const CnnArchitecture a = trainer_arch();
+  const PolicyTrainingSet set = synthetic_set(a, 12, 310);
+  std::vector<CnnFloatWeights> results;
+  for (size_t steps : {size_t{1}, size_t{2}, size_t{2}}) {
+    PolicyTrainerConfig config;
+    config.learning_rate = 3e-3;
+    config.batch_size = 4;
+    config.iterations = steps;
+    if (results.size() == 1) config.final_learning_rate = 0.0;
+    CnnPolicyNet net(a, 7);
+    PolicyTrainer trainer(&net, config);
+    ASSERT_EQ(trainer.train(set).status, PolicyTrainStatus::kOk);
+    results.push_back(net.weights());
+  }
+  EXPECT_EQ(results[0].fc2_weight, results[1].fc2_weight);
+  EXPECT_EQ(results[0].conv1_weight, results[1].conv1_weight);
+  EXPECT_NE(results[0].fc2_weight, results[2].fc2_weight);  // a constant rate does move it
+}
+
 TEST(PolicyTrainer, NonFiniteLossKeepsThePreviousWeights) {
   const CnnArchitecture a = trainer_arch();
   CnnPolicyNet net(a, 6);
