@@ -91,6 +91,11 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
   std::printf("wrote %s (%.1f s)\n", run.blob_path().c_str(), wall);
   if (!result.blob_int8.empty()) {
     std::printf("wrote %s\n", run.int8_blob_path().c_str());
+    const cnn::Int8ActionError& q = result.int8_action_error;
+    if (q.samples > 0) {
+      std::printf("int8 vs float action on %zu observations: RMS %.5f rad (float action RMS %.5f), max %.5f rad\n",
+                  q.samples, q.rms_rad, q.float_rms_rad, q.max_abs_rad);
+    }
   } else {
     std::fprintf(stderr, "gpsplace train: no int8 blob: %s\n", result.int8_error.c_str());
   }

@@ -21,6 +21,7 @@ add_library(gpsplace_cnn_export STATIC
   cnn_describe.cpp
   linear_skip_fold.cpp
   target_estimate_fold.cpp
+  int8_action_error.cpp
 )
 target_include_directories(gpsplace_cnn_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(gpsplace_cnn_export PUBLIC gpsplace_cnn_runtime

@@ -709,8 +709,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     }
     cnn::CnnInt8Model model;
     std::string qerr;
-    if (cnn::quantise_cnn(cnn::deployable_weights(net.weights(), net.normalisation()), net.normalisation(),
-                          images.data(), joints.data(), want, &model, &qerr)) {
+    const cnn::CnnFloatWeights deployable = cnn::deployable_weights(net.weights(), net.normalisation());
+    if (cnn::quantise_cnn(deployable, net.normalisation(), images.data(), joints.data(), want, &model, &qerr)) {
       const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
       if (!section.empty()) {
         try {
@@ -719,6 +719,11 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         } catch (const std::exception& e) {
           qerr = e.what();
         }
+      }
+      if (!result.blob_int8.empty()) {
+        result.int8_action_error = cnn::int8_action_error(deployable, model, net.normalisation(),
+                                                          last_set.images.data(), last_set.joint_info.data(),
+                                                          last_set.count);
       }
     }
     result.int8_error = qerr;

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "cnn/int8_action_error.hpp"
 #include "cnn/policy_trainer.hpp"
 #include "train/badmm_sampling.hpp"
 #include "train/cnn_train_config.hpp"
@@ -75,6 +76,9 @@ struct CnnTrainResult {
   std::vector<uint8_t> blob;       // TVLG controllers + float32 CNN of the last good iteration
   std::vector<uint8_t> blob_int8;  // same with the int8 CNN (empty if quantisation failed)
   std::string int8_error;
+  // The int8 network's action against the float one on the last policy step's observations
+  // (samples 0 when there is no int8 blob).
+  cnn::Int8ActionError int8_action_error;
   std::vector<CnnIterationStats> history;
   MethodCounts counts;             // every kept trajectory of the run (Table IV)
   int label_only = 0;              // label-only CNN episodes of the run (sampling.label_runs)

@@ -128,6 +128,15 @@ TEST_F(CnnTrainingRun, SummaryCountsTrajectoriesByMethod) {
   EXPECT_EQ(s["trajectories"]["label_only"], 0);  // sampling.label_runs is off in the shipped configs
   EXPECT_EQ(s["final_cnn_distance_cm"].size(), 4u);
   for (const auto& d : s["final_cnn_distance_cm"]) EXPECT_TRUE(std::isfinite(d.get<double>()));
+  // The int8 network against the float one on the last policy step's observations (N - 1 = 2
+  // kept a condition, 20 steps, 4 conditions; no perturbed states in peg_cnn_fast.yaml).
+  const nlohmann::json& q = s["int8_action_error"];
+  ASSERT_TRUE(q.is_object()) << q.dump();
+  EXPECT_EQ(q["samples"], 160);
+  EXPECT_GT(q["float_rms_rad"].get<double>(), 0.0);
+  EXPECT_GT(q["rms_rad"].get<double>(), 0.0);
+  EXPECT_LT(q["rms_rad"].get<double>(), 0.2 * q["float_rms_rad"].get<double>());
+  EXPECT_GE(q["max_abs_rad"].get<double>(), q["rms_rad"].get<double>());
   const std::string log = read_text(dir_ + "/run/log.csv");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 3);  // header + 2 iterations
 }
