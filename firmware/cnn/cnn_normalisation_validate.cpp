@@ -32,10 +32,11 @@ CnnStatus validate_observation_normalisation_section(const uint8_t* payload, uin
   ObservationNormalisationView v;
   v.joint_dim = cnn_detail::read_u32(payload);
   v.image_channels = cnn_detail::read_u32(payload + 4);
-  if (cnn_detail::read_u32(payload + 8) != 0 || cnn_detail::read_u32(payload + 12) != 0) {
-    return CnnStatus::kReservedNotZero;
-  }
+  v.phase_input = cnn_detail::read_u32(payload + 8);
+  if (cnn_detail::read_u32(payload + 12) != 0) return CnnStatus::kReservedNotZero;
+  if (v.phase_input > 1) return CnnStatus::kBadPhaseInput;
   if (v.joint_dim == 0 || v.image_channels == 0) return CnnStatus::kDimensionZero;
+  if (v.joint_dim < 2 && v.phase_input == 1) return CnnStatus::kDimensionZero;  // no input from x
   if (v.joint_dim > kCnnMaxJointDim || v.image_channels > kCnnMaxImageChannels) {
     return CnnStatus::kDimensionTooLarge;
   }

@@ -33,6 +33,7 @@ const char* cnn_status_name(CnnStatus status) {
     case CnnStatus::kUnknownImageFeatures: return "kUnknownImageFeatures";
     case CnnStatus::kBadSoftmaxGain: return "kBadSoftmaxGain";
     case CnnStatus::kBadSoftArgmaxTable: return "kBadSoftArgmaxTable";
+    case CnnStatus::kBadPhaseInput: return "kBadPhaseInput";
     case CnnStatus::kStatusCount: break;
   }
   return "kUnknownCnnStatus";

@@ -6,8 +6,27 @@
 
 namespace gpsplace {
 
+float cnn_control_phase(uint32_t t, uint32_t horizon) {
+  if (horizon < 2) return 0.0f;
+  const uint32_t last = horizon - 1;
+  return static_cast<float>(t < last ? t : last) / static_cast<float>(last);
+}
+
+namespace {
+
+// The network's joint inputs with the phase appended (cnn_section.hpp): x[0 : J - 1] and the
+// phase of step t, in the caller's buffer of J floats.
+const float* joint_inputs_with_phase(const BlobView& blob, const float* state, uint32_t t, float* buffer) {
+  const uint32_t j = blob.cnn.dims.joint_dim;
+  for (uint32_t k = 0; k + 1 < j; ++k) buffer[k] = state[k];
+  buffer[j - 1] = cnn_control_phase(t, blob.tvlg.horizon);
+  return buffer;
+}
+
+}  // namespace
+
 Status cnn_policy_step(const BlobView& blob, const CnnWorkspace& workspace, const CnnImage& image,
-                       const float* state, const float* theta, const float* noise_chol,
+                       const float* state, uint32_t t, const float* theta, const float* noise_chol,
                        Rng* noise, float* action, float* increment, float* setpoint,
                        CnnStatus* cnn_status) {
   if (cnn_status != nullptr) *cnn_status = CnnStatus::kOk;
@@ -16,7 +35,10 @@ Status cnn_policy_step(const BlobView& blob, const CnnWorkspace& workspace, cons
     return Status::kNullArgument;
   }
   if (!blob.has_cnn) return Status::kNoCnnPolicy;
-  const CnnStatus cs = cnn_infer(blob.cnn, workspace, image, state, action);
+  float with_phase[kCnnMaxJointDim];
+  const float* joint_inputs =
+      blob.cnn.normalisation.phase_input ? joint_inputs_with_phase(blob, state, t, with_phase) : state;
+  const CnnStatus cs = cnn_infer(blob.cnn, workspace, image, joint_inputs, action);
   if (cs != CnnStatus::kOk) {
     if (cnn_status != nullptr) *cnn_status = cs;
     return Status::kCnnInferenceFailed;

@@ -86,6 +86,7 @@ nlohmann::json dimensions(const BlobView& v) {
     const ObservationNormalisationView& n = v.cnn.normalisation;
     j["observation_normalisation"] = {
         {"joint_dim", n.joint_dim},
+        {"phase_input", n.phase_input != 0},
         {"image_channels", n.image_channels},
         {"joint_mean", std::vector<float>(n.joint_mean, n.joint_mean + n.joint_dim)},
         {"joint_std", std::vector<float>(n.joint_std, n.joint_std + n.joint_dim)},
@@ -133,10 +134,11 @@ void print_text(const nlohmann::json& raw, const host::ValidatedBlob& blob) {
     std::printf("conditions      %u with metadata\n", v.metadata.conditions);
     if (v.has_cnn) {
       const CnnDims& d = v.cnn.dims;
-      std::printf("cnn policy      %s, image %ux%ux%u, conv %u/%u%s%s, fc1 %u, joints %u, fc2 %u, actions %u\n",
+      std::printf("cnn policy      %s, image %ux%ux%u, conv %u/%u%s%s, fc1 %u, joints %u%s, fc2 %u, actions %u\n",
                   v.cnn.format == CnnNumericFormat::kInt8 ? "int8" : "float32", d.image_height, d.image_width,
                   d.image_channels, d.conv1_channels, d.conv2_channels, d.pool_after_conv2 ? " +pool2" : "",
-                  cnn_soft_argmax(d) ? " +soft-argmax" : "", d.fc1_outputs, d.joint_dim, d.fc2_outputs, d.action_dim);
+                  cnn_soft_argmax(d) ? " +soft-argmax" : "", d.fc1_outputs, d.joint_dim,
+                  v.cnn.normalisation.phase_input ? " (last: phase)" : "", d.fc2_outputs, d.action_dim);
     }
     std::printf("validation      ok\n");
   } else {

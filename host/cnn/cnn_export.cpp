@@ -209,7 +209,7 @@ std::vector<uint8_t> export_observation_normalisation_section(const ObservationN
   PayloadWriter out;
   out.u32(static_cast<uint32_t>(n.joint_mean.size()));
   out.u32(static_cast<uint32_t>(n.image_mean.size()));
-  out.u32(0);
+  out.u32(n.phase_input ? 1u : 0u);
   out.u32(0);
   out.array(n.joint_mean);
   out.array(n.joint_std);

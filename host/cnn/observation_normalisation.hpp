@@ -15,6 +15,9 @@ struct ObservationNormalisation {
   std::vector<float> joint_std;   // [J], > 0
   std::vector<float> image_mean;  // [C], pixel scaled to [0, 1]
   std::vector<float> image_std;   // [C], > 0
+  // The last of the J joint inputs is the control step's phase t / (T - 1), not an entry of the
+  // state (cnn_section.hpp); set by the trainer with cnn.phase_input, exported with the section.
+  bool phase_input = false;
 };
 
 enum class ImageNormalisation { kGlobal, kPerChannel };

@@ -160,7 +160,10 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   const int dX = 2 * n + 6 * P;
   const int dU = n;
   cnn::CnnArchitecture arch = config.cnn.architecture;
-  arch.joint_dim = static_cast<uint32_t>(config.cnn.robot_input == CnnRobotInput::kJoints ? 2 * n : dX);
+  // J: what the network reads of x ([q; qd] or all of it), and the step's phase last with
+  // cnn.phase_input (cnn_section.hpp).
+  const int J_x = config.cnn.robot_input == CnnRobotInput::kJoints ? 2 * n : dX;
+  arch.joint_dim = static_cast<uint32_t>(J_x + (config.cnn.phase_input ? 1 : 0));
   if (static_cast<int>(arch.action_dim) != dU) {
     throw ConfigError(base.source_file + ": the CNN's action size must be n for this arm");
   }
@@ -204,7 +207,9 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   const bool target_relative = config.cnn.robot_input == CnnRobotInput::kTargetRelative;
   if (target_relative) arch.target_outputs = static_cast<uint32_t>(pose_box.outputs());
   cnn::CnnPolicyNet net(arch, config.cnn.seed);
-  net.set_normalisation(cnn::identity_normalisation(arch));
+  cnn::ObservationNormalisation identity = cnn::identity_normalisation(arch);
+  identity.phase_input = config.cnn.phase_input;
+  net.set_normalisation(identity);
   if (arch.soft_argmax) {
     cnn::CnnFloatWeights start = net.weights();
     start.softmax_gain = {static_cast<float>(config.cnn.softmax_gain)};
@@ -217,7 +222,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   if (target_relative) {
     pose_plant->reset_to_target(pose_box.centre, plants[0]->condition(0).attitude_rad, base.seed);
     cnn::CnnFloatWeights start = net.weights();
-    if (J != dX || !set_target_points(pose_box, pose_plant->target_points(), 2 * n, &start) || !net.set_weights(start)) {
+    if (J_x != dX || !set_target_points(pose_box, pose_plant->target_points(), 2 * n, &start) || !net.set_weights(start)) {
       throw std::runtime_error("internal: the target estimate's constants do not fit the network");
     }
   }
@@ -569,8 +574,10 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         break;
       }
       if (itr == 0 && inner == 0) {
-        net.set_normalisation(cnn::fit_observation_normalisation(arch, set.images.data(), set.joint_info.data(),
-                                                                 set.count, config.cnn.image_normalisation));
+        cnn::ObservationNormalisation fitted = cnn::fit_observation_normalisation(
+            arch, set.images.data(), set.joint_info.data(), set.count, config.cnn.image_normalisation);
+        fitted.phase_input = config.cnn.phase_input;
+        net.set_normalisation(fitted);
       } else if (config.cnn.refit_joint_normalisation) {
         const cnn::ObservationNormalisation refit = cnn::fit_observation_normalisation(
             arch, set.images.data(), set.joint_info.data(), set.count, config.cnn.image_normalisation);

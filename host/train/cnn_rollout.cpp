@@ -30,8 +30,9 @@ void check_camera_matches_cnn(const BlobView& blob, const sim::Plant& plant) {
                              std::to_string(cam.height) +
                              "x3 (plant.camera.width/height of the config must match the network)");
   }
-  if (static_cast<int>(d.joint_dim) != 2 * plant.dofs() && d.joint_dim != blob.layout.state_dim) {
-    throw std::runtime_error("the blob's CNN reads " + std::to_string(d.joint_dim) +
+  const uint32_t from_state = d.joint_dim - blob.cnn.normalisation.phase_input;
+  if (static_cast<int>(from_state) != 2 * plant.dofs() && from_state != blob.layout.state_dim) {
+    throw std::runtime_error("the blob's CNN reads " + std::to_string(from_state) +
                              " state values, the arm has " + std::to_string(plant.dofs()) +
                              " joints (2n values) and a state of " + std::to_string(blob.layout.state_dim));
   }
@@ -40,7 +41,7 @@ void check_camera_matches_cnn(const BlobView& blob, const sim::Plant& plant) {
 namespace {
 
 // The log keeps what the blob's CNN reads: the first joint_dim entries of x ([q; qd] without a
-// CNN).
+// CNN), or with the phase input (cnn_section.hpp) the first joint_dim - 1 and the phase.
 void start_log(ObservationLog* log, const sim::Plant& plant, const BlobView& blob) {
   if (log == nullptr) return;
   const sim::CameraConfig& cam = plant.plant_config().camera;
@@ -48,16 +49,20 @@ void start_log(ObservationLog* log, const sim::Plant& plant, const BlobView& blo
   log->width = cam.width;
   log->channels = 3;
   log->joint_dim = blob.has_cnn ? static_cast<int>(blob.cnn.dims.joint_dim) : 2 * plant.dofs();
+  log->phase_input = blob.has_cnn && blob.cnn.normalisation.phase_input != 0;
   log->images.clear();
   log->joint_info.clear();
   log->images.reserve(static_cast<size_t>(plant.horizon()) * cam.width * cam.height * 3);
   log->joint_info.reserve(static_cast<size_t>(plant.horizon()) * log->joint_dim);
 }
 
-// `state`: x_t as the runtime built it; x begins with [q; qd].
-void append_observation(ObservationLog* log, const sim::Image& image, const float* state) {
+// `state`: x_t as the runtime built it; x begins with [q; qd]. `phase`: t / (T - 1), logged as
+// the last value when the blob's CNN reads it.
+void append_observation(ObservationLog* log, const sim::Image& image, const float* state, float phase) {
   log->images.insert(log->images.end(), image.rgb.begin(), image.rgb.end());
-  log->joint_info.insert(log->joint_info.end(), state, state + log->joint_dim);
+  const int from_state = log->joint_dim - (log->phase_input ? 1 : 0);
+  log->joint_info.insert(log->joint_info.end(), state, state + from_state);
+  if (log->phase_input) log->joint_info.push_back(phase);
 }
 
 }  // namespace
@@ -78,7 +83,7 @@ Rollout run_cnn_episode(sim::Plant& plant, const BlobView& blob, const CnnPolicy
   sim::Image image;
   std::vector<float> theta(n), action(n);
   return run_episode(plant, blob, start, seed,
-                     [&](int, const sim::Plant& p, const SensorFrame& frame, const float* x, float* increment,
+                     [&](int t, const sim::Plant& p, const SensorFrame& frame, const float* x, float* increment,
                          float* setpoint) {
                        p.render(image);
                        for (int j = 0; j < n; ++j) theta[j] = frame.q[j];
@@ -86,14 +91,16 @@ Rollout run_cnn_episode(sim::Plant& plant, const BlobView& blob, const CnnPolicy
                                                 static_cast<uint32_t>(image.width), 3};
                        CnnStatus cs = CnnStatus::kOk;
                        const Status s = cnn_policy_step(blob, runtime.workspace(), cnn_image, x,
-                                                        theta.data(), noise ? noise_chol.data() : nullptr,
+                                                        static_cast<uint32_t>(t), theta.data(), noise ? noise_chol.data() : nullptr,
                                                         noise ? &rng : nullptr, action.data(), increment,
                                                         setpoint, &cs);
                        if (s != Status::kOk) {
                          throw std::runtime_error(std::string("CNN step failed: ") + status_name(s) + " (" +
                                                   cnn_status_name(cs) + ")");
                        }
-                       if (log != nullptr) append_observation(log, image, x);
+                       if (log != nullptr) {
+                         append_observation(log, image, x, cnn_control_phase(static_cast<uint32_t>(t), blob.tvlg.horizon));
+                       }
                      });
 }
 
@@ -127,7 +134,7 @@ Rollout run_tvlg_episode_observed(sim::Plant& plant, const BlobView& blob, const
                        if (s != Status::kOk) {
                          throw std::runtime_error(std::string("runtime step failed: ") + status_name(s));
                        }
-                       append_observation(log, image, x);
+                       append_observation(log, image, x, cnn_control_phase(static_cast<uint32_t>(t), blob.tvlg.horizon));
                      });
 }
 

@@ -35,8 +35,10 @@ class CnnPolicyRuntime {
 struct ObservationLog {
   int height = 0, width = 0, channels = 3;
   int joint_dim = 0;
+  bool phase_input = false;       // the last of the J values is the step's phase (cnn_section.hpp)
   std::vector<uint8_t> images;    // T x H x W x C
   std::vector<float> joint_info;  // T x J: x_t[0 : J], [q (rad); qd (rad/s)] first, as the runtime reads it
+                                  // (with the CNN's phase input: x_t[0 : J - 1] and t / (T - 1))
 };
 
 // The blob's CNN expects camera images of exactly its input size; throws std::runtime_error

@@ -94,6 +94,7 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
                        {"image_features", a.soft_argmax ? "soft_argmax" : "flatten"},
                        {"linear_skip", a.linear_skip},
                        {"robot_input", robot_input_name(config.cnn.robot_input)},
+                       {"phase_input", config.cnn.phase_input},
                        {"image_to_fc2", a.image_to_fc2}};
   double sampling = 0, dynamics = 0, traj = 0, policy = 0, iter_wall = 0;
   for (const auto& it : result.history) {

@@ -59,6 +59,7 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     cnn.fail("robot_input", "joints, state or target_relative, got '" + robot + "'");
   }
   a.image_to_fc2 = cnn.boolean("image_to_fc2", a.image_to_fc2);
+  c.cnn.phase_input = cnn.boolean("phase_input", c.cnn.phase_input);
   c.cnn.softmax_gain = cnn.number("softmax_gain", c.cnn.softmax_gain, 1e-3, 1e3);
   a.image_width = static_cast<uint32_t>(c.base.plant.camera.width);
   a.image_height = static_cast<uint32_t>(c.base.plant.camera.height);

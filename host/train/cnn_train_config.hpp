@@ -22,6 +22,7 @@
 //            joint_sigma, velocity_sigma} (perturbed_states.hpp; per_step 0 = off, the paper),
 //            cross_condition_states (per visited state, 0 = off, the paper; see below),
 //            late_step_weight (>= 1, 1 = off, the paper; see below),
+//            phase_input (true | false; see below),
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
 // badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
@@ -127,6 +128,11 @@ struct CnnTrainingSettings {
   // its targets from the joints alone (held-out error with blank images 0.0238 rad against
   // 0.0224 with them). 0 = off: the paper labels each state by its own condition only.
   int cross_condition_states = 0;
+  // The network also reads the control step's phase t / (T - 1) as its last robot input
+  // (cnn_section.hpp's phase_input; beyond Table I). A time-invariant network cannot follow
+  // the time-varying controllers it imitates where the state alone does not tell the step
+  // (tests/badmm/experiments/policy_step_fit.py). false = off, the paper.
+  bool phase_input = false;
   // The policy step's weight of the last time step relative to the first, a linear ramp
   // normalised to mean 1 (cnn::ramp_precisions_over_time), applied after precision_weighting.
   // The insertion is decided in the last steps, which the policy step fits worst (held-out

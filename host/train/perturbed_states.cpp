@@ -18,9 +18,11 @@ PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayou
   const sim::CameraConfig& cam = plant.plant_config().camera;
   const size_t image_bytes = static_cast<size_t>(cam.width) * cam.height * 3;
   const int dX = static_cast<int>(layout.state_dim);
-  // J: what the CNN reads of x, [q; qd] (2n) or all of it (dX).
+  // J: what the CNN reads, [q; qd] (2n) or all of x (dX), and the step's phase last with the
+  // phase input (J_x + 1 values).
   const int J = visited.joint_dim;
-  if ((J != 2 * n && J != dX) || visited.joint_info.size() != static_cast<size_t>(T) * J ||
+  const int J_x = J - (visited.phase_input ? 1 : 0);
+  if ((J_x != 2 * n && J_x != dX) || visited.joint_info.size() != static_cast<size_t>(T) * J ||
       visited.width != cam.width || visited.height != cam.height || visited.channels != 3 ||
       visited.images.size() != static_cast<size_t>(T) * image_bytes) {
     throw std::invalid_argument("perturbed states: the observation log (" + std::to_string(visited.width) + "x" +
@@ -38,6 +40,7 @@ PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayou
   out.observations.height = cam.height;
   out.observations.channels = 3;
   out.observations.joint_dim = J;
+  out.observations.phase_input = visited.phase_input;
   out.observations.images.reserve(count * image_bytes);
   out.observations.joint_info.reserve(count * J);
   std::mt19937_64 rng(seed);
@@ -60,8 +63,10 @@ PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayou
       for (int i = 0; i < dX; ++i) out.X(row, i) = x[static_cast<size_t>(i)];
       plant.render_at(q, image);
       out.observations.images.insert(out.observations.images.end(), image.rgb.begin(), image.rgb.end());
-      // What the runtime's CNN reads: the first J entries of x as build_state made it.
-      out.observations.joint_info.insert(out.observations.joint_info.end(), x.begin(), x.begin() + J);
+      // What the runtime's CNN reads: the first J_x entries of x as build_state made it, and the
+      // visited step's phase.
+      out.observations.joint_info.insert(out.observations.joint_info.end(), x.begin(), x.begin() + J_x);
+      if (visited.phase_input) out.observations.joint_info.push_back(info[J - 1]);
       out.time_step.push_back(t);
     }
   }

@@ -45,7 +45,8 @@
 //   validates them with the CNN runtime's validators (a rejection is Status::kCnnSectionInvalid
 //   with the CnnStatus name as the error field) and checks action_dim == n and joint_dim == 2n
 //   (the network reads [q, qd], Table I) or joint_dim == dX (it reads all of x, with the
-//   end-effector points and velocities the controllers see).
+//   end-effector points and velocities the controllers see); with the normalisation section's
+//   phase input, joint_dim - 1 is one of them and the last input is the step's phase.
 #include <stddef.h>
 #include <stdint.h>
 

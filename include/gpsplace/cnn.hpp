@@ -43,6 +43,7 @@ struct CnnLayerView {
 
 struct ObservationNormalisationView {
   uint32_t joint_dim;
+  uint32_t phase_input;     // 1: the last joint input is the control step's phase (cnn_section.hpp)
   uint32_t image_channels;
   const float* joint_mean;  // [joint_dim]
   const float* joint_std;   // [joint_dim], > 0

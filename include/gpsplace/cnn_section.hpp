@@ -17,6 +17,8 @@
 //   32      u32 joint_dim        J: the network reads the first J entries of the state x
 //                                (blob.hpp): 2n = 12, joint angles and velocities (Table I),
 //                                or dX, with the end-effector points and their velocities
+//                                (J - 1 of them and the step's phase with the normalisation
+//                                section's phase_input)
 //   36      u32 fc2_outputs      F2
 //   40      u32 action_dim       A (6 joint increments, rad)
 //   44      u32 image_features   kCnnFeaturesFlatten (0, Table I) or kCnnFeaturesSoftArgmax (1)
@@ -83,7 +85,11 @@
 //   fc3 output (the action, rad): output_scale[c] * acc with output_scale = s_in * s_w[c].
 //
 // ---- kSectionObservationNormalisation -----------------------------------------------------
-//   0  u32 joint_dim J     4  u32 image_channels C     8, 12  u32 reserved 0
+//   0  u32 joint_dim J     4  u32 image_channels C     8  u32 phase_input     12  u32 reserved 0
+//   phase_input 0: the J joint inputs are the first J entries of the state x (blob.hpp);
+//   1 (an option beyond Table I): the first J - 1 are, and the last is the control step's phase
+//   t / (T - 1) in [0, 1] (T the blob's horizon), so that the network can follow the
+//   time-varying controllers it imitates.
 //   16 arrays: joint_mean [J], joint_std [J] (units of x: rad, rad/s, m, m/s), image_mean [C],
 //      image_std [C]
 //      (units of the pixel scaled to [0, 1]; a global normalisation repeats one value).

@@ -41,6 +41,7 @@ enum class CnnStatus : uint8_t {
   kUnknownImageFeatures,    // header word image_features is neither flatten nor soft-argmax
   kBadSoftmaxGain,          // the float soft-argmax gain beta is not > 0
   kBadSoftArgmaxTable,      // the int8 exp table does not start at 2^24 or increases
+  kBadPhaseInput,           // the normalisation section's phase_input is neither 0 nor 1
   kStatusCount              // not a status: the number of codes
 };
 

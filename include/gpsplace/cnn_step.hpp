@@ -20,14 +20,19 @@ namespace gpsplace {
 
 // `workspace` from cnn_prepare(blob.cnn, ...). state: x_t (build_state, layout.state_dim
 // floats), of which the CNN reads the first J = joint_dim: [q (n), qd (n)] (rad, rad/s) when
-// J = 2n, all of x when J = dX (blob.hpp); theta = q. `noise_chol` may be null only when
-// `noise` is null.
+// J = 2n, all of x when J = dX (blob.hpp); with the normalisation section's phase input the
+// first J - 1, and t / (T - 1) as the last input (t clamped to T - 1; T = blob.tvlg.horizon).
+// t: the control step, 0-based. theta = q. `noise_chol` may be null only when `noise` is null.
 // Writes n floats to action (the CNN's output plus noise, unclamped), increment and setpoint.
 // kNoCnnPolicy without CNN sections; kCnnInferenceFailed with *cnn_status (nullable) set when
 // cnn_infer refuses the image (kImageSizeMismatch: the camera does not match the network);
 // kNonFiniteAction, with the hold in increment and setpoint, when the action has a NaN or Inf.
+// The phase input of step t of a horizon of T steps: t / (T - 1) in [0, 1], t clamped to T - 1;
+// 0 when T < 2.
+float cnn_control_phase(uint32_t t, uint32_t horizon);
+
 Status cnn_policy_step(const BlobView& blob, const CnnWorkspace& workspace, const CnnImage& image,
-                       const float* state, const float* theta, const float* noise_chol,
+                       const float* state, uint32_t t, const float* theta, const float* noise_chol,
                        Rng* noise, float* action, float* increment, float* setpoint,
                        CnnStatus* cnn_status);
 

@@ -155,7 +155,10 @@ TEST(BadBlobs, CnnFloatValues) {
   expect_rejected("image_mean Inf", cnn_with(c, 5, 48, bits(kInf)), {Status::kCnnSectionInvalid, nat, "kNonFiniteValue"});
   expect_rejected("image_std 0", cnn_with(c, 5, 64, bits(0.0f)), {Status::kCnnSectionInvalid, nat, "kNonPositiveStd"});
   expect_rejected("image_std NaN", cnn_with(c, 5, 68, bits(kNaN)), {Status::kCnnSectionInvalid, nat, "k"});
-  expect_rejected("normalisation reserved", cnn_with(c, 5, 8, 1), {Status::kCnnSectionInvalid, nat, "kReservedNotZero"});
+  expect_rejected("normalisation reserved", cnn_with(c, 5, 12, 1), {Status::kCnnSectionInvalid, nat, "kReservedNotZero"});
+  expect_rejected("normalisation phase_input 2", cnn_with(c, 5, 8, 2), {Status::kCnnSectionInvalid, nat, "kBadPhaseInput"});
+  // The phase input takes the last of the J = 2n = 4 inputs: 3 from x fit neither 2n nor dX.
+  expect_rejected("phase_input with J = 2n", cnn_with(c, 5, 8, 1), {Status::kJointCountMismatch, kAny, "cnn.joint_dim"});
   expect_rejected("normalisation channels 4 vs 3", cnn_with(c, 5, 4, 4), {Status::kCnnSectionInvalid, nat, "k"});
 }
 
@@ -184,7 +187,7 @@ TEST(CnnPolicyStep, ANonFiniteActionIsRefusedWithTheHold) {
     std::vector<float> x(view.layout.state_dim, 0.1f);
     const float theta[2] = {0.3f, -3.5f};  // joint 1 beyond its lower limit -3.1: held at it
     float action[2], inc[2], sp[2];
-    ASSERT_EQ(cnn_policy_step(view, ws, image, x.data(), theta, nullptr, nullptr, action, inc, sp, nullptr),
+    ASSERT_EQ(cnn_policy_step(view, ws, image, x.data(), 0, theta, nullptr, nullptr, action, inc, sp, nullptr),
               Status::kOk);
     EXPECT_TRUE(std::isfinite(sp[0]) && std::isfinite(sp[1]));
     // A generator whose first draw is beyond 1.2 in magnitude, so that 3e38 eps_0 = +-Inf.
@@ -196,7 +199,7 @@ TEST(CnnPolicyStep, ANonFiniteActionIsRefusedWithTheHold) {
     }
     const float chol[4] = {3e38f, 0.0f, 0.0f, 0.01f};
     CnnStatus cnn_status = CnnStatus::kOk;
-    EXPECT_EQ(cnn_policy_step(view, ws, image, x.data(), theta, chol, &rng, action, inc, sp, &cnn_status),
+    EXPECT_EQ(cnn_policy_step(view, ws, image, x.data(), 0, theta, chol, &rng, action, inc, sp, &cnn_status),
               Status::kNonFiniteAction);
     EXPECT_EQ(cnn_status, CnnStatus::kOk);
     EXPECT_TRUE(std::isinf(action[0]));
@@ -204,6 +207,55 @@ TEST(CnnPolicyStep, ANonFiniteActionIsRefusedWithTheHold) {
     EXPECT_EQ(inc[0], 0.0f);
     EXPECT_EQ(sp[1], view.safety.lower[1]);
     EXPECT_EQ(inc[1], view.safety.lower[1] - theta[1]);
+  }
+}
+
+// cnn.phase_input: a network of J = 2n + 1 inputs whose last is the step's phase t / (T - 1)
+// (T = 3 here). The step feeds it: the same state gives the network's output on [x[0 : 2n], t/2]
+// at t = 0, 1, 2 (clamped beyond), and the phase changes the action. Float and int8.
+TEST(CnnPolicyStep, ThePhaseInputIsTheControlStepsPhase) {
+  for (bool int8 : {false, true}) {
+    SCOPED_TRACE(int8 ? "int8" : "float");
+    cnn::CnnArchitecture a = fuzzinput::small_cnn_architecture(2, 6, false, 4, 3);
+    a.joint_dim = 5;
+    std::vector<Section> sections = fuzzinput::split_sections(fuzzinput::cnn_blob(2, 1, a, int8, 23));
+    write_u32_le(sections[5].second.data() + 8, 1);  // normalisation: phase_input
+    const Bytes b = fuzzinput::assemble_blob(sections);
+    std::vector<uint32_t> storage((b.size() + 3) / 4);
+    std::memcpy(storage.data(), b.data(), b.size());
+    BlobError error{};
+    BlobView view;
+    ASSERT_EQ(blob_load(reinterpret_cast<const uint8_t*>(storage.data()), b.size(), &view, &error),
+              Status::kOk) << error.field;
+    ASSERT_EQ(view.cnn.normalisation.phase_input, 1u);
+    ASSERT_EQ(view.tvlg.horizon, 3u);
+    std::vector<uint8_t> arena(cnn_arena_bytes(view.cnn));
+    CnnWorkspace ws;
+    ASSERT_EQ(cnn_prepare(view.cnn, arena.data(), arena.size(), &ws), CnnStatus::kOk);
+    const CnnDims& d = view.cnn.dims;
+    std::vector<uint8_t> pixels(d.image_height * d.image_width * d.image_channels);
+    for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<uint8_t>(29 * i);
+    const CnnImage image{pixels.data(), d.image_height, d.image_width, d.image_channels};
+    std::vector<float> x(view.layout.state_dim);
+    for (size_t k = 0; k < x.size(); ++k) x[k] = 0.2f - 0.05f * static_cast<float>(k);
+    const float theta[2] = {0.1f, -0.2f};
+    std::vector<std::vector<float>> actions;
+    for (uint32_t t : {0u, 1u, 2u, 7u}) {
+      float action[2], inc[2], sp[2];
+      ASSERT_EQ(cnn_policy_step(view, ws, image, x.data(), t, theta, nullptr, nullptr, action, inc, sp, nullptr),
+                Status::kOk);
+      const float inputs[5] = {x[0], x[1], x[2], x[3], cnn_control_phase(t, 3)};
+      float expected[2];
+      ASSERT_EQ(cnn_infer(view.cnn, ws, image, inputs, expected), CnnStatus::kOk);
+      EXPECT_EQ(action[0], expected[0]) << "t " << t;
+      EXPECT_EQ(action[1], expected[1]) << "t " << t;
+      actions.push_back({action[0], action[1]});
+    }
+    EXPECT_EQ(cnn_control_phase(1, 3), 0.5f);
+    EXPECT_EQ(cnn_control_phase(7, 3), 1.0f);
+    EXPECT_EQ(cnn_control_phase(0, 1), 0.0f);
+    EXPECT_NE(actions[0], actions[2]);  // the phase reaches the network
+    EXPECT_EQ(actions[2], actions[3]);  // beyond the horizon: the last step's phase
   }
 }
 

@@ -700,6 +700,32 @@ TEST(CnnTrainConfig, RobotInputStateKeyAndARun) {
   EXPECT_EQ(s["architecture"]["robot_input"], "state");
 }
 
+// cnn.phase_input: the network reads [q; qd] and the step's phase t / (T - 1) (J = 2n + 1); the
+// phase's normalisation is fitted over the horizon's steps (mean 1/2, the std of T evenly spaced
+// values in [0, 1]); eval runs the float and int8 blobs.
+TEST(CnnTrainConfig, PhaseInputKeyAndARun) {
+  const std::string dir = unique_temp("gpsplace_cnn_phase");
+  std::filesystem::remove_all(dir);
+  EXPECT_FALSE(load_cnn_train_config(tiny_config(dir, 16)).cnn.phase_input);
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "bad.yaml", "  phase_input: 2"), "cnn.phase_input");
+  const std::string config = tiny_config_with_cnn_key(dir, "p.yaml", "  phase_input: true");
+  ASSERT_TRUE(load_cnn_train_config(config).cnn.phase_input);
+  const std::vector<CnnDims> dims = train_and_evaluate_cnn_blobs(config, dir + "/run");
+  ASSERT_EQ(dims.size(), 2u);
+  ValidatedBlob blob;
+  std::string message;
+  ASSERT_TRUE(read_blob_file(dir + "/run/policy.blob", &blob, &message)) << message;
+  const uint32_t n = blob.view.layout.joints, T = blob.view.tvlg.horizon;
+  for (const CnnDims& d : dims) EXPECT_EQ(d.joint_dim, 2 * n + 1);
+  const ObservationNormalisationView& norm = blob.view.cnn.normalisation;
+  ASSERT_EQ(norm.phase_input, 1u);
+  EXPECT_NEAR(norm.joint_mean[2 * n], 0.5f, 1e-5);
+  const double spread = std::sqrt((T + 1.0) / (12.0 * (T - 1.0)));  // population std of t / (T - 1)
+  EXPECT_NEAR(norm.joint_std[2 * n], spread, 1e-4);
+  const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
+  EXPECT_EQ(s["architecture"]["phase_input"], true);
+}
+
 // cnn.robot_input: target_relative needs the pose term (it trains the network's estimate of
 // the target) and refuses the object's offset labels and a joint re-normalisation;
 // image_to_fc2: false only with it. A run exports plain networks of J = dX inputs (the estimate

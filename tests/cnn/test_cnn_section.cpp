@@ -248,8 +248,17 @@ TEST_F(CnnSectionTest, NormalisationSectionAndBinding) {
   std::vector<uint8_t> b = export_observation_normalisation_section(n);
   EXPECT_EQ(validate_observation_normalisation_section(AlignedPayload(b).data(), 8, &nv),
             CnnStatus::kTruncated);
-  put_u32(&b, 8, 1);
+  put_u32(&b, 12, 1);
   EXPECT_EQ(validate_norm(b), CnnStatus::kReservedNotZero);
+  b = export_observation_normalisation_section(n);
+  put_u32(&b, 8, 2);  // phase_input is 0 or 1
+  EXPECT_EQ(validate_norm(b), CnnStatus::kBadPhaseInput);
+  n.phase_input = true;  // exported in word 8, read back by the validator
+  b = export_observation_normalisation_section(n);
+  ASSERT_EQ(validate_observation_normalisation_section(AlignedPayload(b).data(), static_cast<uint32_t>(b.size()), &nv),
+            CnnStatus::kOk);
+  EXPECT_EQ(nv.phase_input, 1u);
+  n.phase_input = false;
   b = export_observation_normalisation_section(n);
   put_u32(&b, 0, 0);
   EXPECT_EQ(validate_norm(b), CnnStatus::kDimensionZero);
