@@ -162,26 +162,45 @@ TEST(BadBlobs, CnnFloatValues) {
   expect_rejected("normalisation channels 4 vs 3", cnn_with(c, 5, 4, 4), {Status::kCnnSectionInvalid, nat, "k"});
 }
 
+// A CNN blob loaded from 4-byte aligned storage it keeps alive, its workspace prepared in its
+// own arena, and an image of the network's size with pixel i = (pixel_step * i) mod 256.
+struct PreparedCnnBlob {
+  std::vector<uint32_t> storage;
+  BlobView view{};
+  std::vector<uint8_t> arena;
+  CnnWorkspace workspace{};
+  std::vector<uint8_t> pixels;
+  CnnImage image() const {
+    const CnnDims& d = view.cnn.dims;
+    return CnnImage{pixels.data(), d.image_height, d.image_width, d.image_channels};
+  }
+};
+
+void prepare_cnn_blob(const Bytes& b, unsigned pixel_step, PreparedCnnBlob* p) {
+  p->storage.assign((b.size() + 3) / 4, 0u);
+  std::memcpy(p->storage.data(), b.data(), b.size());
+  BlobError error{};
+  ASSERT_EQ(blob_load(reinterpret_cast<const uint8_t*>(p->storage.data()), b.size(), &p->view, &error), Status::kOk)
+      << error.field;
+  p->arena.resize(cnn_arena_bytes(p->view.cnn));
+  ASSERT_EQ(cnn_prepare(p->view.cnn, p->arena.data(), p->arena.size(), &p->workspace), CnnStatus::kOk);
+  const CnnDims& d = p->view.cnn.dims;
+  p->pixels.resize(static_cast<size_t>(d.image_height) * d.image_width * d.image_channels);
+  for (size_t i = 0; i < p->pixels.size(); ++i) p->pixels[i] = static_cast<uint8_t>(pixel_step * i);
+}
+
 // A valid CNN blob whose action is not finite at run time: a noise factor of 3e38 (finite) times
 // a Gaussian draw beyond 1.14 overflows. The step refuses it and writes the hold; the same step
 // without noise succeeds. Float and int8 networks alike.
 TEST(CnnPolicyStep, ANonFiniteActionIsRefusedWithTheHold) {
   for (bool int8 : {false, true}) {
     SCOPED_TRACE(int8 ? "int8" : "float");
-    const Bytes b = cnn_base(int8).bytes();
-    std::vector<uint32_t> storage((b.size() + 3) / 4);  // 4-byte aligned, outlives the view
-    std::memcpy(storage.data(), b.data(), b.size());
-    BlobError error{};
-    BlobView view;
-    ASSERT_EQ(blob_load(reinterpret_cast<const uint8_t*>(storage.data()), b.size(), &view, &error),
-              Status::kOk) << error.field;
-    std::vector<uint8_t> arena(cnn_arena_bytes(view.cnn));
-    CnnWorkspace ws;
-    ASSERT_EQ(cnn_prepare(view.cnn, arena.data(), arena.size(), &ws), CnnStatus::kOk);
-    const CnnDims& d = view.cnn.dims;
-    std::vector<uint8_t> pixels(d.image_height * d.image_width * d.image_channels);
-    for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<uint8_t>(17 * i);
-    const CnnImage image{pixels.data(), d.image_height, d.image_width, d.image_channels};
+    PreparedCnnBlob p;
+    prepare_cnn_blob(cnn_base(int8).bytes(), 17, &p);
+    if (HasFatalFailure()) return;
+    const BlobView& view = p.view;
+    const CnnWorkspace& ws = p.workspace;
+    const CnnImage image = p.image();
     const uint32_t n = view.safety.joints;
     ASSERT_EQ(n, 2u);
     std::vector<float> x(view.layout.state_dim, 0.1f);
@@ -220,22 +239,14 @@ TEST(CnnPolicyStep, ThePhaseInputIsTheControlStepsPhase) {
     a.joint_dim = 5;
     std::vector<Section> sections = fuzzinput::split_sections(fuzzinput::cnn_blob(2, 1, a, int8, 23));
     write_u32_le(sections[5].second.data() + 8, 1);  // normalisation: phase_input
-    const Bytes b = fuzzinput::assemble_blob(sections);
-    std::vector<uint32_t> storage((b.size() + 3) / 4);
-    std::memcpy(storage.data(), b.data(), b.size());
-    BlobError error{};
-    BlobView view;
-    ASSERT_EQ(blob_load(reinterpret_cast<const uint8_t*>(storage.data()), b.size(), &view, &error),
-              Status::kOk) << error.field;
+    PreparedCnnBlob p;
+    prepare_cnn_blob(fuzzinput::assemble_blob(sections), 29, &p);
+    if (HasFatalFailure()) return;
+    const BlobView& view = p.view;
+    const CnnWorkspace& ws = p.workspace;
+    const CnnImage image = p.image();
     ASSERT_EQ(view.cnn.normalisation.phase_input, 1u);
     ASSERT_EQ(view.tvlg.horizon, 3u);
-    std::vector<uint8_t> arena(cnn_arena_bytes(view.cnn));
-    CnnWorkspace ws;
-    ASSERT_EQ(cnn_prepare(view.cnn, arena.data(), arena.size(), &ws), CnnStatus::kOk);
-    const CnnDims& d = view.cnn.dims;
-    std::vector<uint8_t> pixels(d.image_height * d.image_width * d.image_channels);
-    for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<uint8_t>(29 * i);
-    const CnnImage image{pixels.data(), d.image_height, d.image_width, d.image_channels};
     std::vector<float> x(view.layout.state_dim);
     for (size_t k = 0; k < x.size(); ++k) x[k] = 0.2f - 0.05f * static_cast<float>(k);
     const float theta[2] = {0.1f, -0.2f};
