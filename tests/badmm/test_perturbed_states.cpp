@@ -110,6 +110,35 @@ TEST(PerturbedStates, AStateLogGivesTheWholeStateOfEachPerturbedState) {
                std::invalid_argument);
 }
 
+// A log of a network with the phase input (J = 2n + 1, the step's phase last) gives perturbed
+// observations that are [q', qd'] and the visited step's phase.
+TEST(PerturbedStates, APhaseLogKeepsTheVisitedStepsPhase) {
+  sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  VisitedEpisode e = visit(plant);
+  const size_t n2 = 2 * static_cast<size_t>(plant.dofs()), J = n2 + 1;
+  std::vector<float> phase_info;
+  for (int t = 0; t < kSteps; ++t) {
+    phase_info.insert(phase_info.end(), e.log.joint_info.begin() + t * n2, e.log.joint_info.begin() + (t + 1) * n2);
+    phase_info.push_back(0.25f * static_cast<float>(t + 1));
+  }
+  e.log.joint_info = phase_info;
+  e.log.joint_dim = static_cast<int>(J);
+  e.log.phase_input = true;
+  const PerturbedStates p =
+      perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{2, 0.01, 0.05}, 9);
+  ASSERT_EQ(p.observations.joint_dim, static_cast<int>(J));
+  EXPECT_TRUE(p.observations.phase_input);
+  ASSERT_EQ(p.observations.joint_info.size(), p.count() * J);
+  for (size_t i = 0; i < p.count(); ++i) {
+    EXPECT_EQ(p.observations.joint_info[i * J + n2], 0.25f * static_cast<float>(p.time_step[i] + 1)) << i;
+    EXPECT_EQ(p.observations.joint_info[i * J], static_cast<float>(p.X(static_cast<Eigen::Index>(i), 0))) << i;
+  }
+  // Without the flag the same J (2n + 1) is neither 2n nor dX: refused.
+  e.log.phase_input = false;
+  EXPECT_THROW(perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{1, 0.01, 0.05}, 1),
+               std::invalid_argument);
+}
+
 TEST(PerturbedStates, JointsSpreadBySigmaAndTheSeedFixesThem) {
   sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   const VisitedEpisode e = visit(plant);
