@@ -358,7 +358,7 @@ Status validate_consistency(const BlobView& v, BlobError* error, const uint32_t*
     }
     // The CNN reads the first joint_dim entries of x: [q, qd] (Table I) or all of x; with the
     // phase input (cnn_section.hpp) one fewer, the last input being the step's phase.
-    const uint32_t from_state = v.cnn.dims.joint_dim - v.cnn.normalisation.phase_input;
+    const uint32_t from_state = cnn_state_input_count(v.cnn);
     if (from_state != 2 * v.layout.joints && from_state != v.layout.state_dim) {
       return fail(error, Status::kJointCountMismatch, cnn_off + cnn_header_offset::kJointDim,
                   "cnn.joint_dim");

@@ -17,9 +17,9 @@ namespace {
 // The network's joint inputs with the phase appended (cnn_section.hpp): x[0 : J - 1] and the
 // phase of step t, in the caller's buffer of J floats.
 const float* joint_inputs_with_phase(const BlobView& blob, const float* state, uint32_t t, float* buffer) {
-  const uint32_t j = blob.cnn.dims.joint_dim;
-  for (uint32_t k = 0; k + 1 < j; ++k) buffer[k] = state[k];
-  buffer[j - 1] = cnn_control_phase(t, blob.tvlg.horizon);
+  const uint32_t from_state = cnn_state_input_count(blob.cnn);
+  for (uint32_t k = 0; k < from_state; ++k) buffer[k] = state[k];
+  buffer[from_state] = cnn_control_phase(t, blob.tvlg.horizon);
   return buffer;
 }
 

@@ -57,9 +57,8 @@ struct PolicyTrainer::Optimiser {
 double adam_step_size(const PolicyTrainerConfig& config, size_t step, size_t steps) {
   if (config.final_learning_rate < 0.0 || steps < 2) return config.learning_rate;
   const double phase = static_cast<double>(std::min(step, steps - 1)) / static_cast<double>(steps - 1);
-  const double pi = 3.14159265358979323846;
   return config.final_learning_rate +
-         (config.learning_rate - config.final_learning_rate) * 0.5 * (1.0 + std::cos(pi * phase));
+         (config.learning_rate - config.final_learning_rate) * 0.5 * (1.0 + std::cos(M_PI * phase));
 }
 
 namespace {

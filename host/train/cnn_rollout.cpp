@@ -30,7 +30,7 @@ void check_camera_matches_cnn(const BlobView& blob, const sim::Plant& plant) {
                              std::to_string(cam.height) +
                              "x3 (plant.camera.width/height of the config must match the network)");
   }
-  const uint32_t from_state = d.joint_dim - blob.cnn.normalisation.phase_input;
+  const uint32_t from_state = cnn_state_input_count(blob.cnn);
   if (static_cast<int>(from_state) != 2 * plant.dofs() && from_state != blob.layout.state_dim) {
     throw std::runtime_error("the blob's CNN reads " + std::to_string(from_state) +
                              " state values, the arm has " + std::to_string(plant.dofs()) +

@@ -95,6 +95,12 @@ CnnStatus validate_observation_normalisation_section(const uint8_t* payload, uin
 // Binds the normalisation to the model after checking joint_dim and channel counts agree.
 CnnStatus cnn_attach_normalisation(CnnModelView* model, const ObservationNormalisationView& norm);
 
+// How many of the network's J joint inputs are entries of the state x: J, or J - 1 when the
+// last is the control step's phase (the normalisation section's phase_input, cnn_section.hpp).
+inline uint32_t cnn_state_input_count(const CnnModelView& model) {
+  return model.dims.joint_dim - model.normalisation.phase_input;
+}
+
 // Arena bytes cnn_prepare needs for this model, including kCnnArenaAlignmentSlack so that any
 // caller memory works. Computed from the dims only.
 constexpr size_t kCnnArenaAlignment = 16;
