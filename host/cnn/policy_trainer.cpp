@@ -21,6 +21,18 @@ const char* policy_train_status_name(PolicyTrainStatus status) {
   return "kUnknownPolicyTrainStatus";
 }
 
+namespace {
+
+// The layers after the concat: FC2, FC3 and, with a linear skip, S. What the head steps train.
+std::vector<torch::Tensor> head_parameters(TorchPolicyModule& module) {
+  std::vector<torch::Tensor> params = module->fc2->parameters();
+  for (const torch::Tensor& p : module->fc3->parameters()) params.push_back(p);
+  if (module->skip) params.push_back(module->skip->weight);
+  return params;
+}
+
+}  // namespace
+
 // Adam over the network's parameters and, with pose regression, the pose head's (owned here:
 // it belongs to training, not to the policy).
 struct PolicyTrainer::Optimiser {
@@ -43,15 +55,23 @@ struct PolicyTrainer::Optimiser {
   }
   void reset_moments(TorchPolicyModule& module) {
     adam = std::make_unique<torch::optim::Adam>(trained_parameters(module), torch::optim::AdamOptions(lr));
+    head.reset();
   }
-  void set_step_size(double step_size) {
-    for (torch::optim::OptimizerParamGroup& group : adam->param_groups()) {
+  static void set_step_size(torch::optim::Adam& optimiser, double step_size) {
+    for (torch::optim::OptimizerParamGroup& group : optimiser.param_groups()) {
       group.options().set_lr(step_size);
     }
+  }
+  // The head steps' Adam, created at the first head phase (own moments: the joint steps' moments
+  // describe gradients through the image path too).
+  torch::optim::Adam& head_adam(TorchPolicyModule& module) {
+    if (!head) head = std::make_unique<torch::optim::Adam>(head_parameters(module), torch::optim::AdamOptions(lr));
+    return *head;
   }
   double lr;
   torch::nn::Linear pose_head{nullptr};
   std::unique_ptr<torch::optim::Adam> adam;
+  std::unique_ptr<torch::optim::Adam> head;
 };
 
 double adam_step_size(const PolicyTrainerConfig& config, size_t step, size_t steps) {
@@ -68,6 +88,15 @@ bool sizes_match(const CnnArchitecture& arch, const PolicyTrainingSet& s) {
   return s.images.size() == s.count * arch.image_bytes() &&
          s.joint_info.size() == s.count * arch.joint_dim &&
          s.target_action.size() == s.count * dU && s.precision.size() == s.count * dU * dU;
+}
+
+// 1/B sum_i 1/2 (mu_p,i - mu_pi,i)^T Quu_i (mu_p,i - mu_pi,i): eq. 11's data term.
+// mean_action, target [B, dU]; precision [B, dU, dU].
+torch::Tensor precision_weighted_error(const torch::Tensor& mean_action, const torch::Tensor& target,
+                                       const torch::Tensor& precision) {
+  const torch::Tensor d = (target - mean_action).unsqueeze(2);                       // [B, dU, 1]
+  const torch::Tensor quad = d.transpose(1, 2).bmm(precision.bmm(d)).view({-1});  // d^T Q d
+  return 0.5 * quad.mean();
 }
 
 // Eq. 11 on the samples `index` (all of them when empty).
@@ -89,14 +118,33 @@ torch::Tensor eq11_loss(TorchPolicyModule& module, const PolicyTrainingSet& s,
     target = target.index_select(0, idx);
     precision = precision.index_select(0, idx);
   }
-  const torch::Tensor mean_action = module->forward(images, joints);
-  const torch::Tensor d = (target - mean_action).unsqueeze(2);               // [B, dU, 1]
-  const torch::Tensor quad = d.transpose(1, 2).bmm(precision.bmm(d)).view({-1});  // d^T Q d
-  torch::Tensor loss = 0.5 * quad.mean();
+  torch::Tensor loss = precision_weighted_error(module->forward(images, joints), target, precision);
   for (const torch::Tensor& w : module->regularised_weights()) {
     loss = loss + weight_decay * w.pow(2).sum();
   }
   return loss;
+}
+
+// The head's mean action for cached FC2 inputs x [B, Ncat] (TorchPolicyModuleImpl::forward
+// from fc2_input on).
+torch::Tensor head_forward(TorchPolicyModule& module, const torch::Tensor& x) {
+  const torch::Tensor u = module->fc3->forward(torch::relu(module->fc2->forward(x)));
+  return module->skip ? u + module->skip->forward(x) : u;
+}
+
+// FC2's input for every sample of the set, no gradient: the frozen image path's output,
+// computed in chunks that bound the conv's activations. [count, Ncat].
+torch::Tensor cached_fc2_inputs(TorchPolicyModule& module, const PolicyTrainingSet& s) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor images = image_tensor(module->arch, s.images.data(), s.count);
+  const torch::Tensor joints = joint_tensor(module->arch, s.joint_info.data(), s.count);
+  std::vector<torch::Tensor> parts;
+  const int64_t chunk = 256, count = static_cast<int64_t>(s.count);
+  for (int64_t first = 0; first < count; first += chunk) {
+    const int64_t n = std::min(chunk, count - first);
+    parts.push_back(module->fc2_input(module->image_features(images.narrow(0, first, n)), joints.narrow(0, first, n)));
+  }
+  return torch::cat(parts, 0);
 }
 
 bool pose_sizes_match(const CnnArchitecture& arch, size_t outputs, const PoseTrainingSet& p) {
@@ -204,7 +252,7 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set, const PoseT
   const std::vector<torch::Tensor> params = optimiser_->trained_parameters(module);
   for (size_t it = 0; it < config_.iterations; ++it) {
     next_minibatch(rng_, order, cursor, index);
-    optimiser_->set_step_size(adam_step_size(config_, it, config_.iterations));
+    Optimiser::set_step_size(*optimiser_->adam, adam_step_size(config_, it, config_.iterations));
     optimiser_->adam->zero_grad();
     torch::Tensor loss = eq11_loss(module, set, index, config_.weight_decay);
     double pose_value = 0.0;
@@ -230,6 +278,43 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set, const PoseT
     report.last_pose_loss = pose_value;
     ++report.iterations;
   }
+  if (report.status == PolicyTrainStatus::kOk && config_.head_iterations > 0) {
+    // The head phase on cached FC2 inputs (PolicyTrainerConfig::head_iterations).
+    const int64_t dU = static_cast<int64_t>(module->arch.action_dim), count = static_cast<int64_t>(set.count);
+    const torch::Tensor x = cached_fc2_inputs(module, set);
+    const torch::Tensor target =
+        torch::from_blob(const_cast<float*>(set.target_action.data()), {count, dU}, torch::kFloat32);
+    const torch::Tensor precision =
+        torch::from_blob(const_cast<float*>(set.precision.data()), {count, dU, dU}, torch::kFloat32);
+    std::vector<torch::Tensor> head_weights = {module->fc2->weight, module->fc3->weight};
+    if (module->skip) head_weights.push_back(module->skip->weight);
+    const std::vector<torch::Tensor> head_params = head_parameters(module);
+    torch::optim::Adam& head_adam = optimiser_->head_adam(module);
+    const size_t wanted = config_.head_batch_size > 0 ? config_.head_batch_size : config_.batch_size;
+    std::vector<int64_t> head_index(std::max<size_t>(1, std::min(wanted, set.count)));
+    for (size_t it = 0; it < config_.head_iterations; ++it) {
+      next_minibatch(rng_, order, cursor, head_index);
+      Optimiser::set_step_size(head_adam, adam_step_size(config_, it, config_.head_iterations));
+      head_adam.zero_grad();
+      const torch::Tensor idx = torch::tensor(head_index, torch::kInt64);
+      torch::Tensor loss = precision_weighted_error(head_forward(module, x.index_select(0, idx)),
+                                                    target.index_select(0, idx), precision.index_select(0, idx));
+      for (const torch::Tensor& w : head_weights) loss = loss + config_.weight_decay * w.pow(2).sum();
+      const double value = loss.item<double>();
+      if (!std::isfinite(value)) {
+        report.status = PolicyTrainStatus::kNonFiniteLoss;
+        break;
+      }
+      loss.backward();
+      head_adam.step();
+      if (!all_finite(head_params)) {
+        report.status = PolicyTrainStatus::kNonFiniteLoss;
+        break;
+      }
+      report.last_head_loss = value;
+      ++report.head_iterations;
+    }
+  }
   if (report.status == PolicyTrainStatus::kOk) {
     const ActionRms rms = action_rms(*net_, set, set.count);
     report.action_rms_error = rms.error;
@@ -245,6 +330,7 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set, const PoseT
     }
     optimiser_->reset_moments(module);
     report.iterations = 0;
+    report.head_iterations = 0;
   }
   return report;
 }

@@ -59,6 +59,16 @@ struct PolicyTrainerConfig {
   // own head, T of p̂ = T f + t: the term then trains that, and it is part of the policy.
   size_t pose_outputs = 0;
   double pose_weight = 0.0;
+  // Head steps (cnn.head_train_steps): after the `iterations` steps on the whole network, this
+  // many more Adam steps on the layers after the concat alone (FC2, FC3 and S), with the image
+  // path frozen: FC2's input is computed once per sample and cached, so a step costs the MLP
+  // only (microseconds against the conv's milliseconds). The same eq. 11 with lambda on FC2's,
+  // FC3's and S's weights; own Adam moments, kept across train() calls; minibatches of
+  // head_batch_size (0 = batch_size). Why: the head underfits its targets after the joint steps
+  // (tests/badmm/experiments/policy_step_fit.py) and a wider head needs more steps than the
+  // conv's cost allows.
+  size_t head_iterations = 0;
+  size_t head_batch_size = 0;
 };
 
 // Adam's step size at step `step` (0-based) of a train() call of `steps` steps:
@@ -89,6 +99,10 @@ struct PolicyTrainReport {
   // (normalised units, PoseTrainingSet), and the minibatch pose term of the last step.
   double pose_rms_error = 0.0;
   double last_pose_loss = 0.0;
+  // Head steps taken (kept) and the minibatch loss of the last one (eq. 11 with lambda on the
+  // head's weights only); action_rms_error is measured after them.
+  size_t head_iterations = 0;
+  double last_head_loss = 0.0;
 };
 
 class PolicyTrainer {
@@ -98,8 +112,9 @@ class PolicyTrainer {
   ~PolicyTrainer();
 
   // config.iterations Adam steps on minibatches drawn without replacement (reshuffled each
-  // epoch). On a non-finite loss or weight the network (and the pose head) is restored to its
-  // state at the call and the Adam moments are reset. `pose` (optional; used only with
+  // epoch), then config.head_iterations on the head alone. On a non-finite loss or weight in
+  // either phase the network (and the pose head) is restored to its state at the call and the
+  // Adam moments are reset. `pose` (optional; used only with
   // config.pose_outputs > 0 and pose_weight > 0) adds the target-position term; its outputs
   // must equal config.pose_outputs and its images the architecture's size (kSizeMismatch).
   PolicyTrainReport train(const PolicyTrainingSet& set, const PoseTrainingSet* pose = nullptr);

@@ -232,6 +232,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   trainer_config.weight_decay = config.cnn.weight_decay;
   trainer_config.batch_size = static_cast<size_t>(config.cnn.batch_size);
   trainer_config.iterations = static_cast<size_t>(config.cnn.train_steps);
+  trainer_config.head_iterations = static_cast<size_t>(config.cnn.head_train_steps);
+  trainer_config.head_batch_size = static_cast<size_t>(config.cnn.head_batch_size);
   trainer_config.seed = config.cnn.seed;
   if (pose_on) {
     trainer_config.pose_outputs = target_position_outputs(pose_box, pose_settings.object_offset,

@@ -69,6 +69,8 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   c.cnn.weight_decay = cnn.number("weight_decay", c.cnn.weight_decay, 0.0, 1e3);
   c.cnn.batch_size = cnn.integer("batch_size", c.cnn.batch_size, 1, 100000);
   c.cnn.train_steps = cnn.integer("train_steps", c.cnn.train_steps, 1, 1000000);
+  c.cnn.head_train_steps = cnn.integer("head_train_steps", c.cnn.head_train_steps, 0, 10000000);
+  c.cnn.head_batch_size = cnn.integer("head_batch_size", c.cnn.head_batch_size, 0, 100000);
   c.cnn.seed = cnn.seed("seed", c.cnn.seed);
   const std::string norm = cnn.text("image_normalisation", "per_channel");
   if (norm == "global") {

@@ -13,8 +13,10 @@
 //            only through the target's estimate; true = Table I); the input size is the
 //            camera's (plant.camera.width/height). Training (eq. 11):
 //            learning_rate (Adam), final_learning_rate (Adam's step size at a policy step's
-//            last step, cosine from learning_rate; absent = constant), weight_decay (λ = 0.005), batch_size, train_steps (Adam
-//            steps per policy step), seed, image_normalisation (global | per_channel),
+//            last step, cosine from learning_rate; absent = constant), weight_decay (λ = 0.005),
+//            batch_size, train_steps (Adam steps per policy step), head_train_steps and
+//            head_batch_size (Adam steps on FC2/FC3 alone after them, image path frozen;
+//            0 = off, the paper), seed, image_normalisation (global | per_channel),
 //            calibration_samples (observations for the int8 post-training quantisation),
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
 //            precision_weighting (controller | task_curvature | unit_trace | isotropic),
@@ -102,6 +104,11 @@ struct CnnTrainingSettings {
   double weight_decay = 0.005;        // λ, eq. 11
   int batch_size = 25;
   int train_steps = 200;              // Adam steps per BADMM policy step
+  // After them, Adam steps on the layers after the concat alone with the image path frozen
+  // (cnn::PolicyTrainerConfig::head_iterations; 0 = off, the paper), on minibatches of
+  // head_batch_size (0 = batch_size).
+  int head_train_steps = 0;
+  int head_batch_size = 0;
   uint64_t seed = 1;
   cnn::ImageNormalisation image_normalisation = cnn::ImageNormalisation::kPerChannel;
   int calibration_samples = 200;      // observations for int8 calibration

@@ -855,6 +855,25 @@ TEST(CnnTrainConfig, FinalLearningRateKey) {
   }
 }
 
+// cnn.head_train_steps / head_batch_size: absent = 0 (off, the paper; the batch size then the
+// joint steps'); non-negative integers, refused naming the key otherwise.
+TEST(CnnTrainConfig, HeadTrainStepsKeys) {
+  const CnnTrainConfig plain = load_cnn_train_config(tiny_config(unique_temp("gpsplace_cnn_head"), 16));
+  EXPECT_EQ(plain.cnn.head_train_steps, 0);
+  EXPECT_EQ(plain.cnn.head_batch_size, 0);
+  const CnnTrainConfig head = load_cnn_train_config(tiny_config_with_cnn_key(
+      unique_temp("gpsplace_cnn_head"), "c.yaml", "  head_train_steps: 20000\n  head_batch_size: 100"));
+  EXPECT_EQ(head.cnn.head_train_steps, 20000);
+  EXPECT_EQ(head.cnn.head_batch_size, 100);
+  for (const char* bad : {"  head_train_steps: -1", "  head_train_steps: 1.5"}) {
+    expect_config_error_naming(tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_head"), "c.yaml", bad),
+                               "cnn.head_train_steps");
+  }
+  expect_config_error_naming(
+      tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_head"), "c.yaml", "  head_batch_size: -3"),
+      "cnn.head_batch_size");
+}
+
 TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
   const std::string dir = unique_temp("gpsplace_cnn_keys");
   const std::string text = read_text(tiny_config(dir, 16));

@@ -183,6 +183,64 @@ TEST(PolicyTrainer, AZeroFinalStepSizeLeavesTheLastStepWithoutEffect) {
   EXPECT_NE(results[0].fc2_weight, results[2].fc2_weight);  // a constant rate does move it
 }
 
+// cnn.head_train_steps: after the joint steps, steps on FC2/FC3 alone. The image path is left
+// exactly as the joint steps made it (same seed, same first phase), the head moves, and the fit
+// on the set improves (the synthetic targets are linear in the joints, which the head sees).
+TEST(PolicyTrainer, HeadStepsTrainTheHeadAloneAndLowerTheError) {
+  const CnnArchitecture a = trainer_arch();
+  const PolicyTrainingSet set = synthetic_set(a, 40, 320);
+  std::vector<CnnFloatWeights> results;
+  std::vector<PolicyTrainReport> reports;
+  for (size_t head_steps : {size_t{0}, size_t{400}}) {
+    PolicyTrainerConfig config;
+    config.learning_rate = 3e-3;
+    config.batch_size = 8;
+    config.iterations = 20;
+    config.head_iterations = head_steps;
+    config.head_batch_size = 16;
+    CnnPolicyNet net(a, 8);
+    PolicyTrainer trainer(&net, config);
+    reports.push_back(trainer.train(set));
+    ASSERT_EQ(reports.back().status, PolicyTrainStatus::kOk);
+    results.push_back(net.weights());
+  }
+  EXPECT_EQ(reports[0].head_iterations, 0u);
+  EXPECT_EQ(reports[1].head_iterations, 400u);
+  EXPECT_EQ(reports[1].iterations, 20u);
+  EXPECT_GT(reports[1].last_head_loss, 0.0);
+  EXPECT_EQ(results[0].conv1_weight, results[1].conv1_weight);
+  EXPECT_EQ(results[0].conv2_weight, results[1].conv2_weight);
+  EXPECT_EQ(results[0].fc1_weight, results[1].fc1_weight);
+  EXPECT_NE(results[0].fc2_weight, results[1].fc2_weight);
+  EXPECT_NE(results[0].fc3_bias, results[1].fc3_bias);
+  EXPECT_LT(reports[1].action_rms_error, 0.7 * reports[0].action_rms_error)
+      << reports[0].action_rms_error << " -> " << reports[1].action_rms_error;
+}
+
+// A non-finite loss in the head phase stops it too, and the call's start is restored. (No joint
+// steps, so the bad sample reaches the head phase first.)
+TEST(PolicyTrainer, NonFiniteHeadLossKeepsThePreviousWeights) {
+  const CnnArchitecture a = trainer_arch();
+  const size_t dU = a.action_dim;
+  CnnPolicyNet net(a, 9);
+  PolicyTrainingSet set = synthetic_set(a, 8, 330);
+  PolicyTrainerConfig config;
+  config.iterations = 0;
+  config.head_iterations = 5;
+  config.batch_size = 8;  // every step sees the bad sample
+  PolicyTrainer trainer(&net, config);
+  const PolicyTrainReport good = trainer.train(set);
+  ASSERT_EQ(good.status, PolicyTrainStatus::kOk);
+  ASSERT_EQ(good.head_iterations, 5u);
+  const CnnFloatWeights before = net.weights();
+  set.precision[(3 * dU + 2) * dU + 2] = std::numeric_limits<float>::infinity();
+  const PolicyTrainReport r = trainer.train(set);
+  EXPECT_EQ(r.status, PolicyTrainStatus::kNonFiniteLoss);
+  EXPECT_EQ(r.head_iterations, 0u);
+  EXPECT_EQ(net.weights().fc2_weight, before.fc2_weight);
+  EXPECT_EQ(net.weights().conv1_weight, before.conv1_weight);
+}
+
 TEST(PolicyTrainer, NonFiniteLossKeepsThePreviousWeights) {
   const CnnArchitecture a = trainer_arch();
   CnnPolicyNet net(a, 6);
