@@ -96,6 +96,10 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
       std::printf("int8 vs float action on %zu observations: RMS %.5f rad (float action RMS %.5f), max %.5f rad\n",
                   q.samples, q.rms_rad, q.float_rms_rad, q.max_abs_rad);
     }
+    const cnn::Int8ActionError& minmax = result.int8_action_error_minmax;
+    if (minmax.samples > 0) {
+      std::printf("  (min/max calibration instead: RMS %.5f rad, max %.5f rad)\n", minmax.rms_rad, minmax.max_abs_rad);
+    }
   } else {
     std::fprintf(stderr, "gpsplace train: no int8 blob: %s\n", result.int8_error.c_str());
   }

@@ -129,11 +129,30 @@ bool quantise_multiplier(double m, int32_t* multiplier, int32_t* shift) {
   return true;
 }
 
+void central_range(std::vector<float>& values, double coverage, float* lo, float* hi) {
+  *lo = std::numeric_limits<float>::infinity();
+  *hi = -std::numeric_limits<float>::infinity();
+  if (values.empty()) return;
+  const size_t last = values.size() - 1;
+  const double tail = 0.5 * (1.0 - std::min(1.0, std::max(0.0, coverage)));
+  // (the epsilon keeps tail * last = 5 from rounding down to 4.999... and then to 4)
+  const size_t lo_rank = static_cast<size_t>(std::floor(tail * static_cast<double>(last) + 1e-9));
+  const size_t hi_rank = last - lo_rank;
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(lo_rank), values.end());
+  *lo = values[lo_rank];
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(hi_rank), values.end());
+  *hi = values[hi_rank];
+}
+
 bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation& normalisation,
                   const uint8_t* images, const float* joint_info, size_t count,
-                  CnnInt8Model* out, std::string* error) {
+                  CnnInt8Model* out, std::string* error, const QuantisationOptions& options) {
   if (count == 0) {
     *error = "calibration set is empty";
+    return false;
+  }
+  if (!(options.joint_range_coverage > 0.0 && options.joint_range_coverage <= 1.0)) {
+    *error = "joint_range_coverage must be in (0, 1], got " + std::to_string(options.joint_range_coverage);
     return false;
   }
   const CnnArchitecture& a = weights.architecture;
@@ -146,6 +165,8 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     return false;
   }
   Range input, conv1, conv2, points, fc1, joints, fc2;
+  std::vector<float> joint_values;
+  joint_values.reserve(count * a.joint_dim);
   for (size_t s = 0; s < count; ++s) {
     const CnnFloatActivations act = cnn_float_reference(
         weights, normalisation, images + s * a.image_bytes(), joint_info + s * a.joint_dim);
@@ -154,9 +175,10 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     conv2.add(act.conv2);
     points.add(act.feature_points);
     fc1.add(act.fc1);
-    joints.add(act.joints);
+    joint_values.insert(joint_values.end(), act.joints.begin(), act.joints.end());
     fc2.add(act.fc2);
   }
+  central_range(joint_values, options.joint_range_coverage, &joints.lo, &joints.hi);
 
   CnnInt8Model m;
   m.architecture = a;

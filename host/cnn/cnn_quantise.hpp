@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "cnn/cnn_float_weights.hpp"
 #include "cnn/cnn_int8_model.hpp"
@@ -16,11 +17,27 @@
 
 namespace gpsplace::cnn {
 
+struct QuantisationOptions {
+  // The fraction of the calibration set's normalised joint values (all samples and components
+  // pooled) that the concat tensor's range must hold: 1 = their min and max; c < 1 = the
+  // (1 - c)/2 and (1 + c)/2 quantiles, so the rarest values saturate at the range's ends (the
+  // runtime clamps, cnn_section.hpp) instead of coarsening every other input's step. Why: one
+  // int8 scale serves the whole concat, and a few exploration outliers (15-18 standard
+  // deviations of a wrist velocity) otherwise set it for the image features too.
+  double joint_range_coverage = 1.0;
+};
+
 // images: count x H x W x C bytes, joint_info: count x J. Returns false with a message when the
-// model cannot be represented (count == 0, a bias or multiplier outside its integer range).
+// model cannot be represented (count == 0, a bias or multiplier outside its integer range,
+// a coverage outside (0, 1]).
 bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation& normalisation,
                   const uint8_t* images, const float* joint_info, size_t count,
-                  CnnInt8Model* out, std::string* error);
+                  CnnInt8Model* out, std::string* error, const QuantisationOptions& options = {});
+
+// The range [lo, hi] holding the fraction `coverage` of `values` between its (1 - c)/2 and
+// (1 + c)/2 quantiles (order statistics, no interpolation); min and max at c = 1. `values` is
+// reordered. Empty input: the empty range (lo = +inf, hi = -inf).
+void central_range(std::vector<float>& values, double coverage, float* lo, float* hi);
 
 // Quantisation parameters of a real range [lo, hi] (widened to contain 0; scale at least
 // min_scale): scale = (hi - lo) / 255, zero_point = round(-128 - lo / scale) in [-128, 127].

@@ -719,7 +719,10 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     cnn::CnnInt8Model model;
     std::string qerr;
     const cnn::CnnFloatWeights deployable = cnn::deployable_weights(net.weights(), net.normalisation());
-    if (cnn::quantise_cnn(deployable, net.normalisation(), images.data(), joints.data(), want, &model, &qerr)) {
+    cnn::QuantisationOptions quantisation;
+    quantisation.joint_range_coverage = config.cnn.calibration_joint_coverage;
+    if (cnn::quantise_cnn(deployable, net.normalisation(), images.data(), joints.data(), want, &model, &qerr,
+                          quantisation)) {
       const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
       if (!section.empty()) {
         try {
@@ -733,6 +736,15 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         result.int8_action_error = cnn::int8_action_error(deployable, model, net.normalisation(),
                                                           last_set.images.data(), last_set.joint_info.data(),
                                                           last_set.count);
+        cnn::CnnInt8Model minmax;
+        std::string minmax_error;
+        if (quantisation.joint_range_coverage < 1.0 &&
+            cnn::quantise_cnn(deployable, net.normalisation(), images.data(), joints.data(), want, &minmax,
+                              &minmax_error)) {
+          result.int8_action_error_minmax =
+              cnn::int8_action_error(deployable, minmax, net.normalisation(), last_set.images.data(),
+                                     last_set.joint_info.data(), last_set.count);
+        }
       }
     }
     result.int8_error = qerr;

@@ -73,13 +73,16 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["blob"] = blob_path_;
   j["blob_int8"] = result.blob_int8.empty() ? nlohmann::json(nullptr) : nlohmann::json(int8_blob_path());
   j["int8_error"] = result.int8_error.empty() ? nlohmann::json(nullptr) : nlohmann::json(result.int8_error);
-  const cnn::Int8ActionError& q = result.int8_action_error;
-  j["int8_action_error"] = q.samples > 0 ? nlohmann::json{{"samples", q.samples},
-                                                          {"rms_rad", q.rms_rad},
-                                                          {"max_abs_rad", q.max_abs_rad},
-                                                          {"float_rms_rad", q.float_rms_rad},
-                                                          {"feature_point_rms", q.feature_point_rms}}
-                                         : nlohmann::json(nullptr);
+  const auto action_error_json = [](const cnn::Int8ActionError& q) {
+    return q.samples > 0 ? nlohmann::json{{"samples", q.samples},
+                                          {"rms_rad", q.rms_rad},
+                                          {"max_abs_rad", q.max_abs_rad},
+                                          {"float_rms_rad", q.float_rms_rad},
+                                          {"feature_point_rms", q.feature_point_rms}}
+                         : nlohmann::json(nullptr);
+  };
+  j["int8_action_error"] = action_error_json(result.int8_action_error);
+  j["int8_action_error_minmax"] = action_error_json(result.int8_action_error_minmax);
   const int total = result.counts.total();
   j["trajectories"] = {{"controller", result.counts.controller},
                        {"cnn", result.counts.cnn},

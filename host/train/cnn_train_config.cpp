@@ -81,6 +81,8 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     cnn.fail("image_normalisation", "global or per_channel, got '" + norm + "'");
   }
   c.cnn.calibration_samples = cnn.integer("calibration_samples", c.cnn.calibration_samples, 1, 100000);
+  c.cnn.calibration_joint_coverage =
+      cnn.number("calibration_joint_coverage", c.cnn.calibration_joint_coverage, 0.5, 1.0);
   c.cnn.replay_iterations = cnn.integer("replay_iterations", c.cnn.replay_iterations, 1, 1000);
   c.cnn.refit_joint_normalisation = cnn.boolean("refit_joint_normalisation", c.cnn.refit_joint_normalisation);
   const std::string weighting = cnn.text("precision_weighting", "controller");

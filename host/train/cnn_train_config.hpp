@@ -18,6 +18,8 @@
 //            head_batch_size (Adam steps on FC2/FC3 alone after them, image path frozen;
 //            0 = off, the paper), seed, image_normalisation (global | per_channel),
 //            calibration_samples (observations for the int8 post-training quantisation),
+//            calibration_joint_coverage (the share of their normalised joint values the int8
+//            concat range holds, (0, 1], 1 = min/max; the rest saturate),
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
 //            precision_weighting (controller | task_curvature | unit_trace | isotropic),
 //            refit_joint_normalisation (true | false), perturbed_states {per_step,
@@ -112,6 +114,9 @@ struct CnnTrainingSettings {
   uint64_t seed = 1;
   cnn::ImageNormalisation image_normalisation = cnn::ImageNormalisation::kPerChannel;
   int calibration_samples = 200;      // observations for int8 calibration
+  // The fraction of the calibration observations' normalised joint values the int8 concat
+  // range holds (cnn::QuantisationOptions::joint_range_coverage); 1 = min/max.
+  double calibration_joint_coverage = 1.0;
   // The policy step trains on the kept samples of the last `replay_iterations` sampling rounds
   // of each condition (1 = this round only, the public GPS code). Older states are relabelled
   // with the current controller's mean action and precision at that time step, so every target

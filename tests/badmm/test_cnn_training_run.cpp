@@ -137,6 +137,7 @@ TEST_F(CnnTrainingRun, SummaryCountsTrajectoriesByMethod) {
   EXPECT_GT(q["rms_rad"].get<double>(), 0.0);
   EXPECT_LT(q["rms_rad"].get<double>(), 0.2 * q["float_rms_rad"].get<double>());
   EXPECT_GE(q["max_abs_rad"].get<double>(), q["rms_rad"].get<double>());
+  EXPECT_TRUE(s["int8_action_error_minmax"].is_null());  // calibration_joint_coverage is 1: no comparison
   const std::string log = read_text(dir_ + "/run/log.csv");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 3);  // header + 2 iterations
 }
@@ -702,14 +703,18 @@ TEST(CnnTrainConfig, RobotInputStateKeyAndARun) {
 
 // cnn.phase_input: the network reads [q; qd] and the step's phase t / (T - 1) (J = 2n + 1); the
 // phase's normalisation is fitted over the horizon's steps (mean 1/2, the std of T evenly spaced
-// values in [0, 1]); eval runs the float and int8 blobs.
+// values in [0, 1]); eval runs the float and int8 blobs. The same run takes head steps and a
+// joint coverage below 1: the summary then reports the min/max calibration's action error beside
+// the shipped model's, on the same observations.
 TEST(CnnTrainConfig, PhaseInputKeyAndARun) {
   const std::string dir = unique_temp("gpsplace_cnn_phase");
   std::filesystem::remove_all(dir);
   EXPECT_FALSE(load_cnn_train_config(tiny_config(dir, 16)).cnn.phase_input);
   expect_config_error_naming(tiny_config_with_cnn_key(dir, "bad.yaml", "  phase_input: 2"), "cnn.phase_input");
-  const std::string config = tiny_config_with_cnn_key(dir, "p.yaml", "  phase_input: true");
+  const std::string config = tiny_config_with_cnn_key(
+      dir, "p.yaml", "  phase_input: true\n  head_train_steps: 40\n  calibration_joint_coverage: 0.99");
   ASSERT_TRUE(load_cnn_train_config(config).cnn.phase_input);
+  EXPECT_EQ(load_cnn_train_config(config).cnn.calibration_joint_coverage, 0.99);
   const std::vector<CnnDims> dims = train_and_evaluate_cnn_blobs(config, dir + "/run");
   ASSERT_EQ(dims.size(), 2u);
   ValidatedBlob blob;
@@ -724,6 +729,19 @@ TEST(CnnTrainConfig, PhaseInputKeyAndARun) {
   EXPECT_NEAR(norm.joint_std[2 * n], spread, 1e-4);
   const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
   EXPECT_EQ(s["architecture"]["phase_input"], true);
+  ASSERT_TRUE(s["int8_action_error_minmax"].is_object());
+  EXPECT_EQ(s["int8_action_error_minmax"]["samples"], s["int8_action_error"]["samples"]);
+  EXPECT_EQ(s["int8_action_error_minmax"]["float_rms_rad"], s["int8_action_error"]["float_rms_rad"]);
+  EXPECT_GT(s["int8_action_error_minmax"]["rms_rad"].get<double>(), 0.0);
+}
+
+// cnn.calibration_joint_coverage: absent = 1 (min/max); in [0.5, 1], refused naming the key.
+TEST(CnnTrainConfig, CalibrationJointCoverageKey) {
+  const std::string dir = unique_temp("gpsplace_cnn_coverage");
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.calibration_joint_coverage, 1.0);
+  for (const char* bad : {"  calibration_joint_coverage: 1.2", "  calibration_joint_coverage: 0.1"}) {
+    expect_config_error_naming(tiny_config_with_cnn_key(dir, "c.yaml", bad), "cnn.calibration_joint_coverage");
+  }
 }
 
 // cnn.robot_input: target_relative needs the pose term (it trains the network's estimate of
