@@ -1,7 +1,8 @@
 #pragma once
 // Post-training quantisation of the CNN policy (scheme in cnn_int8_model.hpp), calibrated on a
 // set of sampled observations: the float reference (cnn_float_reference.hpp) runs on each and
-// the min/max of every quantised tensor sets its scale and zero point. Two adjustments, both
+// the min/max of every quantised tensor sets its scale and zero point (the joint inputs' share of
+// the concat range optionally from central quantiles, QuantisationOptions). Two adjustments, both
 // so that the runtime needs only one requantisation form:
 //   * an output scale is raised if needed so that every multiplier s_in s_w[c] / s_out < 1;
 //   * FC1 writes straight into the concat (FC2 input) tensor, whose range covers both the FC1
