@@ -95,6 +95,8 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
     if (q.samples > 0) {
       std::printf("int8 vs float action on %zu observations: RMS %.5f rad (float action RMS %.5f), max %.5f rad\n",
                   q.samples, q.rms_rad, q.float_rms_rad, q.max_abs_rad);
+      std::printf("  error at FC2's input RMS %.5f, at FC2's output RMS %.5f (float FC2 output RMS %.5f)\n",
+                  q.concat_rms, q.fc2_rms, q.fc2_float_rms);
     }
     const cnn::Int8ActionError& minmax = result.int8_action_error_minmax;
     if (minmax.samples > 0) {

@@ -21,6 +21,12 @@ struct Int8ActionError {
   // Soft-argmax networks (0 otherwise): RMS of the dequantised int8 feature points minus the
   // float ones, in the feature points' normalised image coordinates ([-1, 1] across the map).
   double feature_point_rms = 0.0;
+  // Where the error arises, each the dequantised int8 tensor minus the float one, RMS over
+  // samples and entries: FC2's input (the concat of image features and normalised joints) and
+  // FC2's output (after ReLU), with the float FC2 output's RMS to read the latter against.
+  double concat_rms = 0.0;
+  double fc2_rms = 0.0;
+  double fc2_float_rms = 0.0;
 };
 
 // `weights` is the deployable float network `model` was quantised from (a target estimate

@@ -78,7 +78,10 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
                                           {"rms_rad", q.rms_rad},
                                           {"max_abs_rad", q.max_abs_rad},
                                           {"float_rms_rad", q.float_rms_rad},
-                                          {"feature_point_rms", q.feature_point_rms}}
+                                          {"feature_point_rms", q.feature_point_rms},
+                                          {"concat_rms", q.concat_rms},
+                                          {"fc2_rms", q.fc2_rms},
+                                          {"fc2_float_rms", q.fc2_float_rms}}
                          : nlohmann::json(nullptr);
   };
   j["int8_action_error"] = action_error_json(result.int8_action_error);

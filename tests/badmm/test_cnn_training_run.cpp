@@ -137,6 +137,8 @@ TEST_F(CnnTrainingRun, SummaryCountsTrajectoriesByMethod) {
   EXPECT_GT(q["rms_rad"].get<double>(), 0.0);
   EXPECT_LT(q["rms_rad"].get<double>(), 0.2 * q["float_rms_rad"].get<double>());
   EXPECT_GE(q["max_abs_rad"].get<double>(), q["rms_rad"].get<double>());
+  EXPECT_GT(q["concat_rms"].get<double>(), 0.0);
+  EXPECT_GT(q["fc2_float_rms"].get<double>(), q["fc2_rms"].get<double>());
   EXPECT_TRUE(s["int8_action_error_minmax"].is_null());  // calibration_joint_coverage is 1: no comparison
   const std::string log = read_text(dir_ + "/run/log.csv");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 3);  // header + 2 iterations

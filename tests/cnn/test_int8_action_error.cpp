@@ -40,6 +40,14 @@ TEST(Int8ActionError, SmallForTheCalibratedNetworkAndLargeForAWrongModel) {
   EXPECT_LT(e.rms_rad, 0.05 * e.float_rms_rad) << e.rms_rad << " vs " << e.float_rms_rad;
   EXPECT_GE(e.max_abs_rad, e.rms_rad);
   EXPECT_EQ(e.feature_point_rms, 0.0);  // no feature points in a flattened-map network
+  // The intermediate tensors' errors: FC2's input within a few of its steps, FC2's output a
+  // small part of its own RMS.
+  const double concat_step = n.model.tensors[kCnnQuantConcat].scale;
+  EXPECT_GT(e.concat_rms, 0.0);
+  EXPECT_LT(e.concat_rms, 3.0 * concat_step) << "step " << concat_step;
+  EXPECT_GT(e.fc2_float_rms, 0.0);
+  EXPECT_GT(e.fc2_rms, 0.0);
+  EXPECT_LT(e.fc2_rms, 0.1 * e.fc2_float_rms) << e.fc2_rms << " vs " << e.fc2_float_rms;
 
   CnnInt8Model wrong = n.model;
   wrong.fc3.output_scale[0] *= 2.0f;  // the first action component doubled
@@ -103,6 +111,7 @@ TEST(Int8ActionError, AJointCoverageBelowOneSharpensTheConcatStepForTheOtherObse
   // The feature points' error follows the step; the action's error here is mostly the random
   // weights' own quantisation (3 % of the action), so it falls less, but it falls.
   EXPECT_LT(e_covered.feature_point_rms, 0.5 * e_full.feature_point_rms);
+  EXPECT_LT(e_covered.concat_rms, e_full.concat_rms);  // not halved: the 1 % cut off saturate
   EXPECT_LT(e_covered.rms_rad, e_full.rms_rad) << e_full.rms_rad << " vs " << e_covered.rms_rad;
 
   for (double bad : {0.0, 1.5, -0.5}) {
