@@ -38,6 +38,10 @@ struct CnnInt8Model {
   Int8Layer conv1, conv2, fc1, fc2, fc3;  // fc1 empty without FC1
   // Soft-argmax: e[d] = round(2^24 exp(-beta s_conv2 d)), d in [0, 255] (cnn_section.hpp).
   std::vector<uint32_t> soft_argmax_table;
+  // Host-side record of QuantisationOptions::fc2_channel_scales (not exported: the runtime needs
+  // only the multipliers and FC3's folded weights): channel k of FC2's output is
+  // real = fc2_channel_scale[k] (q - zero_point). Empty = the tensor's scale for every channel.
+  std::vector<float> fc2_channel_scale;
 };
 
 }  // namespace gpsplace::cnn

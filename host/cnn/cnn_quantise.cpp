@@ -58,12 +58,14 @@ float max_weight_scale(const Int8Layer& layer) {
 // a channel's scale is raised to the smallest that avoids both — |b_c| / (s_in 2^30) and
 // 2^-31 s_out / s_in — and its weights (`w`, float, row-major) re-rounded at it: they are then
 // mostly 0, which is what they nearly are.
+// `s_out_channel` (optional, n_out entries): an output scale per channel instead of s_out.
 bool finish_layer(Int8Layer* layer, const std::vector<float>& w, const std::vector<float>& bias, float s_in,
-                  float s_out, const char* name, std::string* error) {
+                  float s_out_tensor, const char* name, std::string* error, const float* s_out_channel = nullptr) {
   const size_t n_out = bias.size();
   const size_t row = w.size() / n_out;
   layer->bias.resize(n_out);
   for (size_t o = 0; o < n_out; ++o) {
+    const float s_out = s_out_channel != nullptr ? s_out_channel[o] : s_out_tensor;
     float& s_w = layer->weight_scale[o];
     if (s_w == 0.0f) {
       s_w = s_out > 0.0f ? std::min(1.0f / 127.0f, 0.5f * s_out / s_in) : 1.0f / 127.0f;
@@ -86,10 +88,11 @@ bool finish_layer(Int8Layer* layer, const std::vector<float>& w, const std::vect
     }
     layer->bias[o] = static_cast<int32_t>(b);
   }
-  if (s_out <= 0.0f) return true;
+  if (s_out_tensor <= 0.0f) return true;
   layer->multiplier.resize(n_out);
   layer->shift.resize(n_out);
   for (size_t o = 0; o < n_out; ++o) {
+    const float s_out = s_out_channel != nullptr ? s_out_channel[o] : s_out_tensor;
     const double m = static_cast<double>(s_in) * layer->weight_scale[o] / s_out;
     if (!quantise_multiplier(m, &layer->multiplier[o], &layer->shift[o])) {
       *error = std::string(name) + ": requantisation multiplier out of (2^-32, 1)";
@@ -165,6 +168,7 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     return false;
   }
   Range input, conv1, conv2, points, fc1, joints, fc2;
+  std::vector<float> fc2_channel_max(a.fc2_outputs, 0.0f);  // per FC2 output, after ReLU
   std::vector<float> joint_values;
   joint_values.reserve(count * a.joint_dim);
   for (size_t s = 0; s < count; ++s) {
@@ -177,6 +181,9 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     fc1.add(act.fc1);
     joint_values.insert(joint_values.end(), act.joints.begin(), act.joints.end());
     fc2.add(act.fc2);
+    for (size_t c = 0; c < act.fc2.size() && c < fc2_channel_max.size(); ++c) {
+      fc2_channel_max[c] = std::max(fc2_channel_max[c], act.fc2[c]);
+    }
   }
   central_range(joint_values, options.joint_range_coverage, &joints.lo, &joints.hi);
 
@@ -240,13 +247,33 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
   const float s_cat = t[kCnnQuantConcat].scale;
   t[kCnnQuantFc2Out] = tensor_quantisation_from_range(
       fc2.lo, fc2.hi, static_cast<float>(s_cat * max_weight_scale(m.fc2) * kMultiplierMargin));
-  if (!finish_layer(&m.fc2, weights.fc2_weight, weights.fc2_bias, s_cat, t[kCnnQuantFc2Out].scale, "fc2", error)) {
+  const float s_f2 = t[kCnnQuantFc2Out].scale;
+  // Per-channel FC2 output scales s_k (QuantisationOptions::fc2_channel_scales): FC2's
+  // per-channel multipliers requantise channel k at s_k, every channel's zero point stays
+  // -128 (ReLU: real 0 at the bottom of the range), and FC3 reads q_k at the tensor's scale s_f2
+  // with s_k / s_f2 folded into its column k: sum_k w_ck s_k (q_k - z) = s_f2 sum_k w'_ck (q_k - z).
+  std::vector<float> fc3_weight = weights.fc3_weight;
+  if (options.fc2_channel_scales) {
+    if (t[kCnnQuantFc2Out].zero_point != -128) {
+      *error = "fc2: per-channel output scales need a ReLU output range starting at 0";
+      return false;
+    }
+    m.fc2_channel_scale.resize(a.fc2_outputs);
+    for (size_t c = 0; c < a.fc2_outputs; ++c) {
+      m.fc2_channel_scale[c] = tensor_quantisation_from_range(
+          0.0f, fc2_channel_max[c], static_cast<float>(s_cat * m.fc2.weight_scale[c] * kMultiplierMargin)).scale;
+    }
+    for (size_t o = 0; o < a.action_dim; ++o) {
+      for (size_t c = 0; c < a.fc2_outputs; ++c) fc3_weight[o * a.fc2_outputs + c] *= m.fc2_channel_scale[c] / s_f2;
+    }
+  }
+  if (!finish_layer(&m.fc2, weights.fc2_weight, weights.fc2_bias, s_cat, s_f2, "fc2", error,
+                    m.fc2_channel_scale.empty() ? nullptr : m.fc2_channel_scale.data())) {
     return false;
   }
 
-  m.fc3 = quantise_weights(weights.fc3_weight, a.action_dim);
-  const float s_f2 = t[kCnnQuantFc2Out].scale;
-  if (!finish_layer(&m.fc3, weights.fc3_weight, weights.fc3_bias, s_f2, 0.0f, "fc3", error)) return false;
+  m.fc3 = quantise_weights(fc3_weight, a.action_dim);
+  if (!finish_layer(&m.fc3, fc3_weight, weights.fc3_bias, s_f2, 0.0f, "fc3", error)) return false;
   m.fc3.output_scale.resize(a.action_dim);
   for (size_t o = 0; o < a.action_dim; ++o) {
     m.fc3.output_scale[o] = static_cast<float>(static_cast<double>(s_f2) * m.fc3.weight_scale[o]);

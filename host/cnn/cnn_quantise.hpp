@@ -26,6 +26,12 @@ struct QuantisationOptions {
   // int8 scale serves the whole concat, and a few exploration outliers (15-18 standard
   // deviations of a wrist velocity) otherwise set it for the image features too.
   double joint_range_coverage = 1.0;
+  // FC2's output at one scale per channel, from that channel's own calibration range, instead of
+  // one for the tensor: the ratio to the tensor's scale is folded into FC3's weights, so the
+  // blob's format and the runtime are unchanged (CnnInt8Model::fc2_channel_scale). Why: a few
+  // FC2 units with large activations set the tensor's range, and the many small ones are then
+  // resolved by a handful of steps.
+  bool fc2_channel_scales = false;
 };
 
 // images: count x H x W x C bytes, joint_info: count x J. Returns false with a message when the

@@ -46,7 +46,8 @@ Int8ActionError int8_action_error(const CnnFloatWeights& weights, const CnnInt8M
       ++concat_n;
     }
     for (size_t k = 0; k < f.fc2.size() && k < q.fc2.size(); ++k) {
-      const double d = static_cast<double>(fc2_q.scale) * (q.fc2[k] - fc2_q.zero_point) - f.fc2[k];
+      const double scale = model.fc2_channel_scale.empty() ? fc2_q.scale : model.fc2_channel_scale[k];
+      const double d = scale * (q.fc2[k] - fc2_q.zero_point) - f.fc2[k];
       fc2_sq += d * d;
       fc2_float_sq += static_cast<double>(f.fc2[k]) * f.fc2[k];
       ++fc2_n;

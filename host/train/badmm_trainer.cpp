@@ -721,6 +721,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     const cnn::CnnFloatWeights deployable = cnn::deployable_weights(net.weights(), net.normalisation());
     cnn::QuantisationOptions quantisation;
     quantisation.joint_range_coverage = config.cnn.calibration_joint_coverage;
+    quantisation.fc2_channel_scales = config.cnn.calibration_fc2_channel_scales;
     if (cnn::quantise_cnn(deployable, net.normalisation(), images.data(), joints.data(), want, &model, &qerr,
                           quantisation)) {
       const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
@@ -738,7 +739,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
                                                           last_set.count);
         cnn::CnnInt8Model minmax;
         std::string minmax_error;
-        if (quantisation.joint_range_coverage < 1.0 &&
+        if ((quantisation.joint_range_coverage < 1.0 || quantisation.fc2_channel_scales) &&
             cnn::quantise_cnn(deployable, net.normalisation(), images.data(), joints.data(), want, &minmax,
                               &minmax_error)) {
           result.int8_action_error_minmax =

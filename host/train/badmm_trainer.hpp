@@ -79,8 +79,9 @@ struct CnnTrainResult {
   // The int8 network's action against the float one on the last policy step's observations
   // (samples 0 when there is no int8 blob).
   cnn::Int8ActionError int8_action_error;
-  // With cnn.calibration_joint_coverage < 1: the same for the model calibrated on min and max
-  // (coverage 1), the comparison the option is judged by; samples 0 otherwise.
+  // With cnn.calibration_joint_coverage < 1 or calibration_fc2_scales: per_channel: the same for
+  // the default calibration (min and max, one FC2 scale), the comparison the options are judged
+  // by; samples 0 otherwise.
   cnn::Int8ActionError int8_action_error_minmax;
   std::vector<CnnIterationStats> history;
   MethodCounts counts;             // every kept trajectory of the run (Table IV)

@@ -83,6 +83,11 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   c.cnn.calibration_samples = cnn.integer("calibration_samples", c.cnn.calibration_samples, 1, 100000);
   c.cnn.calibration_joint_coverage =
       cnn.number("calibration_joint_coverage", c.cnn.calibration_joint_coverage, 0.5, 1.0);
+  const std::string fc2_scales = cnn.text("calibration_fc2_scales", "per_tensor");
+  if (fc2_scales != "per_tensor" && fc2_scales != "per_channel") {
+    cnn.fail("calibration_fc2_scales", "per_tensor or per_channel, got '" + fc2_scales + "'");
+  }
+  c.cnn.calibration_fc2_channel_scales = fc2_scales == "per_channel";
   c.cnn.replay_iterations = cnn.integer("replay_iterations", c.cnn.replay_iterations, 1, 1000);
   c.cnn.refit_joint_normalisation = cnn.boolean("refit_joint_normalisation", c.cnn.refit_joint_normalisation);
   const std::string weighting = cnn.text("precision_weighting", "controller");

@@ -20,6 +20,8 @@
 //            calibration_samples (observations for the int8 post-training quantisation),
 //            calibration_joint_coverage (the share of their normalised joint values the int8
 //            concat range holds, (0, 1], 1 = min/max; the rest saturate),
+//            calibration_fc2_scales (per_tensor | per_channel: FC2's output at one int8 scale
+//            per unit, folded into FC3; cnn_quantise.hpp),
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
 //            precision_weighting (controller | task_curvature | unit_trace | isotropic),
 //            refit_joint_normalisation (true | false), perturbed_states {per_step,
@@ -117,6 +119,9 @@ struct CnnTrainingSettings {
   // The fraction of the calibration observations' normalised joint values the int8 concat
   // range holds (cnn::QuantisationOptions::joint_range_coverage); 1 = min/max.
   double calibration_joint_coverage = 1.0;
+  // cnn.calibration_fc2_scales: per_channel = cnn::QuantisationOptions::fc2_channel_scales;
+  // per_tensor (the default) = one scale for FC2's output.
+  bool calibration_fc2_channel_scales = false;
   // The policy step trains on the kept samples of the last `replay_iterations` sampling rounds
   // of each condition (1 = this round only, the public GPS code). Older states are relabelled
   // with the current controller's mean action and precision at that time step, so every target

@@ -738,9 +738,15 @@ TEST(CnnTrainConfig, PhaseInputKeyAndARun) {
 }
 
 // cnn.calibration_joint_coverage: absent = 1 (min/max); in [0.5, 1], refused naming the key.
+// cnn.calibration_fc2_scales: per_tensor (absent) or per_channel.
 TEST(CnnTrainConfig, CalibrationJointCoverageKey) {
   const std::string dir = unique_temp("gpsplace_cnn_coverage");
   EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.calibration_joint_coverage, 1.0);
+  EXPECT_FALSE(load_cnn_train_config(tiny_config(dir, 16)).cnn.calibration_fc2_channel_scales);
+  EXPECT_TRUE(load_cnn_train_config(tiny_config_with_cnn_key(dir, "s.yaml", "  calibration_fc2_scales: per_channel"))
+                  .cnn.calibration_fc2_channel_scales);
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "b.yaml", "  calibration_fc2_scales: per_row"),
+                             "cnn.calibration_fc2_scales");
   for (const char* bad : {"  calibration_joint_coverage: 1.2", "  calibration_joint_coverage: 0.1"}) {
     expect_config_error_naming(tiny_config_with_cnn_key(dir, "c.yaml", bad), "cnn.calibration_joint_coverage");
   }

@@ -12,6 +12,7 @@
 #include "cnn/cnn_float_reference.hpp"
 #include "cnn/cnn_int8_reference.hpp"
 #include "cnn/cnn_quantise.hpp"
+#include "cnn/int8_action_error.hpp"
 #include "cnn/policy_net.hpp"
 #include "cnn_test_util.hpp"
 
@@ -132,6 +133,54 @@ TEST(CnnQuantise, AChannelWithVanishedWeightsAndABiasStillQuantises) {
         << "sample " << s;
   }
   EXPECT_LE(relative_error(int8_actions, float_actions), 0.05);
+}
+
+// QuantisationOptions::fc2_channel_scales: FC2's channels requantised at their own scales and
+// FC3's columns folded. Nothing changes for the runtime, which still matches the integer
+// reference bit for bit; with a few FC2 units 30 times larger than the rest, the per-channel
+// model's FC2 output and action are closer to float than the per-tensor model's.
+TEST(CnnQuantise, PerChannelFc2ScalesMatchTheReferenceAndResolveTheSmallUnits) {
+  const CnnArchitecture a = soft_argmax_architecture(16, true, 0);
+  CnnPolicyNet net(a, 11);
+  const size_t samples = 8;
+  const std::vector<uint8_t> images = random_images(a, samples, 12);
+  const std::vector<float> joints = random_joints(a, samples, 13);
+  const ObservationNormalisation norm = fit_observation_normalisation(
+      a, images.data(), joints.data(), samples, ImageNormalisation::kPerChannel);
+  CnnFloatWeights weights = net.weights();
+  const size_t fc2_row = weights.fc2_weight.size() / a.fc2_outputs;
+  for (size_t c = 0; c < 3; ++c) {  // three loud units
+    for (size_t k = 0; k < fc2_row; ++k) weights.fc2_weight[c * fc2_row + k] *= 30.0f;
+    weights.fc2_bias[c] = std::fabs(weights.fc2_bias[c]) * 30.0f + 1.0f;
+  }
+  std::string error;
+  CnnInt8Model per_tensor, per_channel;
+  ASSERT_TRUE(quantise_cnn(weights, norm, images.data(), joints.data(), samples, &per_tensor, &error)) << error;
+  QuantisationOptions options;
+  options.fc2_channel_scales = true;
+  ASSERT_TRUE(quantise_cnn(weights, norm, images.data(), joints.data(), samples, &per_channel, &error, options))
+      << error;
+  EXPECT_TRUE(per_tensor.fc2_channel_scale.empty());
+  ASSERT_EQ(per_channel.fc2_channel_scale.size(), a.fc2_outputs);
+  for (float s : per_channel.fc2_channel_scale) EXPECT_LE(s, per_channel.tensors[kCnnQuantFc2Out].scale);
+  EXPECT_LT(per_channel.fc2_channel_scale[5], 0.5f * per_channel.tensors[kCnnQuantFc2Out].scale);
+  const RuntimeModel rt_q(export_cnn_section_int8(per_channel, &error), export_observation_normalisation_section(norm));
+  ASSERT_EQ(rt_q.status, CnnStatus::kOk) << cnn_status_name(rt_q.status);
+  const std::vector<float> int8_actions = runtime_actions(rt_q, a, images, joints, samples);
+  for (size_t s = 0; s < samples; ++s) {
+    const CnnInt8Activations r = cnn_int8_reference(per_channel, norm, images.data() + s * a.image_bytes(),
+                                                    joints.data() + s * a.joint_dim);
+    ASSERT_EQ(std::memcmp(r.action.data(), int8_actions.data() + s * a.action_dim, a.action_dim * sizeof(float)), 0)
+        << "sample " << s;
+  }
+  const Int8ActionError e_tensor =
+      int8_action_error(weights, per_tensor, norm, images.data(), joints.data(), samples);
+  const Int8ActionError e_channel =
+      int8_action_error(weights, per_channel, norm, images.data(), joints.data(), samples);
+  // (the loud units keep their error, and the concat's rounding reaches FC2 through them)
+  EXPECT_LT(e_channel.fc2_rms, 0.9 * e_tensor.fc2_rms) << e_tensor.fc2_rms << " vs " << e_channel.fc2_rms;
+  EXPECT_LT(e_channel.rms_rad, e_tensor.rms_rad) << e_tensor.rms_rad << " vs " << e_channel.rms_rad;
+  EXPECT_EQ(e_channel.concat_rms, e_tensor.concat_rms);  // upstream of FC2 nothing changed
 }
 
 INSTANTIATE_TEST_SUITE_P(
