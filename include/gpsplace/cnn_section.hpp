@@ -63,6 +63,9 @@
 //     concat (FC2 input; FC1 writes straight into it), fc2 output, and with soft-argmax the
 //     feature points (FC1's input). real = scale*(q - zero_point). Without FC1 the image
 //     features' entry (conv2 output, or feature points) must equal the concat entry.
+//     The runtime reads only the fc2 output's zero point: a quantiser may requantise FC2's
+//     channels at scales of their own (fc2 multipliers) and fold each one's ratio to the
+//     table's scale into fc3's weights; the table's scale then describes FC3's input.
 //   per conv layer (conv1, conv2): weights i8 [Cout][3][3][Cin] (OHWI), bias i32 [Cout],
 //     multiplier i32 [Cout], shift i32 [Cout]
 //   if soft-argmax: exp table u32 [256], e[d] = round(2^24 exp(-beta s_conv2 d)) for d = the
