@@ -38,6 +38,38 @@ std::vector<float> runtime_actions(const RuntimeModel& rt, const CnnArchitecture
   return out;
 }
 
+// Random calibration observations and the normalisation fitted on them.
+struct CalibrationBatch {
+  std::vector<uint8_t> images;
+  std::vector<float> joints;
+  ObservationNormalisation norm;
+};
+CalibrationBatch calibration_batch(const CnnArchitecture& a, size_t samples, uint64_t seed) {
+  CalibrationBatch b;
+  b.images = random_images(a, samples, seed);
+  b.joints = random_joints(a, samples, seed + 1);
+  b.norm = fit_observation_normalisation(a, b.images.data(), b.joints.data(), samples, ImageNormalisation::kPerChannel);
+  return b;
+}
+
+// The exported int8 model's runtime actions, after checking they equal the integer reference's
+// bit for bit on every sample.
+std::vector<float> int8_runtime_actions_matching_reference(const CnnInt8Model& q, const CnnArchitecture& a,
+                                                           const CalibrationBatch& b, size_t samples) {
+  std::string error;
+  const RuntimeModel rt_q(export_cnn_section_int8(q, &error), export_observation_normalisation_section(b.norm));
+  EXPECT_EQ(rt_q.status, CnnStatus::kOk) << cnn_status_name(rt_q.status) << " " << error;
+  if (rt_q.status != CnnStatus::kOk) return {};
+  const std::vector<float> actions = runtime_actions(rt_q, a, b.images, b.joints, samples);
+  for (size_t s = 0; s < samples; ++s) {
+    const CnnInt8Activations r =
+        cnn_int8_reference(q, b.norm, b.images.data() + s * a.image_bytes(), b.joints.data() + s * a.joint_dim);
+    EXPECT_EQ(std::memcmp(r.action.data(), actions.data() + s * a.action_dim, a.action_dim * sizeof(float)), 0)
+        << "sample " << s;
+  }
+  return actions;
+}
+
 class CnnGolden : public ::testing::TestWithParam<Case> {};
 
 TEST_P(CnnGolden, FloatRuntimeMatchesLibtorchAndInt8MatchesIntegerReference) {
@@ -102,10 +134,7 @@ TEST(CnnQuantise, AChannelWithVanishedWeightsAndABiasStillQuantises) {
   const CnnArchitecture a = small_architecture(32, false, 26);
   CnnPolicyNet net(a, 5);
   const size_t samples = 6;
-  const std::vector<uint8_t> images = random_images(a, samples, 3);
-  const std::vector<float> joints = random_joints(a, samples, 4);
-  const ObservationNormalisation norm = fit_observation_normalisation(
-      a, images.data(), joints.data(), samples, ImageNormalisation::kPerChannel);
+  const CalibrationBatch b = calibration_batch(a, samples, 3);
   CnnFloatWeights weights = net.weights();
   const size_t conv1_row = weights.conv1_weight.size() / a.conv1_channels;
   for (size_t k = 0; k < conv1_row; ++k) weights.conv1_weight[k] *= 1e-12f;  // channel 0
@@ -118,20 +147,13 @@ TEST(CnnQuantise, AChannelWithVanishedWeightsAndABiasStillQuantises) {
   weights.conv2_bias[0] = 0.0f;
   CnnInt8Model q;
   std::string error;
-  ASSERT_TRUE(quantise_cnn(weights, norm, images.data(), joints.data(), samples, &q, &error)) << error;
-  for (int32_t b : {q.conv1.bias[0], q.fc2.bias[1]}) EXPECT_LT(std::abs(static_cast<double>(b)), 2147483647.0);
-  const RuntimeModel rt_f(export_cnn_section_float32(weights), export_observation_normalisation_section(norm));
-  const RuntimeModel rt_q(export_cnn_section_int8(q, &error), export_observation_normalisation_section(norm));
+  ASSERT_TRUE(quantise_cnn(weights, b.norm, b.images.data(), b.joints.data(), samples, &q, &error)) << error;
+  for (int32_t bias : {q.conv1.bias[0], q.fc2.bias[1]}) EXPECT_LT(std::abs(static_cast<double>(bias)), 2147483647.0);
+  const RuntimeModel rt_f(export_cnn_section_float32(weights), export_observation_normalisation_section(b.norm));
   ASSERT_EQ(rt_f.status, CnnStatus::kOk);
-  ASSERT_EQ(rt_q.status, CnnStatus::kOk) << cnn_status_name(rt_q.status);
-  const std::vector<float> float_actions = runtime_actions(rt_f, a, images, joints, samples);
-  const std::vector<float> int8_actions = runtime_actions(rt_q, a, images, joints, samples);
-  for (size_t s = 0; s < samples; ++s) {
-    const CnnInt8Activations r = cnn_int8_reference(q, norm, images.data() + s * a.image_bytes(),
-                                                    joints.data() + s * a.joint_dim);
-    ASSERT_EQ(std::memcmp(r.action.data(), int8_actions.data() + s * a.action_dim, a.action_dim * sizeof(float)), 0)
-        << "sample " << s;
-  }
+  const std::vector<float> float_actions = runtime_actions(rt_f, a, b.images, b.joints, samples);
+  const std::vector<float> int8_actions = int8_runtime_actions_matching_reference(q, a, b, samples);
+  ASSERT_EQ(int8_actions.size(), float_actions.size());
   EXPECT_LE(relative_error(int8_actions, float_actions), 0.05);
 }
 
@@ -143,10 +165,7 @@ TEST(CnnQuantise, PerChannelFc2ScalesMatchTheReferenceAndResolveTheSmallUnits) {
   const CnnArchitecture a = soft_argmax_architecture(16, true, 0);
   CnnPolicyNet net(a, 11);
   const size_t samples = 8;
-  const std::vector<uint8_t> images = random_images(a, samples, 12);
-  const std::vector<float> joints = random_joints(a, samples, 13);
-  const ObservationNormalisation norm = fit_observation_normalisation(
-      a, images.data(), joints.data(), samples, ImageNormalisation::kPerChannel);
+  const CalibrationBatch b = calibration_batch(a, samples, 12);
   CnnFloatWeights weights = net.weights();
   const size_t fc2_row = weights.fc2_weight.size() / a.fc2_outputs;
   for (size_t c = 0; c < 3; ++c) {  // three loud units
@@ -155,28 +174,21 @@ TEST(CnnQuantise, PerChannelFc2ScalesMatchTheReferenceAndResolveTheSmallUnits) {
   }
   std::string error;
   CnnInt8Model per_tensor, per_channel;
-  ASSERT_TRUE(quantise_cnn(weights, norm, images.data(), joints.data(), samples, &per_tensor, &error)) << error;
+  ASSERT_TRUE(quantise_cnn(weights, b.norm, b.images.data(), b.joints.data(), samples, &per_tensor, &error)) << error;
   QuantisationOptions options;
   options.fc2_channel_scales = true;
-  ASSERT_TRUE(quantise_cnn(weights, norm, images.data(), joints.data(), samples, &per_channel, &error, options))
+  ASSERT_TRUE(
+      quantise_cnn(weights, b.norm, b.images.data(), b.joints.data(), samples, &per_channel, &error, options))
       << error;
   EXPECT_TRUE(per_tensor.fc2_channel_scale.empty());
   ASSERT_EQ(per_channel.fc2_channel_scale.size(), a.fc2_outputs);
   for (float s : per_channel.fc2_channel_scale) EXPECT_LE(s, per_channel.tensors[kCnnQuantFc2Out].scale);
   EXPECT_LT(per_channel.fc2_channel_scale[5], 0.5f * per_channel.tensors[kCnnQuantFc2Out].scale);
-  const RuntimeModel rt_q(export_cnn_section_int8(per_channel, &error), export_observation_normalisation_section(norm));
-  ASSERT_EQ(rt_q.status, CnnStatus::kOk) << cnn_status_name(rt_q.status);
-  const std::vector<float> int8_actions = runtime_actions(rt_q, a, images, joints, samples);
-  for (size_t s = 0; s < samples; ++s) {
-    const CnnInt8Activations r = cnn_int8_reference(per_channel, norm, images.data() + s * a.image_bytes(),
-                                                    joints.data() + s * a.joint_dim);
-    ASSERT_EQ(std::memcmp(r.action.data(), int8_actions.data() + s * a.action_dim, a.action_dim * sizeof(float)), 0)
-        << "sample " << s;
-  }
+  EXPECT_EQ(int8_runtime_actions_matching_reference(per_channel, a, b, samples).size(), samples * a.action_dim);
   const Int8ActionError e_tensor =
-      int8_action_error(weights, per_tensor, norm, images.data(), joints.data(), samples);
+      int8_action_error(weights, per_tensor, b.norm, b.images.data(), b.joints.data(), samples);
   const Int8ActionError e_channel =
-      int8_action_error(weights, per_channel, norm, images.data(), joints.data(), samples);
+      int8_action_error(weights, per_channel, b.norm, b.images.data(), b.joints.data(), samples);
   // (the loud units keep their error, and the concat's rounding reaches FC2 through them)
   EXPECT_LT(e_channel.fc2_rms, 0.9 * e_tensor.fc2_rms) << e_tensor.fc2_rms << " vs " << e_channel.fc2_rms;
   EXPECT_LT(e_channel.rms_rad, e_tensor.rms_rad) << e_tensor.rms_rad << " vs " << e_channel.rms_rad;
