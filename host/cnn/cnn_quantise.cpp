@@ -258,10 +258,17 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
       *error = "fc2: per-channel output scales need a ReLU output range starting at 0";
       return false;
     }
+    // No channel finer than 1/256 of the tensor's step: a unit that weight decay has all but
+    // switched off (range ~0, weights ~1e-9) would otherwise get a scale so small that the
+    // bias floor of finish_layer pushes its multiplier above 1; 8 bits below the tensor's step
+    // is more resolution than any unit's share of FC3 needs.
+    const float finest = s_f2 / 256.0f;
     m.fc2_channel_scale.resize(a.fc2_outputs);
     for (size_t c = 0; c < a.fc2_outputs; ++c) {
-      m.fc2_channel_scale[c] = tensor_quantisation_from_range(
-          0.0f, fc2_channel_max[c], static_cast<float>(s_cat * m.fc2.weight_scale[c] * kMultiplierMargin)).scale;
+      m.fc2_channel_scale[c] = std::max(
+          finest, tensor_quantisation_from_range(0.0f, fc2_channel_max[c],
+                                                 static_cast<float>(s_cat * m.fc2.weight_scale[c] * kMultiplierMargin))
+                      .scale);
     }
     for (size_t o = 0; o < a.action_dim; ++o) {
       for (size_t c = 0; c < a.fc2_outputs; ++c) fc3_weight[o * a.fc2_outputs + c] *= m.fc2_channel_scale[c] / s_f2;

@@ -172,6 +172,10 @@ TEST(CnnQuantise, PerChannelFc2ScalesMatchTheReferenceAndResolveTheSmallUnits) {
     for (size_t k = 0; k < fc2_row; ++k) weights.fc2_weight[c * fc2_row + k] *= 30.0f;
     weights.fc2_bias[c] = std::fabs(weights.fc2_bias[c]) * 30.0f + 1.0f;
   }
+  // and one that weight decay has switched off: weights ~1e-12, a negative bias, output 0
+  const size_t dead = 7;
+  for (size_t k = 0; k < fc2_row; ++k) weights.fc2_weight[dead * fc2_row + k] *= 1e-12f;
+  weights.fc2_bias[dead] = -0.5f;
   std::string error;
   CnnInt8Model per_tensor, per_channel;
   ASSERT_TRUE(quantise_cnn(weights, b.norm, b.images.data(), b.joints.data(), samples, &per_tensor, &error)) << error;
@@ -184,6 +188,7 @@ TEST(CnnQuantise, PerChannelFc2ScalesMatchTheReferenceAndResolveTheSmallUnits) {
   ASSERT_EQ(per_channel.fc2_channel_scale.size(), a.fc2_outputs);
   for (float s : per_channel.fc2_channel_scale) EXPECT_LE(s, per_channel.tensors[kCnnQuantFc2Out].scale);
   EXPECT_LT(per_channel.fc2_channel_scale[5], 0.5f * per_channel.tensors[kCnnQuantFc2Out].scale);
+  EXPECT_EQ(per_channel.fc2_channel_scale[dead], per_channel.tensors[kCnnQuantFc2Out].scale / 256.0f);
   EXPECT_EQ(int8_runtime_actions_matching_reference(per_channel, a, b, samples).size(), samples * a.action_dim);
   const Int8ActionError e_tensor =
       int8_action_error(weights, per_tensor, b.norm, b.images.data(), b.joints.data(), samples);
