@@ -87,7 +87,10 @@ torch::Tensor TorchPolicyModuleImpl::fc2_input(const torch::Tensor& features, co
 
 torch::Tensor TorchPolicyModuleImpl::forward(const torch::Tensor& images_u8,
                                              const torch::Tensor& joints) {
-  const torch::Tensor x = fc2_input(image_features(images_u8), joints);
+  return head(fc2_input(image_features(images_u8), joints));
+}
+
+torch::Tensor TorchPolicyModuleImpl::head(const torch::Tensor& x) {
   const torch::Tensor u = fc3->forward(torch::relu(fc2->forward(x)));
   return skip ? u + skip->forward(x) : u;
 }

@@ -125,13 +125,6 @@ torch::Tensor eq11_loss(TorchPolicyModule& module, const PolicyTrainingSet& s,
   return loss;
 }
 
-// The head's mean action for cached FC2 inputs x [B, Ncat] (TorchPolicyModuleImpl::forward
-// from fc2_input on).
-torch::Tensor head_forward(TorchPolicyModule& module, const torch::Tensor& x) {
-  const torch::Tensor u = module->fc3->forward(torch::relu(module->fc2->forward(x)));
-  return module->skip ? u + module->skip->forward(x) : u;
-}
-
 // FC2's input for every sample of the set, no gradient: the frozen image path's output,
 // computed in chunks that bound the conv's activations. [count, Ncat].
 torch::Tensor cached_fc2_inputs(TorchPolicyModule& module, const PolicyTrainingSet& s) {
@@ -297,7 +290,7 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set, const PoseT
       Optimiser::set_step_size(head_adam, adam_step_size(config_, it, config_.head_iterations));
       head_adam.zero_grad();
       const torch::Tensor idx = torch::tensor(head_index, torch::kInt64);
-      torch::Tensor loss = precision_weighted_error(head_forward(module, x.index_select(0, idx)),
+      torch::Tensor loss = precision_weighted_error(module->head(x.index_select(0, idx)),
                                                     target.index_select(0, idx), precision.index_select(0, idx));
       for (const torch::Tensor& w : head_weights) loss = loss + config_.weight_decay * w.pow(2).sum();
       const double value = loss.item<double>();

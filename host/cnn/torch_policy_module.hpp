@@ -22,6 +22,9 @@ struct TorchPolicyModuleImpl : torch::nn::Module {
   torch::Tensor image_features(const torch::Tensor& images_u8);
   // FC2's input (arch.fc2_inputs() columns) for image features f and raw joints.
   torch::Tensor fc2_input(const torch::Tensor& features, const torch::Tensor& joints);
+  // The layers after the concat, FC2's input x [B, Ncat] to the action [B, A]: FC3(ReLU(FC2 x))
+  // [+ S x]. What the head steps of cnn.head_train_steps train alone (policy_trainer.hpp).
+  torch::Tensor head(const torch::Tensor& x);
 
   void set_normalisation(const ObservationNormalisation& n);
 
