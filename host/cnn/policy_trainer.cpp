@@ -31,6 +31,12 @@ std::vector<torch::Tensor> head_parameters(TorchPolicyModule& module) {
   return params;
 }
 
+void set_step_size(torch::optim::Adam& optimiser, double step_size) {
+  for (torch::optim::OptimizerParamGroup& group : optimiser.param_groups()) {
+    group.options().set_lr(step_size);
+  }
+}
+
 }  // namespace
 
 // Adam over the network's parameters and, with pose regression, the pose head's (owned here:
@@ -56,11 +62,6 @@ struct PolicyTrainer::Optimiser {
   void reset_moments(TorchPolicyModule& module) {
     adam = std::make_unique<torch::optim::Adam>(trained_parameters(module), torch::optim::AdamOptions(lr));
     head.reset();
-  }
-  static void set_step_size(torch::optim::Adam& optimiser, double step_size) {
-    for (torch::optim::OptimizerParamGroup& group : optimiser.param_groups()) {
-      group.options().set_lr(step_size);
-    }
   }
   // The head steps' Adam, created at the first head phase (own moments: the joint steps' moments
   // describe gradients through the image path too).
@@ -180,6 +181,42 @@ void next_minibatch(std::mt19937_64& rng, std::vector<int64_t>& order, size_t& c
   }
 }
 
+// The head phase (PolicyTrainerConfig::head_iterations): Adam steps on FC2, FC3 and S alone,
+// on FC2 inputs cached once from the frozen image path. Minibatches continue the joint steps'
+// epoch (order, cursor). Counts kept steps and the last loss in *report.
+PolicyTrainStatus head_steps(TorchPolicyModule& module, torch::optim::Adam& adam, const PolicyTrainingSet& set,
+                             const PolicyTrainerConfig& config, std::mt19937_64& rng, std::vector<int64_t>& order,
+                             size_t& cursor, PolicyTrainReport* report) {
+  const int64_t dU = static_cast<int64_t>(module->arch.action_dim), count = static_cast<int64_t>(set.count);
+  const torch::Tensor x = cached_fc2_inputs(module, set);
+  const torch::Tensor target =
+      torch::from_blob(const_cast<float*>(set.target_action.data()), {count, dU}, torch::kFloat32);
+  const torch::Tensor precision =
+      torch::from_blob(const_cast<float*>(set.precision.data()), {count, dU, dU}, torch::kFloat32);
+  std::vector<torch::Tensor> weights = {module->fc2->weight, module->fc3->weight};  // lambda's share
+  if (module->skip) weights.push_back(module->skip->weight);
+  const std::vector<torch::Tensor> params = head_parameters(module);
+  const size_t wanted = config.head_batch_size > 0 ? config.head_batch_size : config.batch_size;
+  std::vector<int64_t> index(std::max<size_t>(1, std::min(wanted, set.count)));
+  for (size_t it = 0; it < config.head_iterations; ++it) {
+    next_minibatch(rng, order, cursor, index);
+    set_step_size(adam, adam_step_size(config, it, config.head_iterations));
+    adam.zero_grad();
+    const torch::Tensor idx = torch::tensor(index, torch::kInt64);
+    torch::Tensor loss = precision_weighted_error(module->head(x.index_select(0, idx)), target.index_select(0, idx),
+                                                  precision.index_select(0, idx));
+    for (const torch::Tensor& w : weights) loss = loss + config.weight_decay * w.pow(2).sum();
+    const double value = loss.item<double>();
+    if (!std::isfinite(value)) return PolicyTrainStatus::kNonFiniteLoss;
+    loss.backward();
+    adam.step();
+    if (!all_finite(params)) return PolicyTrainStatus::kNonFiniteLoss;
+    report->last_head_loss = value;
+    ++report->head_iterations;
+  }
+  return PolicyTrainStatus::kOk;
+}
+
 std::vector<torch::Tensor> clone_all(const std::vector<torch::Tensor>& params) {
   std::vector<torch::Tensor> out;
   for (const torch::Tensor& p : params) out.push_back(p.detach().clone());
@@ -245,7 +282,7 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set, const PoseT
   const std::vector<torch::Tensor> params = optimiser_->trained_parameters(module);
   for (size_t it = 0; it < config_.iterations; ++it) {
     next_minibatch(rng_, order, cursor, index);
-    Optimiser::set_step_size(*optimiser_->adam, adam_step_size(config_, it, config_.iterations));
+    set_step_size(*optimiser_->adam, adam_step_size(config_, it, config_.iterations));
     optimiser_->adam->zero_grad();
     torch::Tensor loss = eq11_loss(module, set, index, config_.weight_decay);
     double pose_value = 0.0;
@@ -272,41 +309,7 @@ PolicyTrainReport PolicyTrainer::train(const PolicyTrainingSet& set, const PoseT
     ++report.iterations;
   }
   if (report.status == PolicyTrainStatus::kOk && config_.head_iterations > 0) {
-    // The head phase on cached FC2 inputs (PolicyTrainerConfig::head_iterations).
-    const int64_t dU = static_cast<int64_t>(module->arch.action_dim), count = static_cast<int64_t>(set.count);
-    const torch::Tensor x = cached_fc2_inputs(module, set);
-    const torch::Tensor target =
-        torch::from_blob(const_cast<float*>(set.target_action.data()), {count, dU}, torch::kFloat32);
-    const torch::Tensor precision =
-        torch::from_blob(const_cast<float*>(set.precision.data()), {count, dU, dU}, torch::kFloat32);
-    std::vector<torch::Tensor> head_weights = {module->fc2->weight, module->fc3->weight};
-    if (module->skip) head_weights.push_back(module->skip->weight);
-    const std::vector<torch::Tensor> head_params = head_parameters(module);
-    torch::optim::Adam& head_adam = optimiser_->head_adam(module);
-    const size_t wanted = config_.head_batch_size > 0 ? config_.head_batch_size : config_.batch_size;
-    std::vector<int64_t> head_index(std::max<size_t>(1, std::min(wanted, set.count)));
-    for (size_t it = 0; it < config_.head_iterations; ++it) {
-      next_minibatch(rng_, order, cursor, head_index);
-      Optimiser::set_step_size(head_adam, adam_step_size(config_, it, config_.head_iterations));
-      head_adam.zero_grad();
-      const torch::Tensor idx = torch::tensor(head_index, torch::kInt64);
-      torch::Tensor loss = precision_weighted_error(module->head(x.index_select(0, idx)),
-                                                    target.index_select(0, idx), precision.index_select(0, idx));
-      for (const torch::Tensor& w : head_weights) loss = loss + config_.weight_decay * w.pow(2).sum();
-      const double value = loss.item<double>();
-      if (!std::isfinite(value)) {
-        report.status = PolicyTrainStatus::kNonFiniteLoss;
-        break;
-      }
-      loss.backward();
-      head_adam.step();
-      if (!all_finite(head_params)) {
-        report.status = PolicyTrainStatus::kNonFiniteLoss;
-        break;
-      }
-      report.last_head_loss = value;
-      ++report.head_iterations;
-    }
+    report.status = head_steps(module, optimiser_->head_adam(module), set, config_, rng_, order, cursor, &report);
   }
   if (report.status == PolicyTrainStatus::kOk) {
     const ActionRms rms = action_rms(*net_, set, set.count);
