@@ -8,6 +8,7 @@ add_library(gpsplace_train STATIC
   badmm_cost.cpp
   badmm_dual.cpp
   badmm_policy_linearisation.cpp
+  policy_jacobian_linearisation.cpp
   badmm_sampling.cpp
   badmm_trainer.cpp
   cnn_blob.cpp

@@ -29,6 +29,7 @@
 #include "train/cnn_rollout.hpp"
 #include "train/controller_export.hpp"
 #include "train/lg_trainer.hpp"
+#include "train/policy_jacobian_linearisation.hpp"
 #include "train/target_position_images.hpp"
 
 namespace gpsplace::host {
@@ -74,7 +75,8 @@ struct ConditionLearner {
   std::deque<SamplingRound> replay;
   gps::LinearGaussianDynamics dynamics;
   gps::QuadraticCost cost_now;
-  gps::LinearGaussianPolicy sampled_policy;  // the controller that was sampled (trust region centre)
+  gps::LinearGaussianPolicy sampled_policy;      // the trust region's centre (TrustRegion)
+  gps::LinearGaussianPolicy sampled_controller;  // the controller that was sampled
   std::vector<Eigen::MatrixXd> precision;    // Quu_t of the new controller
 };
 
@@ -131,9 +133,13 @@ bool set_target_points(const TargetPositionBox& box, const std::vector<Eigen::Ve
   return true;
 }
 
-// The trajectory step (a) of one condition on the BADMM cost.
-std::string trajectory_step(const TrainConfig& base, ConditionLearner& L, gps::KlTrajOptResult* opt) {
-  const gps::EtaCostBuilder builder = [&L](double eta, gps::QuadraticCost* out) {
+// The trajectory step (a) of one condition, centred on L.sampled_policy: on the BADMM cost
+// with the controller as the trust region's centre, on the plain KL-augmented task cost with
+// the CNN's linearisation as the centre (TrustRegion::kPolicy; L.sampled_policy is π̂ then).
+std::string trajectory_step(const TrainConfig& base, TrustRegion trust_region, ConditionLearner& L,
+                            gps::KlTrajOptResult* opt) {
+  const gps::EtaCostBuilder builder = [&L, trust_region](double eta, gps::QuadraticCost* out) {
+    if (trust_region == TrustRegion::kPolicy) return gps::kl_augmented_cost(L.cost_now, L.sampled_policy, eta, out);
     return badmm_augmented_cost(L.cost_now, L.sampled_policy, L.terms, eta, out);
   };
   const gps::Status st =
@@ -143,6 +149,35 @@ std::string trajectory_step(const TrainConfig& base, ConditionLearner& L, gps::K
   L.precision = opt->backward.Quu;
   L.eta = opt->eta;
   return "";
+}
+
+// One condition's kept samples as the network reads them (T steps each, one batch).
+ConditionObservations condition_observations(const std::vector<KeptSample>& samples, int T, size_t image_bytes,
+                                             size_t J) {
+  ConditionObservations o;
+  o.steps = T;
+  const size_t steps = static_cast<size_t>(T);
+  for (const KeptSample& k : samples) {
+    o.images.insert(o.images.end(), k.observations.images.begin(), k.observations.images.begin() + steps * image_bytes);
+    o.joint_info.insert(o.joint_info.end(), k.observations.joint_info.begin(),
+                        k.observations.joint_info.begin() + steps * J);
+    o.X.push_back(k.rollout.X);
+  }
+  return o;
+}
+
+// The CNN's mean actions at those observations, T × dU per sample.
+std::vector<Eigen::MatrixXd> network_means(const cnn::CnnPolicyNet& net, const ConditionObservations& o, int dU) {
+  const size_t steps = static_cast<size_t>(o.steps);
+  const std::vector<float> mean = net.forward(o.images.data(), o.joint_info.data(), o.X.size() * steps);
+  std::vector<Eigen::MatrixXd> out;
+  for (size_t s = 0; s < o.X.size(); ++s) {
+    Eigen::MatrixXd a(o.steps, dU);
+    for (int t = 0; t < o.steps; ++t)
+      for (int i = 0; i < dU; ++i) a(t, i) = mean[(s * steps + static_cast<size_t>(t)) * static_cast<size_t>(dU) + i];
+    out.push_back(a);
+  }
+  return out;
 }
 
 }  // namespace
@@ -241,8 +276,17 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     trainer_config.pose_weight = pose_settings.weight;
   }
   cnn::PolicyTrainer trainer(&net, trainer_config);
-  // The CNN's exploration covariance until the first policy step: the initial controllers'.
+  // π̂ of one condition's samples by the configured method (the policy covariance as it stands).
   Eigen::MatrixXd policy_covariance = Eigen::MatrixXd::Identity(dU, dU) * base.init.var;
+  auto linearise_policy = [&](const ConditionObservations& observed, gps::LinearGaussianPolicy* lin) {
+    if (config.badmm.linearisation_method == PolicyLinearisationMethod::kNetworkJacobian) {
+      return fit_policy_jacobian_linearisation(net, observed, J_x, policy_covariance, T + 1, lin);
+    }
+    return fit_policy_linearisation(observed.X, network_means(net, observed, dU), policy_covariance,
+                                    config.badmm.linearisation, T + 1, lin);
+  };
+  // policy_covariance above is the CNN's exploration covariance until the first policy step:
+  // the initial controllers'.
 
   auto controllers = [&] {
     std::vector<gps::LinearGaussianPolicy> c(M);
@@ -366,7 +410,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         return;
       }
       out.seconds_dynamics = seconds_since(t0);
-      if (L.has_previous) {
+      if (L.has_previous && config.badmm.trust_region == TrustRegion::kController) {
         const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
         const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
         const double actual = expected_total_cost(L.dynamics, L.policy, L.cost_now);
@@ -375,6 +419,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         }
       }
       L.sampled_policy = L.policy;
+      L.sampled_controller = L.policy;
       L.replay.push_back(SamplingRound{L.samples, std::move(label_only)});
       while (static_cast<int>(L.replay.size()) > config.cnn.replay_iterations) L.replay.pop_front();
     };
@@ -400,6 +445,38 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     };
     parallel(run_condition);
     std::string error = first_error();
+    if (config.badmm.trust_region == TrustRegion::kPolicy && itr > 0 && error.empty()) {
+      // Mirror descent: the trust region's centre is the network that sampled this round,
+      // linearised on its samples (one thread: the network is shared). The step size adapts
+      // as the public GPS algorithm_mdgps does, on Laplace estimates of the policy's cost:
+      //   previous  — the previous round's centre under the previous dynamics,
+      //   predicted — the controller the previous trajectory step made, same dynamics,
+      //   actual    — this round's π̂ under this round's dynamics and cost,
+      // i.e. how much of the improvement the trajectory step promised the network delivered.
+      const auto t0 = Clock::now();
+      for (int m = 0; m < M && error.empty(); ++m) {
+        ConditionLearner& L = learners[m];
+        const ConditionObservations observed = condition_observations(L.samples, T, image_bytes, static_cast<size_t>(J));
+        gps::LinearGaussianPolicy lin;
+        const gps::Status st = linearise_policy(observed, &lin);
+        if (st != gps::Status::kOk) {
+          error = "condition " + std::to_string(m) + ": policy linearisation: " + gps::status_name(st);
+          break;
+        }
+        if (L.has_previous) {
+          const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
+          const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
+          const double actual = expected_total_cost(L.dynamics, lin, L.cost_now);
+          if (std::isfinite(previous) && std::isfinite(predicted) && std::isfinite(actual)) {
+            L.step_mult = gps::adjust_step_mult(L.step_mult, previous, predicted, actual, base.step).new_step_mult;
+          }
+        }
+        L.terms.policy_linearisation = lin;
+        L.sampled_policy = std::move(lin);
+        outcomes[m].stats.centred_on_policy = true;
+      }
+      outcomes[0].seconds_dynamics += seconds_since(t0);
+    }
     double seconds_pose_images = 0.0;  // counted as sampling: rendering, like the perturbed states
     if (pose_on && error.empty()) {
       // This iteration's pose images: the arm where the kept samples went, the fixture anywhere
@@ -440,7 +517,19 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       parallel([&](int m) {
         const auto t0 = Clock::now();
         gps::KlTrajOptResult opt;
-        const std::string failure = trajectory_step(base, learners[m], &opt);
+        std::string failure = trajectory_step(base, config.badmm.trust_region, learners[m], &opt);
+        const bool outside_bound = opt.kl > (1.0 + base.traj_opt.kl_tolerance) * opt.kl_step;
+        if ((!failure.empty() || outside_bound) && outcomes[m].stats.centred_on_policy) {
+          // No η gave a positive-definite backward pass around π̂, or none came within the
+          // bound: π̂'s gains can make the fitted dynamics' closed loop diverge (an untrained
+          // network's, or a regression's that reads the trajectory's progress as feedback),
+          // and then the value function's round-off grows without bound at large η. This
+          // round the condition is centred on its sampled controller instead.
+          ConditionLearner& L = learners[m];
+          L.sampled_policy = L.sampled_controller;
+          outcomes[m].stats.centred_on_policy = false;
+          failure = trajectory_step(base, TrustRegion::kController, L, &opt);
+        }
         if (!failure.empty()) {
           outcomes[m].error = "condition " + std::to_string(m) + ": " + failure;
           return;
@@ -617,36 +706,30 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         policy_covariance = covariance;
       }
       // ---- (c) dual step: the CNN's means on the samples, its linearisation, multipliers, weights.
-      size_t offset = 0;
+      // With trust_region: policy only π̂'s KL to the new controller is recorded: the
+      // multipliers and weights are BADMM's, and the next round refits π̂ on its own samples.
+      const bool badmm_dual = config.badmm.trust_region == TrustRegion::kController;
       for (int m = 0; m < M; ++m) {
         ConditionLearner& L = learners[m];
-        const size_t count = L.samples.size() * static_cast<size_t>(T);
-        const std::vector<float> mean = net.forward(set.images.data() + offset * image_bytes,
-                                                    set.joint_info.data() + offset * J, count);
-        std::vector<Eigen::MatrixXd> X, policy_mean;
-        for (size_t s = 0; s < L.samples.size(); ++s) {
-          X.push_back(L.samples[s].rollout.X);
-          Eigen::MatrixXd a(T, dU);
-          for (int t = 0; t < T; ++t)
-            for (int i = 0; i < dU; ++i) a(t, i) = mean[(s * T + t) * dU + i];
-          policy_mean.push_back(a);
-        }
-        offset += count;
+        const ConditionObservations observed = condition_observations(L.samples, T, image_bytes, static_cast<size_t>(J));
+        const std::vector<Eigen::MatrixXd>& X = observed.X;
+        const std::vector<Eigen::MatrixXd> policy_mean = network_means(net, observed, dU);
         gps::LinearGaussianPolicy lin;
-        const gps::Status st = fit_policy_linearisation(X, policy_mean, policy_covariance,
-                                                        config.badmm.linearisation, T + 1, &lin);
+        const gps::Status st = linearise_policy(observed, &lin);
         if (st != gps::Status::kOk) {
           error = "condition " + std::to_string(m) + ": policy linearisation: " + gps::status_name(st);
           break;
         }
-        L.terms.policy_linearisation = lin;
-        update_badmm_multipliers(L.policy, L.precision, X, policy_mean, T, config.badmm.dual, &L.terms);
+        if (badmm_dual) {
+          L.terms.policy_linearisation = lin;
+          update_badmm_multipliers(L.policy, L.precision, X, policy_mean, T, config.badmm.dual, &L.terms);
+        }
         gps::TrajectoryDistribution traj;
         Eigen::VectorXd kl;
         if (gps::lqg_forward(L.dynamics, L.policy, &traj) == gps::Status::kOk &&
             gps::trajectory_kl(traj, L.policy, lin, &kl) == gps::Status::kOk) {
           outcomes[m].stats.policy_kl = kl.head(T).sum();
-          if (inner + 1 == config.badmm.inner_iterations) {
+          if (badmm_dual && inner + 1 == config.badmm.inner_iterations) {
             update_policy_weights(kl, itr, T, config.badmm.dual, &L.terms);
           }
         }

@@ -18,6 +18,10 @@
 //       the same way;
 //   (c) dual step per condition: refit the CNN's linearisation on the samples, update the
 //       multipliers and the policy weights (badmm_dual.hpp).
+// With badmm.trust_region: policy (mirror-descent GPS, cnn_train_config.hpp's TrustRegion)
+// the CNN is linearised on each round's samples before (a), step (a) bounds the KL to that
+// linearisation instead of to the sampled controller on the plain task cost, and (c) updates
+// no multipliers or weights.
 // The observation normalisation is fitted on the first iteration's observations (and exported).
 // After training the CNN is also quantised to int8, calibrated on the last samples' observations.
 #include <cstdint>
@@ -43,6 +47,9 @@ struct CnnConditionIterationStats {
   double kl = 0.0, eta = 0.0, step_mult = 0.0;
   double mean_policy_weight = 0.0;         // mean_t ν_t after the dual step
   double policy_kl = 0.0;                  // Σ_t KL(p ‖ π̂) after the policy step
+  // badmm.trust_region: policy — the trajectory step was centred on π̂ (false: on the sampled
+  // controller, in the first iteration or where no η gave a PD backward pass around π̂).
+  bool centred_on_policy = false;
 };
 
 struct CnnIterationStats {

@@ -11,32 +11,6 @@
 
 namespace gpsplace::host {
 
-namespace {
-
-constexpr double kTargetMatchTolerance = 1e-5;  // m: float32 round-off of the blob's targets
-
-void check_condition_target(const BlobView& blob, sim::Plant& plant, int m) {
-  if (m < 0 || m >= plant.num_conditions()) {
-    throw std::runtime_error("condition " + std::to_string(m) + " is out of range [0, " +
-                             std::to_string(plant.num_conditions() - 1) + "]");
-  }
-  if (blob.metadata.conditions == 0 || static_cast<uint32_t>(m) >= blob.metadata.conditions) return;
-  plant.reset(m, 0);
-  const auto targets = plant.target_points();
-  const uint32_t P = blob.metadata.points;
-  if (targets.size() != P) throw std::runtime_error("the blob's object has a different number of points");
-  const float* rec = blob.metadata.records + static_cast<size_t>(m) * (3 * P + 1);
-  for (uint32_t i = 0; i < P; ++i)
-    for (int c = 0; c < 3; ++c)
-      if (std::fabs(rec[3 * i + c] - targets[i][c]) > kTargetMatchTolerance) {
-        throw std::runtime_error("condition " + std::to_string(m) +
-                                 ": the blob's target differs from the task config's — was it trained for "
-                                 "another task or config?");
-      }
-}
-
-}  // namespace
-
 const char* cnn_format_name(const BlobView& blob) {
   return blob.cnn.format == CnnNumericFormat::kInt8 ? "int8" : "float";
 }
@@ -66,7 +40,7 @@ EvalReport evaluate_cnn(const BlobView& blob, const sim::PlantConfig& plant_conf
     if (conditions.empty())
       for (int m = 0; m < plant.num_conditions(); ++m) conditions.push_back(m);
     for (int m : conditions) {
-      check_condition_target(blob, plant, m);
+      check_blob_condition_target(blob, plant, m);
       EpisodeStart s;
       s.condition = m;
       starts.push_back(s);

@@ -7,7 +7,8 @@
 //                     (Table IV), eq. 11 losses, per condition the ε-greedy main method, the
 //                     noiseless controller's and CNN's final distances (cm: the learning curve
 //                     of Figs. 3 and 9 against `trajectories_before`), KL, η, step, policy
-//                     weight, KL to the policy, and the seconds of each stage;
+//                     weight, KL to the policy, the trust region's centre (policy or
+//                     controller, badmm.trust_region), and the seconds of each stage;
 //   summary.json      at the end: Table IV counts and ratio, the final CNN's distances, timing.
 #include <fstream>
 #include <string>

@@ -15,6 +15,17 @@ const char* robot_input_name(CnnRobotInput input) {
   return "unknown";
 }
 
+bool parse_trust_region(const std::string& text, TrustRegion* out) {
+  if (text == "controller") {
+    *out = TrustRegion::kController;
+  } else if (text == "policy") {
+    *out = TrustRegion::kPolicy;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 CnnTrainConfig load_cnn_train_config(const std::string& path) {
   CnnTrainConfig c;
   c.base = load_train_config(path);  // every other section, and the file's existence
@@ -140,7 +151,15 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   }
 
   YamlSection badmm = root.section("badmm");
+  const std::string trust_region = badmm.text("trust_region", "controller");
+  if (!parse_trust_region(trust_region, &c.badmm.trust_region)) {
+    badmm.fail("trust_region", "controller or policy, got '" + trust_region + "'");
+  }
   c.badmm.inner_iterations = badmm.integer("inner_iterations", c.badmm.inner_iterations, 1, 100);
+  if (c.badmm.trust_region == TrustRegion::kPolicy && c.badmm.inner_iterations != 1) {
+    // π̂ is fitted once per sampling round, on the network that sampled it.
+    badmm.fail("inner_iterations", "1 with trust_region: policy");
+  }
   BadmmDualConfig& d = c.badmm.dual;
   d.policy_dual_rate = badmm.number("policy_dual_rate", d.policy_dual_rate, 0.0, 1e6);
   d.policy_dual_rate_gain = badmm.number("policy_dual_rate_gain", d.policy_dual_rate_gain, 0.0, 1e6);
@@ -150,6 +169,14 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   if (d.initial_weight > d.max_weight) badmm.fail("initial_weight", "a value <= max_weight");
   YamlSection lin = badmm.section("linearisation");
   PolicyLinearisationConfig& l = c.badmm.linearisation;
+  const std::string method = lin.text("method", "regression");
+  if (method == "regression") {
+    c.badmm.linearisation_method = PolicyLinearisationMethod::kRegression;
+  } else if (method == "network_jacobian") {
+    c.badmm.linearisation_method = PolicyLinearisationMethod::kNetworkJacobian;
+  } else {
+    lin.fail("method", "regression or network_jacobian, got '" + method + "'");
+  }
   l.prior_mean_strength = lin.number("prior_mean_strength", l.prior_mean_strength, 0.0, 1e9);
   l.prior_pseudo_counts = lin.number("prior_pseudo_counts", l.prior_pseudo_counts, 0.0, 1e9);
   l.regularization = lin.number("regularization", l.regularization, 0.0, 1e3);

@@ -31,8 +31,10 @@
 //            phase_input (true | false; see below),
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
-// badmm:     inner_iterations, policy_dual_rate, policy_dual_rate_gain, lg_step,
-//            initial_weight, max_weight (badmm_dual.hpp), linearisation {prior_mean_strength,
+// badmm:     trust_region (controller | policy, TrustRegion), inner_iterations,
+//            policy_dual_rate, policy_dual_rate_gain, lg_step,
+//            initial_weight, max_weight (badmm_dual.hpp), linearisation {method (regression |
+//            network_jacobian, PolicyLinearisationMethod), prior_mean_strength,
 //            prior_pseudo_counts, regularization} (badmm_policy_linearisation.hpp).
 // sampling:  scheme (epsilon_greedy | controller), epsilon (section II.C), label_runs (CNN
 //            episodes a condition and iteration that only the policy step learns from).
@@ -158,10 +160,34 @@ struct CnnTrainingSettings {
   PoseRegressionSettings pose_regression;
 };
 
+// What the trajectory step's KL bound is measured against.
+enum class TrustRegion {
+  // The controller that was sampled: BADMM (the paper's ref. [12]), with the CNN's
+  // linearisation entering the cost as a KL term of weight ν_t and Lagrange multipliers.
+  kController,
+  // The CNN's local linearisation on this round's samples, π̂ (badmm_policy_linearisation.hpp):
+  // mirror-descent GPS (Montgomery & Levine, "Guided policy search via approximate mirror
+  // descent", 2016; beyond the paper). The trajectory step minimises the task cost subject to
+  // KL(p ‖ π̂) ≤ ε, so each new controller is a bounded improvement of what the network already
+  // does; no multipliers, no ν_t. The step size adapts on π̂'s expected costs (see the trainer).
+  // In the first iteration, before any policy step, the sampled controller is the centre.
+  kPolicy,
+};
+
+bool parse_trust_region(const std::string& text, TrustRegion* out);
+
+// How π̂ is obtained from the network on a round's samples.
+enum class PolicyLinearisationMethod {
+  kRegression,       // μπ regressed on x per step (badmm_policy_linearisation.hpp; public GPS)
+  kNetworkJacobian,  // the network's own derivative in x (policy_jacobian_linearisation.hpp)
+};
+
 struct BadmmSettings {
+  TrustRegion trust_region = TrustRegion::kController;
   int inner_iterations = 1;  // trajectory/policy/dual alternations per sampling round
   BadmmDualConfig dual;
-  PolicyLinearisationConfig linearisation;
+  PolicyLinearisationMethod linearisation_method = PolicyLinearisationMethod::kRegression;
+  PolicyLinearisationConfig linearisation;  // the regression's (unused by the Jacobian)
 };
 
 struct SamplingSettings {

@@ -13,8 +13,6 @@ namespace gpsplace::host {
 
 namespace {
 
-constexpr double kTargetMatchTolerance = 1e-5;  // m: float32 round-off of the blob's targets
-
 void check_blob_matches_plant(const BlobView& blob, sim::Plant& plant) {
   if (blob.tvlg.conditions == 0) throw std::runtime_error("the blob has no TVLG controller section");
   if (static_cast<int>(blob.tvlg.action_dim) != plant.dofs()) {
@@ -32,25 +30,31 @@ void check_blob_matches_plant(const BlobView& blob, sim::Plant& plant) {
     throw std::runtime_error("the blob has " + std::to_string(blob.tvlg.conditions) +
                              " conditions, the task config has " + std::to_string(plant.num_conditions()));
   }
-  const uint32_t P = blob.metadata.points;
-  for (int m = 0; m < plant.num_conditions(); ++m) {
-    plant.reset(m, 0);
-    const auto targets = plant.target_points();
-    if (targets.size() != P) throw std::runtime_error("the blob's object has a different number of points");
-    const float* rec = blob.metadata.records + static_cast<size_t>(m) * (3 * P + 1);
-    for (uint32_t i = 0; i < P; ++i) {
-      for (int c = 0; c < 3; ++c) {
-        if (std::fabs(rec[3 * i + c] - targets[i][c]) > kTargetMatchTolerance) {
-          throw std::runtime_error("condition " + std::to_string(m) +
-                                   ": the blob's target differs from the task config's — was it "
-                                   "trained for another task or config?");
-        }
-      }
-    }
-  }
+  for (int m = 0; m < plant.num_conditions(); ++m) check_blob_condition_target(blob, plant, m);
 }
 
 }  // namespace
+
+void check_blob_condition_target(const BlobView& blob, sim::Plant& plant, int m) {
+  constexpr double kTargetMatchTolerance = 1e-5;  // m: float32 round-off of the blob's targets
+  if (m < 0 || m >= plant.num_conditions()) {
+    throw std::runtime_error("condition " + std::to_string(m) + " is out of range [0, " +
+                             std::to_string(plant.num_conditions() - 1) + "]");
+  }
+  if (blob.metadata.conditions == 0 || static_cast<uint32_t>(m) >= blob.metadata.conditions) return;
+  plant.reset(m, 0);
+  const auto targets = plant.target_points();
+  const uint32_t P = blob.metadata.points;
+  if (targets.size() != P) throw std::runtime_error("the blob's object has a different number of points");
+  const float* rec = blob.metadata.records + static_cast<size_t>(m) * (3 * P + 1);
+  for (uint32_t i = 0; i < P; ++i)
+    for (int c = 0; c < 3; ++c)
+      if (std::fabs(rec[3 * i + c] - targets[i][c]) > kTargetMatchTolerance) {
+        throw std::runtime_error("condition " + std::to_string(m) +
+                                 ": the blob's target differs from the task config's — was it trained for "
+                                 "another task or config?");
+      }
+}
 
 EvalReport evaluate_tvlg(const BlobView& blob, const sim::PlantConfig& plant_config,
                          const sim::TaskConfig& task_config, const EvalOptions& options) {

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "gpsplace/blob_view.hpp"
+#include "sim/plant.hpp"
 #include "sim/scene_config.hpp"
 
 namespace gpsplace::host {
@@ -48,6 +49,11 @@ struct EvalOptions {
 
 // Throws std::runtime_error when the blob does not fit the plant (dims, horizon, or condition
 // targets that differ from the plant's: a blob trained for another task or config).
+// Condition m's targets in the blob's metadata equal the task config's (to float32 round-off);
+// throws std::runtime_error naming the condition otherwise, or when m is out of the plant's
+// range. A blob without metadata for m passes. Resets the plant to condition m.
+void check_blob_condition_target(const BlobView& blob, sim::Plant& plant, int m);
+
 EvalReport evaluate_tvlg(const BlobView& blob, const sim::PlantConfig& plant_config,
                          const sim::TaskConfig& task_config, const EvalOptions& options);
 

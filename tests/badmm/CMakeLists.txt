@@ -5,6 +5,7 @@ add_executable(test_badmm
   test_badmm_terms.cpp
   test_cnn_training_run.cpp
   test_perturbed_states.cpp
+  test_policy_jacobian_linearisation.cpp
   test_target_position_images.cpp
 )
 target_link_libraries(test_badmm PRIVATE gpsplace_train GTest::gtest_main)

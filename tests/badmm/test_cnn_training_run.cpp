@@ -1025,5 +1025,92 @@ TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
   EXPECT_THROW(load_train_config(lg), ConfigError);
 }
 
+// The tiny config with `lines` at the start of its badmm section, written to dir/name.
+std::string tiny_config_with_badmm_key(const std::string& dir, const std::string& name, const std::string& lines) {
+  std::string t = read_text(tiny_config(dir, 16));
+  const size_t at = t.find("\nbadmm:");
+  EXPECT_NE(at, std::string::npos);
+  t.insert(t.find('\n', at + 1) + 1, lines + "\n");
+  const std::string path = dir + "/" + name;
+  std::ofstream(path) << t;
+  return path;
+}
+
+TEST(CnnTrainConfig, TrustRegionKey) {
+  const std::string dir = unique_temp("gpsplace_cnn_trust");
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).badmm.trust_region, TrustRegion::kController);  // BADMM
+  EXPECT_EQ(load_cnn_train_config(tiny_config_with_badmm_key(dir, "p.yaml", "  trust_region: policy")).badmm.trust_region,
+            TrustRegion::kPolicy);
+  expect_config_error_naming(tiny_config_with_badmm_key(dir, "b.yaml", "  trust_region: network"),
+                             "badmm.trust_region");
+  // π̂'s method, in the linearisation section.
+  auto with_method = [&](const std::string& method) {
+    std::string t = read_text(tiny_config(dir, 16));
+    const std::string key = "  linearisation: {";
+    const size_t at = t.find(key);
+    EXPECT_NE(at, std::string::npos);
+    t.insert(at + key.size(), "method: " + method + ", ");
+    std::ofstream(dir + "/m.yaml") << t;
+    return dir + "/m.yaml";
+  };
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).badmm.linearisation_method,
+            PolicyLinearisationMethod::kRegression);
+  EXPECT_EQ(load_cnn_train_config(with_method("network_jacobian")).badmm.linearisation_method,
+            PolicyLinearisationMethod::kNetworkJacobian);
+  expect_config_error_naming(with_method("autograd"), "badmm.linearisation.method");
+  // The tiny config's own inner_iterations line comes after, so this one is the duplicate the
+  // parser sees first or last; either way a value of 2 must be refused with trust_region: policy.
+  std::string t = read_text(tiny_config_with_badmm_key(dir, "q.yaml", "  trust_region: policy"));
+  const size_t inner = t.find("  inner_iterations:");
+  ASSERT_NE(inner, std::string::npos);
+  t.replace(inner, t.find('\n', inner) - inner, "  inner_iterations: 2");
+  std::ofstream(dir + "/i.yaml") << t;
+  expect_config_error_naming(dir + "/i.yaml", "badmm.inner_iterations");
+}
+
+// With the network's linearisation as the trust region's centre (mirror-descent GPS) the
+// trajectory step holds its KL bound to it and BADMM's dual step is off: the policy weights stay
+// where they started, while the same run with the controller as the centre moves them.
+TEST(CnnTraining, PolicyTrustRegionRunsWithoutTheBadmmDualStep) {
+  CnnTrainConfig config = two_round_replay_config("gpsplace_cnn_mirror", 3);
+  config.cnn.replay_iterations = 1;
+  config.cnn.train_steps = 200;
+  config.badmm.trust_region = TrustRegion::kPolicy;
+  config.badmm.linearisation_method = PolicyLinearisationMethod::kNetworkJacobian;
+  const CnnTrainResult mirror = train_cnn_badmm(config, {});
+  ASSERT_TRUE(mirror.error.empty()) << mirror.error;
+  ASSERT_EQ(mirror.history.size(), 3u);
+  EXPECT_FALSE(mirror.blob.empty());
+  const double initial = config.badmm.dual.initial_weight;
+  const int horizon = 20;  // peg_cnn_fast.yaml's T; the trajectory step's bound is ε per step
+  int centred_on_policy = 0;
+  for (const CnnIterationStats& s : mirror.history) {
+    for (const CnnConditionIterationStats& c : s.conditions) {
+      if (s.iteration == 0) {
+        EXPECT_FALSE(c.centred_on_policy);  // no policy step yet
+      }
+      centred_on_policy += c.centred_on_policy ? 1 : 0;
+      EXPECT_DOUBLE_EQ(c.mean_policy_weight, initial) << "iteration " << s.iteration;
+      EXPECT_TRUE(std::isfinite(c.kl) && c.kl > 0.0);
+      EXPECT_LE(c.kl, (1.0 + config.base.traj_opt.kl_tolerance) * config.base.traj_opt.base_kl_step * c.step_mult *
+                          (horizon + 1))
+          << "iteration " << s.iteration;
+      EXPECT_TRUE(std::isfinite(c.policy_kl));
+    }
+  }
+  EXPECT_GT(centred_on_policy, 0);
+  config.badmm.trust_region = TrustRegion::kController;
+  const CnnTrainResult badmm = train_cnn_badmm(config, {});
+  ASSERT_TRUE(badmm.error.empty()) << badmm.error;
+  bool moved = false;
+  for (const CnnConditionIterationStats& c : badmm.history.back().conditions) {
+    moved |= c.mean_policy_weight != initial;
+    EXPECT_FALSE(c.centred_on_policy);
+  }
+  EXPECT_TRUE(moved);
+  // The first round is centred on the sampled controller in both; later rounds differ.
+  EXPECT_NE(mirror.history.back().conditions[0].kl, badmm.history.back().conditions[0].kl);
+}
+
 }  // namespace
 }  // namespace gpsplace::host
