@@ -456,6 +456,10 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       const auto t0 = Clock::now();
       for (int m = 0; m < M && error.empty(); ++m) {
         ConditionLearner& L = learners[m];
+        const CnnConditionIterationStats& noiseless = outcomes[m].stats;
+        if (!(noiseless.cnn_distance_cm - noiseless.controller_distance_cm <= config.badmm.policy_centre_max_gap_cm)) {
+          continue;  // centred on the sampled controller (policy_centre_max_gap_cm)
+        }
         const ConditionObservations observed = condition_observations(L.samples, T, image_bytes, static_cast<size_t>(J));
         gps::LinearGaussianPolicy lin;
         const gps::Status st = linearise_policy(observed, &lin);

@@ -155,6 +155,12 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   if (!parse_trust_region(trust_region, &c.badmm.trust_region)) {
     badmm.fail("trust_region", "controller or policy, got '" + trust_region + "'");
   }
+  if (badmm.has("policy_centre_max_gap_cm")) {
+    if (c.badmm.trust_region != TrustRegion::kPolicy) {
+      badmm.fail("policy_centre_max_gap_cm", "absent unless trust_region: policy");
+    }
+    c.badmm.policy_centre_max_gap_cm = badmm.number("policy_centre_max_gap_cm", 0.0, 0.0, 1e6);
+  }
   c.badmm.inner_iterations = badmm.integer("inner_iterations", c.badmm.inner_iterations, 1, 100);
   if (c.badmm.trust_region == TrustRegion::kPolicy && c.badmm.inner_iterations != 1) {
     // π̂ is fitted once per sampling round, on the network that sampled it.

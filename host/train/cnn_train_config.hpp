@@ -31,7 +31,8 @@
 //            phase_input (true | false; see below),
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
-// badmm:     trust_region (controller | policy, TrustRegion), inner_iterations,
+// badmm:     trust_region (controller | policy, TrustRegion), policy_centre_max_gap_cm,
+//            inner_iterations,
 //            policy_dual_rate, policy_dual_rate_gain, lg_step,
 //            initial_weight, max_weight (badmm_dual.hpp), linearisation {method (regression |
 //            network_jacobian, PolicyLinearisationMethod), prior_mean_strength,
@@ -39,6 +40,7 @@
 // sampling:  scheme (epsilon_greedy | controller), epsilon (section II.C), label_runs (CNN
 //            episodes a condition and iteration that only the policy step learns from).
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "cnn/cnn_architecture.hpp"
@@ -184,6 +186,12 @@ enum class PolicyLinearisationMethod {
 
 struct BadmmSettings {
   TrustRegion trust_region = TrustRegion::kController;
+  // With trust_region: policy, a condition whose noiseless CNN run ends more than this much
+  // farther from its target than its noiseless controller run (cm) is centred on the sampled
+  // controller this round: a policy step that lost the condition would otherwise drag its
+  // controller after it (measured: a network 44 cm off held its controller at 36–52 cm for
+  // the rest of the run). Infinite (the default) = always π̂, mirror descent as published.
+  double policy_centre_max_gap_cm = std::numeric_limits<double>::infinity();
   int inner_iterations = 1;  // trajectory/policy/dual alternations per sampling round
   BadmmDualConfig dual;
   PolicyLinearisationMethod linearisation_method = PolicyLinearisationMethod::kRegression;

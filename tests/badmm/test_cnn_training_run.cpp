@@ -8,9 +8,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -1043,6 +1045,16 @@ TEST(CnnTrainConfig, TrustRegionKey) {
             TrustRegion::kPolicy);
   expect_config_error_naming(tiny_config_with_badmm_key(dir, "b.yaml", "  trust_region: network"),
                              "badmm.trust_region");
+  EXPECT_EQ(load_cnn_train_config(
+                tiny_config_with_badmm_key(dir, "g.yaml", "  trust_region: policy\n  policy_centre_max_gap_cm: 5"))
+                .badmm.policy_centre_max_gap_cm,
+            5.0);
+  EXPECT_TRUE(std::isinf(load_cnn_train_config(tiny_config(dir, 16)).badmm.policy_centre_max_gap_cm));
+  expect_config_error_naming(tiny_config_with_badmm_key(dir, "h.yaml", "  policy_centre_max_gap_cm: 5"),
+                             "badmm.policy_centre_max_gap_cm");  // BADMM has no π̂ centre
+  expect_config_error_naming(
+      tiny_config_with_badmm_key(dir, "n.yaml", "  trust_region: policy\n  policy_centre_max_gap_cm: -1"),
+      "badmm.policy_centre_max_gap_cm");
   // π̂'s method, in the linearisation section.
   auto with_method = [&](const std::string& method) {
     std::string t = read_text(tiny_config(dir, 16));
@@ -1099,6 +1111,25 @@ TEST(CnnTraining, PolicyTrustRegionRunsWithoutTheBadmmDualStep) {
     }
   }
   EXPECT_GT(centred_on_policy, 0);
+  // With a gap of 0 cm a condition is centred on π̂ only where the noiseless CNN run ended no
+  // farther from its target than the noiseless controller run.
+  config.badmm.policy_centre_max_gap_cm = 0.0;
+  const CnnTrainResult gated = train_cnn_badmm(config, {});
+  ASSERT_TRUE(gated.error.empty()) << gated.error;
+  int gated_on_policy = 0, gated_off = 0;
+  for (const CnnIterationStats& s : gated.history) {
+    for (const CnnConditionIterationStats& c : s.conditions) {
+      if (s.iteration == 0) continue;
+      if (c.centred_on_policy) {
+        ++gated_on_policy;
+        EXPECT_LE(c.cnn_distance_cm, c.controller_distance_cm) << "iteration " << s.iteration;
+      } else {
+        gated_off += c.cnn_distance_cm > c.controller_distance_cm ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(gated_off, 0);  // the tiny run's CNN is behind its controllers somewhere
+  config.badmm.policy_centre_max_gap_cm = std::numeric_limits<double>::infinity();
   config.badmm.trust_region = TrustRegion::kController;
   const CnnTrainResult badmm = train_cnn_badmm(config, {});
   ASSERT_TRUE(badmm.error.empty()) << badmm.error;
