@@ -14,6 +14,18 @@ LinearGaussianPolicy make_policy(int T, int dX, int dU) {
   return p;
 }
 
+void repeat_last_step(int from, LinearGaussianPolicy* policy) {
+  if (policy == nullptr || from < 1) return;
+  LinearGaussianPolicy& p = *policy;
+  for (int t = from; t < horizon(p); ++t) {
+    p.K[t] = p.K[from - 1];
+    p.k[t] = p.k[from - 1];
+    p.pol_covar[t] = p.pol_covar[from - 1];
+    p.chol_pol_covar[t] = p.chol_pol_covar[from - 1];
+    p.inv_pol_covar[t] = p.inv_pol_covar[from - 1];
+  }
+}
+
 namespace {
 
 bool step_in_range(int t, const LinearGaussianPolicy* policy, Eigen::Index n, const Eigen::MatrixXd& m) {

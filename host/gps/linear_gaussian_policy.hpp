@@ -28,6 +28,10 @@ inline int action_dim(const LinearGaussianPolicy& p) {
 // T steps of zero gains and identity covariance.
 LinearGaussianPolicy make_policy(int T, int dX, int dU);
 
+// Steps from..T−1 become copies of step from − 1 (gains, offset, covariance and its factors):
+// a horizon's tail that has no data of its own. Nothing happens for from < 1 or from ≥ T.
+void repeat_last_step(int from, LinearGaussianPolicy* policy);
+
 // Sets step t's covariance from a precision Λ (symmetrised): inv_pol_covar = Λ,
 // pol_covar = Λ⁻¹ (from the Cholesky of Λ), chol_pol_covar = chol(pol_covar).
 // kNotPositiveDefinite if either factorisation fails; the policy is then unchanged.

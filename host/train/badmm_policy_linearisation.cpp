@@ -74,13 +74,7 @@ gps::Status fit_policy_linearisation(const std::vector<Eigen::MatrixXd>& X,
     const gps::Status st = gps::set_policy_covariance(t, cov, &pol);
     if (st != gps::Status::kOk) return st;
   }
-  for (int t = T; t < steps; ++t) {
-    pol.K[t] = pol.K[T - 1];
-    pol.k[t] = pol.k[T - 1];
-    pol.pol_covar[t] = pol.pol_covar[T - 1];
-    pol.chol_pol_covar[t] = pol.chol_pol_covar[T - 1];
-    pol.inv_pol_covar[t] = pol.inv_pol_covar[T - 1];
-  }
+  gps::repeat_last_step(T, &pol);
   *out = std::move(pol);
   return gps::Status::kOk;
 }

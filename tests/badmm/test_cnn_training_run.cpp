@@ -1005,6 +1005,17 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(relative.cnn.train_steps, soft.cnn.train_steps);
   EXPECT_EQ(relative.cnn.weight_decay, soft.cnn.weight_decay);
   EXPECT_EQ(relative.base.iterations, soft.base.iterations);
+  // The target-relative config with the features into FC2 and mirror descent.
+  const CnnTrainConfig mirror = load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_mirror.yaml");
+  EXPECT_EQ(mirror.badmm.trust_region, TrustRegion::kPolicy);
+  EXPECT_EQ(mirror.badmm.linearisation_method, PolicyLinearisationMethod::kNetworkJacobian);
+  EXPECT_EQ(mirror.badmm.policy_centre_max_gap_cm, 5.0);
+  EXPECT_EQ(mirror.base.step.min_step_mult, 0.5);
+  EXPECT_EQ(mirror.base.step.max_step_mult, 3.0);
+  EXPECT_TRUE(mirror.cnn.architecture.image_to_fc2);
+  EXPECT_EQ(mirror.cnn.robot_input, CnnRobotInput::kTargetRelative);
+  EXPECT_EQ(mirror.cnn.pose_regression.images_per_iteration, relative.cnn.pose_regression.images_per_iteration);
+  EXPECT_EQ(relative.badmm.trust_region, TrustRegion::kController);
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
