@@ -278,12 +278,14 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   cnn::PolicyTrainer trainer(&net, trainer_config);
   // π̂ of one condition's samples by the configured method (the policy covariance as it stands).
   Eigen::MatrixXd policy_covariance = Eigen::MatrixXd::Identity(dU, dU) * base.init.var;
-  auto linearise_policy = [&](const ConditionObservations& observed, gps::LinearGaussianPolicy* lin) {
+  // `means`: the network's actions there when the caller has them (the regression reads them).
+  auto linearise_policy = [&](const ConditionObservations& observed, const std::vector<Eigen::MatrixXd>* means,
+                              gps::LinearGaussianPolicy* lin) {
     if (config.badmm.linearisation_method == PolicyLinearisationMethod::kNetworkJacobian) {
       return fit_policy_jacobian_linearisation(net, observed, J_x, policy_covariance, T + 1, lin);
     }
-    return fit_policy_linearisation(observed.X, network_means(net, observed, dU), policy_covariance,
-                                    config.badmm.linearisation, T + 1, lin);
+    return fit_policy_linearisation(observed.X, means != nullptr ? *means : network_means(net, observed, dU),
+                                    policy_covariance, config.badmm.linearisation, T + 1, lin);
   };
   // policy_covariance above is the CNN's exploration covariance until the first policy step:
   // the initial controllers'.
@@ -445,6 +447,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     };
     parallel(run_condition);
     std::string error = first_error();
+    double seconds_centres = 0.0;  // π̂ as the trust regions' centres, counted as dynamics
     if (config.badmm.trust_region == TrustRegion::kPolicy && itr > 0 && error.empty()) {
       // Mirror descent: the trust region's centre is the network that sampled this round,
       // linearised on its samples (one thread: the network is shared). The step size adapts
@@ -462,7 +465,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         }
         const ConditionObservations observed = condition_observations(L.samples, T, image_bytes, static_cast<size_t>(J));
         gps::LinearGaussianPolicy lin;
-        const gps::Status st = linearise_policy(observed, &lin);
+        const gps::Status st = linearise_policy(observed, nullptr, &lin);
         if (st != gps::Status::kOk) {
           error = "condition " + std::to_string(m) + ": policy linearisation: " + gps::status_name(st);
           break;
@@ -479,7 +482,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         L.sampled_policy = std::move(lin);
         outcomes[m].stats.centred_on_policy = true;
       }
-      outcomes[0].seconds_dynamics += seconds_since(t0);
+      seconds_centres = seconds_since(t0);
     }
     double seconds_pose_images = 0.0;  // counted as sampling: rendering, like the perturbed states
     if (pose_on && error.empty()) {
@@ -719,7 +722,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         const std::vector<Eigen::MatrixXd>& X = observed.X;
         const std::vector<Eigen::MatrixXd> policy_mean = network_means(net, observed, dU);
         gps::LinearGaussianPolicy lin;
-        const gps::Status st = linearise_policy(observed, &lin);
+        const gps::Status st = linearise_policy(observed, &policy_mean, &lin);
         if (st != gps::Status::kOk) {
           error = "condition " + std::to_string(m) + ": policy linearisation: " + gps::status_name(st);
           break;
@@ -752,6 +755,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       stats.seconds_traj_opt += outcomes[m].seconds_traj_opt;
     }
     stats.seconds_sampling += seconds_pose_images;
+    stats.seconds_dynamics += seconds_centres;
     if (!error.empty()) {
       result.error = "iteration " + std::to_string(itr) + ": " + error + "; kept the blob of the last good iteration";
       break;
