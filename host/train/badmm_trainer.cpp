@@ -478,7 +478,6 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
             L.step_mult = gps::adjust_step_mult(L.step_mult, previous, predicted, actual, base.step).new_step_mult;
           }
         }
-        L.terms.policy_linearisation = lin;
         L.sampled_policy = std::move(lin);
         outcomes[m].stats.centred_on_policy = true;
       }
