@@ -317,6 +317,12 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     }
     const BlobView& view = loaded.view;
     const std::vector<float> noise_chol = lower_cholesky_rowmajor(policy_covariance);
+    // This round's centre: π̂ needs a trained network (itr > 0), and with
+    // policy_centre_from_iteration the first rounds are BADMM's.
+    const TrustRegion trust_region =
+        config.badmm.trust_region == TrustRegion::kPolicy && itr > 0 && itr >= config.badmm.policy_centre_from_iteration
+            ? TrustRegion::kPolicy
+            : TrustRegion::kController;
 
     // ---- 1–2: sampling, dynamics, cost, step size, per condition in parallel.
     std::vector<ConditionOutcome> outcomes(M);
@@ -412,7 +418,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         return;
       }
       out.seconds_dynamics = seconds_since(t0);
-      if (L.has_previous && config.badmm.trust_region == TrustRegion::kController) {
+      if (L.has_previous && trust_region == TrustRegion::kController) {
         const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
         const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
         const double actual = expected_total_cost(L.dynamics, L.policy, L.cost_now);
@@ -448,7 +454,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     parallel(run_condition);
     std::string error = first_error();
     double seconds_centres = 0.0;  // π̂ as the trust regions' centres, counted as dynamics
-    if (config.badmm.trust_region == TrustRegion::kPolicy && itr > 0 && error.empty()) {
+    if (trust_region == TrustRegion::kPolicy && error.empty()) {
       // Mirror descent: the trust region's centre is the network that sampled this round,
       // linearised on its samples (one thread: the network is shared). The step size adapts
       // as the public GPS algorithm_mdgps does, on Laplace estimates of the policy's cost:
@@ -523,7 +529,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       parallel([&](int m) {
         const auto t0 = Clock::now();
         gps::KlTrajOptResult opt;
-        std::string failure = trajectory_step(base, config.badmm.trust_region, learners[m], &opt);
+        std::string failure = trajectory_step(base, trust_region, learners[m], &opt);
         const bool outside_bound = opt.kl > (1.0 + base.traj_opt.kl_tolerance) * opt.kl_step;
         if ((!failure.empty() || outside_bound) && outcomes[m].stats.centred_on_policy) {
           // No η gave a positive-definite backward pass around π̂, or none came within the
@@ -714,7 +720,10 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       // ---- (c) dual step: the CNN's means on the samples, its linearisation, multipliers, weights.
       // With trust_region: policy only π̂'s KL to the new controller is recorded: the
       // multipliers and weights are BADMM's, and the next round refits π̂ on its own samples.
-      const bool badmm_dual = config.badmm.trust_region == TrustRegion::kController;
+      // They are updated while the next round's trajectory step is still BADMM's
+      // (policy_centre_from_iteration).
+      const bool badmm_dual = config.badmm.trust_region == TrustRegion::kController ||
+                              itr + 1 < config.badmm.policy_centre_from_iteration;
       for (int m = 0; m < M; ++m) {
         ConditionLearner& L = learners[m];
         const ConditionObservations observed = condition_observations(L.samples, T, image_bytes, static_cast<size_t>(J));

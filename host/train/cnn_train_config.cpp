@@ -161,6 +161,13 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     }
     c.badmm.policy_centre_max_gap_cm = badmm.number("policy_centre_max_gap_cm", 0.0, 0.0, 1e6);
   }
+  if (badmm.has("policy_centre_from_iteration")) {
+    if (c.badmm.trust_region != TrustRegion::kPolicy) {
+      badmm.fail("policy_centre_from_iteration", "absent unless trust_region: policy");
+    }
+    c.badmm.policy_centre_from_iteration =
+        badmm.integer("policy_centre_from_iteration", c.badmm.policy_centre_from_iteration, 1, 100000);
+  }
   c.badmm.inner_iterations = badmm.integer("inner_iterations", c.badmm.inner_iterations, 1, 100);
   if (c.badmm.trust_region == TrustRegion::kPolicy && c.badmm.inner_iterations != 1) {
     // π̂ is fitted once per sampling round, on the network that sampled it.

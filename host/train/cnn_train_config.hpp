@@ -32,6 +32,7 @@
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
 // badmm:     trust_region (controller | policy, TrustRegion), policy_centre_max_gap_cm,
+//            policy_centre_from_iteration,
 //            inner_iterations,
 //            policy_dual_rate, policy_dual_rate_gain, lg_step,
 //            initial_weight, max_weight (badmm_dual.hpp), linearisation {method (regression |
@@ -192,6 +193,12 @@ struct BadmmSettings {
   // controller after it (measured: a network 44 cm off held its controller at 36–52 cm for
   // the rest of the run). Infinite (the default) = always π̂, mirror descent as published.
   double policy_centre_max_gap_cm = std::numeric_limits<double>::infinity();
+  // With trust_region: policy, the first iteration whose trajectory step is centred on π̂;
+  // the iterations before it are BADMM's (the sampled controller as the centre, with the
+  // multipliers and ν_t). 1 (the default; iteration 0 has no trained network) is mirror
+  // descent throughout. Why a later start: under π̂'s trust region the controllers converge
+  // more slowly than under their own (tests/badmm/experiments/README.md, "Mirror descent").
+  int policy_centre_from_iteration = 1;
   int inner_iterations = 1;  // trajectory/policy/dual alternations per sampling round
   BadmmDualConfig dual;
   PolicyLinearisationMethod linearisation_method = PolicyLinearisationMethod::kRegression;

@@ -1061,6 +1061,16 @@ TEST(CnnTrainConfig, TrustRegionKey) {
                 .badmm.policy_centre_max_gap_cm,
             5.0);
   EXPECT_TRUE(std::isinf(load_cnn_train_config(tiny_config(dir, 16)).badmm.policy_centre_max_gap_cm));
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).badmm.policy_centre_from_iteration, 1);
+  EXPECT_EQ(load_cnn_train_config(
+                tiny_config_with_badmm_key(dir, "f.yaml", "  trust_region: policy\n  policy_centre_from_iteration: 6"))
+                .badmm.policy_centre_from_iteration,
+            6);
+  expect_config_error_naming(tiny_config_with_badmm_key(dir, "f0.yaml", "  policy_centre_from_iteration: 6"),
+                             "badmm.policy_centre_from_iteration");  // BADMM has no π̂ centre
+  expect_config_error_naming(
+      tiny_config_with_badmm_key(dir, "f1.yaml", "  trust_region: policy\n  policy_centre_from_iteration: 0"),
+      "badmm.policy_centre_from_iteration");
   expect_config_error_naming(tiny_config_with_badmm_key(dir, "h.yaml", "  policy_centre_max_gap_cm: 5"),
                              "badmm.policy_centre_max_gap_cm");  // BADMM has no π̂ centre
   expect_config_error_naming(
@@ -1152,6 +1162,30 @@ TEST(CnnTraining, PolicyTrustRegionRunsWithoutTheBadmmDualStep) {
   EXPECT_TRUE(moved);
   // The first round is centred on the sampled controller in both; later rounds differ.
   EXPECT_NE(mirror.history.back().conditions[0].kl, badmm.history.back().conditions[0].kl);
+
+  // policy_centre_from_iteration 2: rounds 0 and 1 are BADMM's, to the bit (training is
+  // deterministic per seed), with ν moved by round 0's dual step only; round 2 is centred on π̂.
+  config.badmm.trust_region = TrustRegion::kPolicy;
+  config.badmm.policy_centre_from_iteration = 2;
+  const CnnTrainResult late = train_cnn_badmm(config, {});
+  ASSERT_TRUE(late.error.empty()) << late.error;
+  ASSERT_EQ(late.history.size(), 3u);
+  int late_on_policy = 0;
+  for (int itr = 0; itr < 3; ++itr) {
+    const std::vector<CnnConditionIterationStats>& cs = late.history[itr].conditions;
+    for (size_t m = 0; m < cs.size(); ++m) {
+      const CnnConditionIterationStats& c = cs[m];
+      if (itr < 2) {
+        EXPECT_FALSE(c.centred_on_policy) << "iteration " << itr;
+        EXPECT_DOUBLE_EQ(c.kl, badmm.history[itr].conditions[m].kl) << "iteration " << itr << " condition " << m;
+        EXPECT_DOUBLE_EQ(c.mean_policy_weight, badmm.history[0].conditions[m].mean_policy_weight);
+      } else {
+        late_on_policy += c.centred_on_policy ? 1 : 0;
+        EXPECT_DOUBLE_EQ(c.mean_policy_weight, late.history[1].conditions[m].mean_policy_weight);  // no dual step
+      }
+    }
+  }
+  EXPECT_GT(late_on_policy, 0);
 }
 
 }  // namespace
