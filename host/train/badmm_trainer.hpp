@@ -21,7 +21,7 @@
 // With badmm.trust_region: policy (mirror-descent GPS, cnn_train_config.hpp's TrustRegion)
 // the CNN is linearised on each round's samples before (a), step (a) bounds the KL to that
 // linearisation instead of to the sampled controller on the plain task cost, and (c) updates
-// no multipliers or weights.
+// no multipliers or weights; the rounds before badmm.policy_centre_from_iteration are BADMM's.
 // The observation normalisation is fitted on the first iteration's observations (and exported).
 // After training the CNN is also quantised to int8, calibrated on the last samples' observations.
 #include <cstdint>
