@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Table VII protocol on one trained run: the CNN (float and int8) noise-free at the 4 training
-# vertices of the 20 cm square and at 5 seeded interior test points, 5 runs each.
+# vertices of the 20 cm square and at 5 seeded interior test points, 5 runs each; and the
+# blob's controllers at the vertices (rows "controllers").
 # Usage: run_table7.sh BUILD_BIN_DIR CONFIG RUN_DIR OUT_DIR
 set -euo pipefail
 bin=$1 config=$2 run=$3 out=$4
@@ -31,4 +32,16 @@ for name in ("train", "test"):
                                      sum(r["placement_error_cm"] for r in rs) / 5))
 PY
 done
+# The blob's own controllers (the last trajectory step's, which no round sampled) at the same
+# vertices: whether a vertex the CNN misses is one its controller misses too.
+"$bin/gpsplace" eval --blob "$run/policy.blob" --config "$config" --policy lg --runs 5 --json \
+    > "$out/train_controllers.json"
+python3 - "$out" >> "$out/table7.csv" <<'PY'
+import json, sys
+runs = json.load(open("%s/train_controllers.json" % sys.argv[1]))["runs"]
+for p in range(len(runs) // 5):
+    rs = runs[5 * p:5 * p + 5]
+    print("controllers,train,%d,5,%d,%.3f" % (p + 1, sum(r["success"] for r in rs),
+                                           sum(r["placement_error_cm"] for r in rs) / 5))
+PY
 cat "$out/table7.csv"
