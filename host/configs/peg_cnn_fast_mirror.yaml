@@ -2,10 +2,11 @@
 # guided policy search instead of BADMM (badmm.trust_region: policy; Montgomery & Levine 2016,
 # beyond the paper): each trajectory step bounds the KL to the CNN's own linearisation on the
 # round's samples (its derivative in the state, linearisation.method: network_jacobian), so the
-# controllers stay where the network can follow them. Results over three seeds in
-# tests/badmm/experiments/README.md ("Mirror descent"): the network fits its controllers far
-# closer than with BADMM and its int8 form tracks the float one (seed 3: int8 25/25 test runs),
-# but the controllers converge more slowly. About 21 minutes with two runs on two cores.
+# controllers stay where the network can follow them. Results over five seeds in
+# tests/badmm/experiments/README.md ("Mirror descent", "After mirror descent"): the network fits
+# its controllers far closer than with BADMM and its int8 form tracks the float one (seed 3: int8
+# 25/25 test runs; seeds 1-5 float 25/100 train, 50/125 test), but the controllers converge more
+# slowly. About 21 minutes with two runs on two cores.
 #   gpsplace train --config host/configs/peg_cnn_fast_mirror.yaml --out DIR
 policy: cnn
 task:
