@@ -197,7 +197,9 @@ struct BadmmSettings {
   // the iterations before it are BADMM's (the sampled controller as the centre, with the
   // multipliers and ν_t). 1 (the default; iteration 0 has no trained network) is mirror
   // descent throughout. Why a later start: under π̂'s trust region the controllers converge
-  // more slowly than under their own (tests/badmm/experiments/README.md, "Mirror descent").
+  // more slowly than under their own (tests/badmm/experiments/README.md, "Mirror descent");
+  // measured ("After mirror descent"): starts at 6 and 9 did not raise Table VII, and three
+  // mirror rounds after nine BADMM rounds took converged controllers 1.6-11.5 cm off.
   int policy_centre_from_iteration = 1;
   int inner_iterations = 1;  // trajectory/policy/dual alternations per sampling round
   BadmmDualConfig dual;
