@@ -133,6 +133,14 @@ bool set_target_points(const TargetPositionBox& box, const std::vector<Eigen::Ve
   return true;
 }
 
+// Round `itr`'s trust-region centre: π̂ needs a trained network (itr > 0), and the rounds
+// before policy_centre_from_iteration are BADMM's.
+TrustRegion trust_region_of_round(const BadmmSettings& badmm, int itr) {
+  return badmm.trust_region == TrustRegion::kPolicy && itr > 0 && itr >= badmm.policy_centre_from_iteration
+             ? TrustRegion::kPolicy
+             : TrustRegion::kController;
+}
+
 // The trajectory step (a) of one condition, centred on L.sampled_policy: on the BADMM cost
 // with the controller as the trust region's centre, on the plain KL-augmented task cost with
 // the CNN's linearisation as the centre (TrustRegion::kPolicy; L.sampled_policy is π̂ then).
@@ -317,12 +325,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     }
     const BlobView& view = loaded.view;
     const std::vector<float> noise_chol = lower_cholesky_rowmajor(policy_covariance);
-    // This round's centre: π̂ needs a trained network (itr > 0), and with
-    // policy_centre_from_iteration the first rounds are BADMM's.
-    const TrustRegion trust_region =
-        config.badmm.trust_region == TrustRegion::kPolicy && itr > 0 && itr >= config.badmm.policy_centre_from_iteration
-            ? TrustRegion::kPolicy
-            : TrustRegion::kController;
+    const TrustRegion trust_region = trust_region_of_round(config.badmm, itr);
 
     // ---- 1–2: sampling, dynamics, cost, step size, per condition in parallel.
     std::vector<ConditionOutcome> outcomes(M);
@@ -722,8 +725,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       // multipliers and weights are BADMM's, and the next round refits π̂ on its own samples.
       // They are updated while the next round's trajectory step is still BADMM's
       // (policy_centre_from_iteration).
-      const bool badmm_dual = config.badmm.trust_region == TrustRegion::kController ||
-                              itr + 1 < config.badmm.policy_centre_from_iteration;
+      const bool badmm_dual = trust_region_of_round(config.badmm, itr + 1) == TrustRegion::kController;
       for (int m = 0; m < M; ++m) {
         ConditionLearner& L = learners[m];
         const ConditionObservations observed = condition_observations(L.samples, T, image_bytes, static_cast<size_t>(J));
