@@ -85,7 +85,15 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
   }
   std::printf("final CNN distance (cm):");
   for (double d : result.final_cnn_distance_cm) std::printf(" %.3f", d);
-  std::printf("\ntrajectories: controller %d, cnn %d", result.counts.controller, result.counts.cnn);
+  std::printf("\n");
+  if (config.cnn.network_selection != host::NetworkSelection::kLastIteration) {
+    std::printf("deployed network: iteration %d (%s), %d of %zu training conditions placed, distance (cm):",
+                result.selected_iteration, host::network_selection_name(config.cnn.network_selection),
+                result.selected_cnn_successes, result.selected_cnn_distance_cm.size());
+    for (double d : result.selected_cnn_distance_cm) std::printf(" %.3f", d);
+    std::printf("\n");
+  }
+  std::printf("trajectories: controller %d, cnn %d", result.counts.controller, result.counts.cnn);
   if (result.label_only > 0) std::printf(", label-only cnn %d", result.label_only);
   std::printf("\n");
   std::printf("wrote %s (%.1f s)\n", run.blob_path().c_str(), wall);

@@ -188,6 +188,43 @@ std::vector<Eigen::MatrixXd> network_means(const cnn::CnnPolicyNet& net, const C
   return out;
 }
 
+// One network's noiseless runs at the training conditions (cnn.network_selection).
+struct TrainingRunsRecord {
+  int successes = 0;                 // runs that placed the object (the task's constraint)
+  double mean_distance_cm = INFINITY;
+  std::vector<double> distance_cm;   // per condition
+};
+
+// More objects placed, then nearer on average. A non-finite mean is never better.
+bool better_training_runs(const TrainingRunsRecord& a, const TrainingRunsRecord& b) {
+  if (a.successes != b.successes) return a.successes > b.successes;
+  return a.mean_distance_cm < b.mean_distance_cm;
+}
+
+TrainingRunsRecord training_runs_record(const std::vector<double>& distance_cm, int successes) {
+  TrainingRunsRecord r;
+  r.successes = successes;
+  r.distance_cm = distance_cm;
+  double sum = 0.0;
+  for (double d : distance_cm) sum += d;
+  r.mean_distance_cm = distance_cm.empty() || !std::isfinite(sum) ? INFINITY : sum / distance_cm.size();
+  return r;
+}
+
+// A network the run may deploy instead of its last (cnn.network_selection: best_training_runs),
+// with what the export needs of it: its float blob as sampled, the controllers in that blob, the
+// raw weights and normalisation (for int8), and the policy step's set that trained it (int8
+// calibration and the int8 action error).
+struct NetworkCandidate {
+  int iteration = -1;
+  TrainingRunsRecord record;
+  std::vector<uint8_t> blob;
+  std::vector<gps::LinearGaussianPolicy> controllers;
+  cnn::CnnFloatWeights weights;
+  cnn::ObservationNormalisation normalisation;
+  cnn::PolicyTrainingSet training_set;
+};
+
 }  // namespace
 
 CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallbacks& callbacks) {
@@ -308,6 +345,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   const int N = base.samples_per_condition;
   int trajectories = 0;
   cnn::PolicyTrainingSet last_set;  // for the int8 calibration
+  const bool select_best = config.cnn.network_selection == NetworkSelection::kBestTrainingRuns;
+  NetworkCandidate best;            // select_best: the best earlier network so far
 
   for (int itr = 0; itr < base.iterations; ++itr) {
     if (callbacks.should_stop && callbacks.should_stop()) {
@@ -456,6 +495,26 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     };
     parallel(run_condition);
     std::string error = first_error();
+    if (select_best && itr > 0 && error.empty()) {
+      // This round's noiseless CNN runs are those of the network in blob_bytes, which the
+      // previous iteration's policy step trained on last_set.
+      std::vector<double> distance_cm;
+      int successes = 0;
+      for (const ConditionOutcome& o : outcomes) {
+        distance_cm.push_back(o.stats.cnn_distance_cm);
+        successes += o.stats.cnn_success ? 1 : 0;
+      }
+      TrainingRunsRecord record = training_runs_record(distance_cm, successes);
+      if (best.iteration < 0 || better_training_runs(record, best.record)) {
+        best.iteration = itr - 1;
+        best.record = std::move(record);
+        best.blob = blob_bytes;
+        best.controllers = controllers();
+        best.weights = net.weights();
+        best.normalisation = net.normalisation();
+        best.training_set = last_set;
+      }
+    }
     double seconds_centres = 0.0;  // π̂ as the trust regions' centres, counted as dynamics
     if (trust_region == TrustRegion::kPolicy && error.empty()) {
       // Mirror descent: the trust region's centre is the network that sampled this round,
@@ -800,52 +859,73 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         const Rollout r = run_cnn_episode(*plants[m], loaded.view, runtime, start, {},
                                           episode_seed(base.seed, base.iterations, m, 0), nullptr);
         result.final_cnn_distance_cm.push_back(100.0 * r.final_metrics.placement_error_m);
+        result.final_cnn_successes += r.final_metrics.success && r.finite ? 1 : 0;
       }
     }
   }
 
-  // Post-training quantisation, calibrated on (a spread of) the last policy step's observations.
+  // The network to deploy: the last, unless an earlier one did better at the training
+  // conditions (cnn.network_selection; a tie goes to the last). After an error the last good
+  // blob stands.
+  result.selected_iteration = static_cast<int>(result.history.size()) - 1;
+  result.selected_cnn_distance_cm = result.final_cnn_distance_cm;
+  result.selected_cnn_successes = result.final_cnn_successes;
+  const bool deploy_earlier =
+      select_best && result.error.empty() && best.iteration >= 0 &&
+      better_training_runs(best.record, training_runs_record(result.final_cnn_distance_cm, result.final_cnn_successes));
+  if (deploy_earlier) {
+    result.blob = best.blob;
+    result.selected_iteration = best.iteration;
+    result.selected_cnn_distance_cm = best.record.distance_cm;
+    result.selected_cnn_successes = best.record.successes;
+  }
+  const cnn::CnnFloatWeights deployed_weights = deploy_earlier ? best.weights : net.weights();
+  const cnn::ObservationNormalisation deployed_normalisation = deploy_earlier ? best.normalisation : net.normalisation();
+  const cnn::PolicyTrainingSet& deployed_set = deploy_earlier ? best.training_set : last_set;
+  const std::vector<gps::LinearGaussianPolicy> deployed_controllers = deploy_earlier ? best.controllers : controllers();
+
+  // Post-training quantisation, calibrated on (a spread of) the observations of the policy step that trained the deployed network.
   if (!result.error.empty()) {
     result.int8_error = "not quantised: training stopped with an error";
-  } else if (last_set.count > 0) {
-    const size_t want = std::min<size_t>(last_set.count, static_cast<size_t>(config.cnn.calibration_samples));
+  } else if (deployed_set.count > 0) {
+    const size_t want = std::min<size_t>(deployed_set.count, static_cast<size_t>(config.cnn.calibration_samples));
     std::vector<uint8_t> images;
     std::vector<float> joints;
     for (size_t i = 0; i < want; ++i) {
-      const size_t s = i * last_set.count / want;
-      images.insert(images.end(), last_set.images.begin() + s * image_bytes,
-                    last_set.images.begin() + (s + 1) * image_bytes);
-      joints.insert(joints.end(), last_set.joint_info.begin() + s * J, last_set.joint_info.begin() + (s + 1) * J);
+      const size_t s = i * deployed_set.count / want;
+      images.insert(images.end(), deployed_set.images.begin() + s * image_bytes,
+                    deployed_set.images.begin() + (s + 1) * image_bytes);
+      joints.insert(joints.end(), deployed_set.joint_info.begin() + s * J, deployed_set.joint_info.begin() + (s + 1) * J);
     }
     cnn::CnnInt8Model model;
     std::string qerr;
-    const cnn::CnnFloatWeights deployable = cnn::deployable_weights(net.weights(), net.normalisation());
+    const cnn::CnnFloatWeights deployable = cnn::deployable_weights(deployed_weights, deployed_normalisation);
     cnn::QuantisationOptions quantisation;
     quantisation.joint_range_coverage = config.cnn.calibration_joint_coverage;
     quantisation.fc2_channel_scales = config.cnn.calibration_fc2_channel_scales;
-    if (cnn::quantise_cnn(deployable, net.normalisation(), images.data(), joints.data(), want, &model, &qerr,
+    if (cnn::quantise_cnn(deployable, deployed_normalisation, images.data(), joints.data(), want, &model, &qerr,
                           quantisation)) {
       const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
       if (!section.empty()) {
         try {
-          result.blob_int8 = cnn_policy_blob(export_controller_blob(controllers(), T, info), section,
-                                             cnn::export_observation_normalisation_section(net.normalisation()));
+          result.blob_int8 = cnn_policy_blob(export_controller_blob(deployed_controllers, T, info), section,
+                                             cnn::export_observation_normalisation_section(deployed_normalisation));
         } catch (const std::exception& e) {
           qerr = e.what();
         }
       }
       if (!result.blob_int8.empty()) {
-        result.int8_action_error = cnn::int8_action_error(deployable, model, net.normalisation(),
-                                                          last_set.images.data(), last_set.joint_info.data(),
-                                                          last_set.count);
+        result.int8_action_error = cnn::int8_action_error(deployable, model, deployed_normalisation,
+                                                          deployed_set.images.data(), deployed_set.joint_info.data(),
+                                                          deployed_set.count);
         cnn::CnnInt8Model minmax;
         std::string minmax_error;
         if ((quantisation.joint_range_coverage < 1.0 || quantisation.fc2_channel_scales) &&
-            cnn::quantise_cnn(deployable, net.normalisation(), images.data(), joints.data(), want, &minmax,
+            cnn::quantise_cnn(deployable, deployed_normalisation, images.data(), joints.data(), want, &minmax,
                               &minmax_error)) {
           result.int8_action_error_minmax =
-              cnn::int8_action_error(deployable, minmax, net.normalisation(), last_set.images.data(),
-                                     last_set.joint_info.data(), last_set.count);
+              cnn::int8_action_error(deployable, minmax, deployed_normalisation, deployed_set.images.data(),
+                                     deployed_set.joint_info.data(), deployed_set.count);
         }
       }
     }

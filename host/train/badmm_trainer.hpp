@@ -23,7 +23,10 @@
 // linearisation instead of to the sampled controller on the plain task cost, and (c) updates
 // no multipliers or weights; the rounds before badmm.policy_centre_from_iteration are BADMM's.
 // The observation normalisation is fitted on the first iteration's observations (and exported).
-// After training the CNN is also quantised to int8, calibrated on the last samples' observations.
+// After training the CNN is also quantised to int8, calibrated on the observations of the policy
+// step that trained it. With cnn.network_selection: best_training_runs the blobs hold the
+// network (and the controllers) of the iteration whose network did best in its noiseless runs
+// at the training conditions, not necessarily the last one.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -80,7 +83,9 @@ struct CnnIterationStats {
 };
 
 struct CnnTrainResult {
-  std::vector<uint8_t> blob;       // TVLG controllers + float32 CNN of the last good iteration
+  // TVLG controllers + float32 CNN of the last good iteration (of the selected one,
+  // cnn.network_selection: best_training_runs, when training ended without an error).
+  std::vector<uint8_t> blob;
   std::vector<uint8_t> blob_int8;  // same with the int8 CNN (empty if quantisation failed)
   std::string int8_error;
   // The int8 network's action against the float one on the last policy step's observations
@@ -94,6 +99,14 @@ struct CnnTrainResult {
   MethodCounts counts;             // every kept trajectory of the run (Table IV)
   int label_only = 0;              // label-only CNN episodes of the run (sampling.label_runs)
   std::vector<double> final_cnn_distance_cm;  // the final float CNN, noiseless, per condition
+  int final_cnn_successes = 0;                // of those runs, the ones that placed the object
+  // The network the blobs hold (cnn.network_selection): the iteration whose policy step trained
+  // it (-1: none, the untrained network of a run that stopped in its first iteration), and its
+  // noiseless runs at the training conditions — the final ones for the last network, the next
+  // iteration's sampling round's otherwise. The blobs' controllers are that iteration's too.
+  int selected_iteration = -1;
+  std::vector<double> selected_cnn_distance_cm;
+  int selected_cnn_successes = 0;
   bool stopped_early = false;
   std::string error;               // non-empty if an iteration was aborted (NaN loss, solver)
 };

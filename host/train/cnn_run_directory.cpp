@@ -50,6 +50,8 @@ void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::ve
 }
 
 void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult& result, double wall_seconds) {
+  // The deployed network's blob (cnn.network_selection) replaces the last iteration's.
+  if (!result.blob.empty()) write_blob_file_atomic(blob_path_, result.blob);
   if (!result.blob_int8.empty()) write_blob_file_atomic(int8_blob_path(), result.blob_int8);
   nlohmann::json j;
   j["task"] = sim::task_name(config.base.task.kind);
@@ -93,6 +95,11 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
                        {"cnn_ratio", total > 0 ? static_cast<double>(result.counts.cnn) / total : 0.0},
                        {"label_only", result.label_only}};
   j["final_cnn_distance_cm"] = result.final_cnn_distance_cm;
+  j["final_cnn_successes"] = result.final_cnn_successes;
+  j["network_selection"] = network_selection_name(config.cnn.network_selection);
+  j["selected_iteration"] = result.selected_iteration;
+  j["selected_cnn_distance_cm"] = result.selected_cnn_distance_cm;
+  j["selected_cnn_successes"] = result.selected_cnn_successes;
   const auto& a = config.cnn.architecture;
   j["architecture"] = {{"image", {a.image_height, a.image_width, a.image_channels}},
                        {"conv1", a.conv1_channels}, {"conv2", a.conv2_channels},

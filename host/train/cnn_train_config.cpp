@@ -15,6 +15,14 @@ const char* robot_input_name(CnnRobotInput input) {
   return "unknown";
 }
 
+const char* network_selection_name(NetworkSelection selection) {
+  switch (selection) {
+    case NetworkSelection::kLastIteration: return "last_iteration";
+    case NetworkSelection::kBestTrainingRuns: return "best_training_runs";
+  }
+  return "unknown";
+}
+
 bool parse_trust_region(const std::string& text, TrustRegion* out) {
   if (text == "controller") {
     *out = TrustRegion::kController;
@@ -131,6 +139,14 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   pr.holdout = pose.integer("holdout", pr.holdout, 0, 100000);
   pr.object_offset = pose.boolean("object_offset", pr.object_offset);
   pose.reject_unknown_keys();
+  const std::string selection = cnn.text("network_selection", "last_iteration");
+  if (selection == "last_iteration") {
+    c.cnn.network_selection = NetworkSelection::kLastIteration;
+  } else if (selection == "best_training_runs") {
+    c.cnn.network_selection = NetworkSelection::kBestTrainingRuns;
+  } else {
+    cnn.fail("network_selection", "last_iteration or best_training_runs, got '" + selection + "'");
+  }
   cnn.reject_unknown_keys();
   if (c.cnn.robot_input == CnnRobotInput::kTargetRelative) {
     // The estimate is the pose term's head: without the term nothing says p̂ is the target.

@@ -29,6 +29,7 @@
 //            cross_condition_states (per visited state, 0 = off, the paper; see below),
 //            late_step_weight (>= 1, 1 = off, the paper; see below),
 //            phase_input (true | false; see below),
+//            network_selection (last_iteration | best_training_runs, NetworkSelection),
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
 // badmm:     trust_region (controller | policy, TrustRegion), policy_centre_max_gap_cm,
@@ -100,6 +101,21 @@ enum class CnnRobotInput {
 };
 const char* robot_input_name(CnnRobotInput input);  // the config's word: joints, state, target_relative
 
+// Which of the run's networks its blobs hold.
+enum class NetworkSelection {
+  kLastIteration,  // the last policy step's (the paper)
+  // The one whose noiseless runs at the training conditions placed the most objects, then
+  // ended nearest their targets on average (cm). Every iteration samples the network of the
+  // previous policy step once without noise at every condition (section II.C), and the run
+  // ends with the same runs of the final network, so the choice costs no episode; those runs
+  // are deterministic, and `gpsplace eval` at the conditions repeats them. Why: from one
+  // iteration to the next the network's noiseless runs swing by centimetres at a vertex
+  // (tests/badmm/experiments/README.md), and the last network is often not the best one the
+  // run had. Model selection on the training conditions, beyond the paper.
+  kBestTrainingRuns,
+};
+const char* network_selection_name(NetworkSelection selection);  // last_iteration, best_training_runs
+
 struct CnnTrainingSettings {
   cnn::CnnArchitecture architecture;  // image size set from the camera, joint_dim by the trainer
   CnnRobotInput robot_input = CnnRobotInput::kJoints;
@@ -161,6 +177,7 @@ struct CnnTrainingSettings {
   // error at t = 15-19 two to three times that at t = 0-9). 1 = off: every step counts the same.
   double late_step_weight = 1.0;
   PoseRegressionSettings pose_regression;
+  NetworkSelection network_selection = NetworkSelection::kLastIteration;
 };
 
 // What the trajectory step's KL bound is measured against.

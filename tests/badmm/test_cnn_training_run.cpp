@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -129,6 +130,11 @@ TEST_F(CnnTrainingRun, SummaryCountsTrajectoriesByMethod) {
   EXPECT_EQ(s["trajectories"]["controller"].get<int>() + s["trajectories"]["cnn"].get<int>(), 16);
   EXPECT_EQ(s["trajectories"]["label_only"], 0);  // sampling.label_runs is off in the shipped configs
   EXPECT_EQ(s["final_cnn_distance_cm"].size(), 4u);
+  // network_selection is last_iteration in the shipped configs: the last network is deployed.
+  EXPECT_EQ(s["network_selection"], "last_iteration");
+  EXPECT_EQ(s["selected_iteration"], 1);
+  EXPECT_EQ(s["selected_cnn_distance_cm"], s["final_cnn_distance_cm"]);
+  EXPECT_EQ(s["selected_cnn_successes"], s["final_cnn_successes"]);
   for (const auto& d : s["final_cnn_distance_cm"]) EXPECT_TRUE(std::isfinite(d.get<double>()));
   // The int8 network against the float one on the last policy step's observations (N - 1 = 2
   // kept a condition, 20 steps, 4 conditions; no perturbed states in peg_cnn_fast.yaml).
@@ -302,6 +308,83 @@ CnnTrainConfig two_round_replay_config(const std::string& name, int iterations) 
   config.cnn.train_steps = 5;
   config.cnn.replay_iterations = 2;
   return config;
+}
+
+// cnn.network_selection: best_training_runs — the blobs hold the network whose noiseless runs
+// at the training conditions placed the most objects, then ended nearest on average: the runs
+// of the next sampling round for an earlier network, the final runs for the last one (a tie
+// goes to the earlier, and against the last to the last). The float blob is that iteration's
+// bit for bit and the int8 blob carries the same controllers.
+TEST(CnnTraining, BestTrainingRunsDeploysTheNetworkWhoseNoiselessRunsDidBest) {
+  const std::string dir = unique_temp("gpsplace_cnn_select");
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "bad.yaml", "  network_selection: best"),
+                             "cnn.network_selection");
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.network_selection, NetworkSelection::kLastIteration);
+  CnnTrainConfig config =
+      load_cnn_train_config(tiny_config_with_cnn_key(dir, "best.yaml", "  network_selection: best_training_runs"));
+  ASSERT_EQ(config.cnn.network_selection, NetworkSelection::kBestTrainingRuns);
+  config.base.iterations = 4;
+  config.base.seed = 2;  // a run where an earlier network did better than the last (below)
+  std::vector<std::vector<uint8_t>> blobs;
+  CnnTrainCallbacks callbacks;
+  callbacks.on_iteration = [&](const CnnIterationStats&, const std::vector<uint8_t>& blob) { blobs.push_back(blob); };
+  const CnnTrainResult result = train_cnn_badmm(config, callbacks);
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  ASSERT_EQ(result.history.size(), 4u);
+  ASSERT_EQ(blobs.size(), 4u);
+
+  // Each network's record from outside the trainer.
+  struct Record {
+    int successes = 0;
+    double mean_cm = 0.0;
+    std::vector<double> distance_cm;
+  };
+  std::vector<Record> records(4);
+  for (int k = 0; k < 4; ++k) {
+    Record& r = records[k];
+    if (k < 3) {
+      for (const CnnConditionIterationStats& c : result.history[k + 1].conditions) {
+        r.distance_cm.push_back(c.cnn_distance_cm);
+        r.successes += c.cnn_success ? 1 : 0;
+      }
+    } else {
+      r.distance_cm = result.final_cnn_distance_cm;
+      r.successes = result.final_cnn_successes;
+    }
+    ASSERT_EQ(r.distance_cm.size(), 4u);
+    for (double d : r.distance_cm) r.mean_cm += d;
+    r.mean_cm /= 4.0;
+  }
+  auto better = [](const Record& a, const Record& b) {
+    return a.successes != b.successes ? a.successes > b.successes : a.mean_cm < b.mean_cm;
+  };
+  int expected = 0;
+  for (int k = 1; k < 3; ++k)
+    if (better(records[k], records[expected])) expected = k;
+  if (!better(records[expected], records[3])) expected = 3;
+  EXPECT_EQ(result.selected_iteration, expected);
+  // Seed 2's iteration 2 network ended 54 cm from the targets on average, the last 76 cm: the
+  // blobs are not the last iteration's.
+  EXPECT_LT(expected, 3);
+  EXPECT_EQ(result.selected_cnn_successes, records[expected].successes);
+  EXPECT_EQ(result.selected_cnn_distance_cm, records[expected].distance_cm);
+  EXPECT_TRUE(result.blob == blobs[expected]) << "the float blob is not iteration " << expected << "'s";
+  for (int k = 0; k < 4; ++k)
+    EXPECT_FALSE(better(records[k], records[expected])) << "iteration " << k << " did better";
+
+  // The int8 blob: the deployed iteration's controllers, an int8 CNN.
+  ValidatedBlob float_blob, int8_blob;
+  load_blob_bytes(result.blob, &float_blob);
+  load_blob_bytes(result.blob_int8, &int8_blob);
+  ASSERT_EQ(float_blob.status, Status::kOk) << describe_blob_error(float_blob.error);
+  ASSERT_EQ(int8_blob.status, Status::kOk) << describe_blob_error(int8_blob.error);
+  EXPECT_STREQ(cnn_format_name(int8_blob.view), "int8");
+  const TvlgView& a = float_blob.view.tvlg;
+  const TvlgView& b = int8_blob.view.tvlg;
+  ASSERT_EQ(a.conditions * a.horizon, b.conditions * b.horizon);
+  const size_t floats = static_cast<size_t>(a.conditions) * a.horizon * tvlg_step_floats(a.state_dim, a.action_dim);
+  EXPECT_TRUE(std::equal(a.steps, a.steps + floats, b.steps)) << "the int8 blob's controllers differ";
+  EXPECT_GT(result.int8_action_error.samples, 0u);
 }
 
 TEST(CnnTraining, ReplayWindowSetsThePolicyStepsTrainingSet) {
