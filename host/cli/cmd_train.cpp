@@ -87,9 +87,14 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
   for (double d : result.final_cnn_distance_cm) std::printf(" %.3f", d);
   std::printf("\n");
   if (config.cnn.network_selection != host::NetworkSelection::kLastIteration) {
-    std::printf("deployed network: iteration %d (%s), %d of %zu training conditions placed, distance (cm):",
-                result.selected_iteration, host::network_selection_name(config.cnn.network_selection),
-                result.selected_cnn_successes, result.selected_cnn_distance_cm.size());
+    if (result.averaged_networks > 0) {
+      std::printf("deployed network: the mean of the last %d policy steps' networks", result.averaged_networks);
+    } else {
+      std::printf("deployed network: iteration %d (%s)", result.selected_iteration,
+                  host::network_selection_name(config.cnn.network_selection));
+    }
+    std::printf(", %d of %zu training conditions placed, distance (cm):", result.selected_cnn_successes,
+                result.selected_cnn_distance_cm.size());
     for (double d : result.selected_cnn_distance_cm) std::printf(" %.3f", d);
     std::printf("\n");
   }

@@ -22,6 +22,7 @@ add_library(gpsplace_cnn_export STATIC
   linear_skip_fold.cpp
   target_estimate_fold.cpp
   int8_action_error.cpp
+  cnn_weight_average.cpp
 )
 target_include_directories(gpsplace_cnn_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(gpsplace_cnn_export PUBLIC gpsplace_cnn_runtime

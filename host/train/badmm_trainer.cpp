@@ -12,6 +12,7 @@
 #include "blob/blob_writer.hpp"
 #include "cnn/cnn_export.hpp"
 #include "cnn/cnn_quantise.hpp"
+#include "cnn/cnn_weight_average.hpp"
 #include "cnn/observation_normalisation.hpp"
 #include "cnn/policy_net.hpp"
 #include "cnn/policy_trainer.hpp"
@@ -347,6 +348,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   cnn::PolicyTrainingSet last_set;  // for the int8 calibration
   const bool select_best = config.cnn.network_selection == NetworkSelection::kBestTrainingRuns;
   NetworkCandidate best;            // select_best: the best earlier network so far
+  // NetworkSelection::kWeightAverage: the raw weights after the last policy steps, oldest first.
+  std::vector<cnn::CnnFloatWeights> recent_networks;
 
   for (int itr = 0; itr < base.iterations; ++itr) {
     if (callbacks.should_stop && callbacks.should_stop()) {
@@ -842,27 +845,35 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     result.counts.cnn += stats.counts.cnn;
     result.label_only += stats.label_only;
     result.blob = cnn_blob_of(controllers(), T, info, net);
+    if (config.cnn.network_selection == NetworkSelection::kWeightAverage) {
+      recent_networks.push_back(net.weights());
+      if (static_cast<int>(recent_networks.size()) > config.cnn.weight_average_networks) {
+        recent_networks.erase(recent_networks.begin());
+      }
+    }
     stats.wall_seconds = seconds_since(wall_start);
     result.history.push_back(stats);
     if (callbacks.on_iteration) callbacks.on_iteration(stats, result.blob);
   }
 
-  // The final CNN, noiseless, on every training condition (the learning curve's last point).
-  {
+  // A blob's CNN, noiseless, on every training condition, as the sampling rounds run it.
+  auto noiseless_training_runs = [&](const std::vector<uint8_t>& blob, std::vector<double>* distance_cm,
+                                     int* successes) {
     ValidatedBlob loaded;
-    load_blob_bytes(result.blob, &loaded);
-    if (loaded.status == Status::kOk) {
-      const CnnPolicyRuntime runtime(loaded.view);
-      for (int m = 0; m < M; ++m) {
-        EpisodeStart start;
-        start.condition = m;
-        const Rollout r = run_cnn_episode(*plants[m], loaded.view, runtime, start, {},
-                                          episode_seed(base.seed, base.iterations, m, 0), nullptr);
-        result.final_cnn_distance_cm.push_back(100.0 * r.final_metrics.placement_error_m);
-        result.final_cnn_successes += r.final_metrics.success && r.finite ? 1 : 0;
-      }
+    load_blob_bytes(blob, &loaded);
+    if (loaded.status != Status::kOk) return;
+    const CnnPolicyRuntime runtime(loaded.view);
+    for (int m = 0; m < M; ++m) {
+      EpisodeStart start;
+      start.condition = m;
+      const Rollout r = run_cnn_episode(*plants[m], loaded.view, runtime, start, {},
+                                        episode_seed(base.seed, base.iterations, m, 0), nullptr);
+      distance_cm->push_back(100.0 * r.final_metrics.placement_error_m);
+      *successes += r.final_metrics.success && r.finite ? 1 : 0;
     }
-  }
+  };
+  // The final CNN (the learning curve's last point).
+  noiseless_training_runs(result.blob, &result.final_cnn_distance_cm, &result.final_cnn_successes);
 
   // The network to deploy: the last, unless an earlier one did better at the training
   // conditions (cnn.network_selection; a tie goes to the last). After an error the last good
@@ -878,6 +889,23 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     result.selected_iteration = best.iteration;
     result.selected_cnn_distance_cm = best.record.distance_cm;
     result.selected_cnn_successes = best.record.successes;
+  }
+  if (config.cnn.network_selection == NetworkSelection::kWeightAverage && result.error.empty() &&
+      !recent_networks.empty()) {
+    // The mean network replaces the last in `net` (training is over) and in the blobs.
+    cnn::CnnFloatWeights mean;
+    std::string why;
+    if (!cnn::average_cnn_weights(recent_networks, &mean, &why)) {
+      result.error = "weight average: " + why + "; kept the last network";
+    } else if (!net.set_weights(mean)) {
+      result.error = "weight average: the mean network does not fit the architecture; kept the last network";
+    } else {
+      result.blob = cnn_blob_of(controllers(), T, info, net);
+      result.averaged_networks = static_cast<int>(recent_networks.size());
+      result.selected_cnn_distance_cm.clear();
+      result.selected_cnn_successes = 0;
+      noiseless_training_runs(result.blob, &result.selected_cnn_distance_cm, &result.selected_cnn_successes);
+    }
   }
   const cnn::CnnFloatWeights deployed_weights = deploy_earlier ? best.weights : net.weights();
   const cnn::ObservationNormalisation deployed_normalisation = deploy_earlier ? best.normalisation : net.normalisation();

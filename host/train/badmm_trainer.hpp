@@ -26,7 +26,8 @@
 // After training the CNN is also quantised to int8, calibrated on the observations of the policy
 // step that trained it. With cnn.network_selection: best_training_runs the blobs hold the
 // network (and the controllers) of the iteration whose network did best in its noiseless runs
-// at the training conditions, not necessarily the last one.
+// at the training conditions, not necessarily the last one; with weight_average the mean of
+// the last policy steps' networks.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -107,6 +108,9 @@ struct CnnTrainResult {
   int selected_iteration = -1;
   std::vector<double> selected_cnn_distance_cm;
   int selected_cnn_successes = 0;
+  // NetworkSelection::kWeightAverage: how many policy steps' networks the deployed mean is of
+  // (0 otherwise); selected_iteration is then the last iteration, whose controllers it carries.
+  int averaged_networks = 0;
   bool stopped_early = false;
   std::string error;               // non-empty if an iteration was aborted (NaN loss, solver)
 };

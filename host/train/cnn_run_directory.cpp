@@ -100,6 +100,7 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["selected_iteration"] = result.selected_iteration;
   j["selected_cnn_distance_cm"] = result.selected_cnn_distance_cm;
   j["selected_cnn_successes"] = result.selected_cnn_successes;
+  j["averaged_networks"] = result.averaged_networks;
   const auto& a = config.cnn.architecture;
   j["architecture"] = {{"image", {a.image_height, a.image_width, a.image_channels}},
                        {"conv1", a.conv1_channels}, {"conv2", a.conv2_channels},

@@ -19,6 +19,7 @@ const char* network_selection_name(NetworkSelection selection) {
   switch (selection) {
     case NetworkSelection::kLastIteration: return "last_iteration";
     case NetworkSelection::kBestTrainingRuns: return "best_training_runs";
+    case NetworkSelection::kWeightAverage: return "weight_average";
   }
   return "unknown";
 }
@@ -144,8 +145,21 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     c.cnn.network_selection = NetworkSelection::kLastIteration;
   } else if (selection == "best_training_runs") {
     c.cnn.network_selection = NetworkSelection::kBestTrainingRuns;
+  } else if (selection == "weight_average") {
+    c.cnn.network_selection = NetworkSelection::kWeightAverage;
   } else {
-    cnn.fail("network_selection", "last_iteration or best_training_runs, got '" + selection + "'");
+    cnn.fail("network_selection", "last_iteration, best_training_runs or weight_average, got '" + selection + "'");
+  }
+  if (cnn.has("weight_average_networks")) {
+    if (c.cnn.network_selection != NetworkSelection::kWeightAverage) {
+      cnn.fail("weight_average_networks", "absent unless network_selection: weight_average");
+    }
+    c.cnn.weight_average_networks = cnn.integer("weight_average_networks", c.cnn.weight_average_networks, 2, 100000);
+  }
+  if (c.cnn.network_selection == NetworkSelection::kWeightAverage && c.cnn.refit_joint_normalisation) {
+    // Each refit rescales the first layer's joint weights: networks of different steps then
+    // read differently normalised inputs, and their mean is not a network of either.
+    cnn.fail("network_selection", "last_iteration or best_training_runs with refit_joint_normalisation: true");
   }
   cnn.reject_unknown_keys();
   if (c.cnn.robot_input == CnnRobotInput::kTargetRelative) {

@@ -29,7 +29,8 @@
 //            cross_condition_states (per visited state, 0 = off, the paper; see below),
 //            late_step_weight (>= 1, 1 = off, the paper; see below),
 //            phase_input (true | false; see below),
-//            network_selection (last_iteration | best_training_runs, NetworkSelection),
+//            network_selection (last_iteration | best_training_runs | weight_average,
+//            NetworkSelection), weight_average_networks (K >= 2 with weight_average only),
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
 // badmm:     trust_region (controller | policy, TrustRegion), policy_centre_max_gap_cm,
@@ -113,8 +114,16 @@ enum class NetworkSelection {
   // (tests/badmm/experiments/README.md), and the last network is often not the best one the
   // run had. Model selection on the training conditions, beyond the paper.
   kBestTrainingRuns,
+  // The element-wise mean of the weights of the last weight_average_networks policy steps'
+  // networks (cnn/cnn_weight_average.hpp: stochastic weight averaging along the run). Each
+  // policy step fine-tunes the last network on a new round's samples only, and its noiseless
+  // runs swing from one step to the next; the mean is fitted to no single round. Beyond the
+  // paper; needs the normalisation fixed after the first policy step (refit_joint_normalisation
+  // false). The blobs hold the last iteration's controllers.
+  kWeightAverage,
 };
-const char* network_selection_name(NetworkSelection selection);  // last_iteration, best_training_runs
+// last_iteration, best_training_runs, weight_average
+const char* network_selection_name(NetworkSelection selection);
 
 struct CnnTrainingSettings {
   cnn::CnnArchitecture architecture;  // image size set from the camera, joint_dim by the trainer
@@ -178,6 +187,7 @@ struct CnnTrainingSettings {
   double late_step_weight = 1.0;
   PoseRegressionSettings pose_regression;
   NetworkSelection network_selection = NetworkSelection::kLastIteration;
+  int weight_average_networks = 4;  // K of NetworkSelection::kWeightAverage (fewer if the run is shorter)
 };
 
 // What the trajectory step's KL bound is measured against.

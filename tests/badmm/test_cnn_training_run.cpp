@@ -387,6 +387,71 @@ TEST(CnnTraining, BestTrainingRunsDeploysTheNetworkWhoseNoiselessRunsDidBest) {
   EXPECT_GT(result.int8_action_error.samples, 0u);
 }
 
+// cnn.network_selection: weight_average — the blobs hold the mean of the last K policy steps'
+// networks: every float weight and bias of the float blob is the mean of the last K
+// iterations' blobs' (the tiny config folds nothing into the weights, and the section's layouts
+// are permutations), the controllers are the last iteration's, and the summary's record is the
+// mean network's own noiseless runs, not the last network's.
+TEST(CnnTraining, WeightAverageDeploysTheMeanOfTheLastPolicyStepsNetworks) {
+  const std::string dir = unique_temp("gpsplace_cnn_average");
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "k.yaml", "  weight_average_networks: 3"),
+                             "cnn.weight_average_networks");  // without network_selection: weight_average
+  expect_config_error_naming(
+      tiny_config_with_cnn_key(dir, "k1.yaml", "  network_selection: weight_average\n  weight_average_networks: 1"),
+      "cnn.weight_average_networks");
+  expect_config_error_naming(
+      tiny_config_with_cnn_key(dir, "r.yaml", "  network_selection: weight_average\n  refit_joint_normalisation: true"),
+      "cnn.network_selection");
+  CnnTrainConfig config = load_cnn_train_config(
+      tiny_config_with_cnn_key(dir, "avg.yaml", "  network_selection: weight_average\n  weight_average_networks: 2"));
+  ASSERT_EQ(config.cnn.network_selection, NetworkSelection::kWeightAverage);
+  ASSERT_EQ(config.cnn.weight_average_networks, 2);
+  config.base.iterations = 3;
+  std::vector<std::vector<uint8_t>> blobs;
+  CnnTrainCallbacks callbacks;
+  callbacks.on_iteration = [&](const CnnIterationStats&, const std::vector<uint8_t>& blob) { blobs.push_back(blob); };
+  const CnnTrainResult result = train_cnn_badmm(config, callbacks);
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  ASSERT_EQ(blobs.size(), 3u);
+  EXPECT_EQ(result.averaged_networks, 2);
+  EXPECT_EQ(result.selected_iteration, 2);
+
+  ValidatedBlob mean, a, b, last_int8;
+  load_blob_bytes(result.blob, &mean);
+  load_blob_bytes(blobs[1], &a);
+  load_blob_bytes(blobs[2], &b);
+  load_blob_bytes(result.blob_int8, &last_int8);
+  for (const ValidatedBlob* v : {&mean, &a, &b, &last_int8}) ASSERT_EQ(v->status, Status::kOk) << describe_blob_error(v->error);
+  const CnnDims& d = mean.view.cnn.dims;
+  const uint64_t weights[kCnnLayerCount] = {cnn_conv1_weight_count(d), cnn_conv2_weight_count(d),
+                                            cnn_fc1_weight_count(d), cnn_fc2_weight_count(d),
+                                            cnn_fc3_weight_count(d)};
+  const uint32_t biases[kCnnLayerCount] = {d.conv1_channels, d.conv2_channels, d.fc1_outputs, d.fc2_outputs,
+                                           d.action_dim};
+  double largest_change = 0.0;  // between the two averaged networks: the mean is not one of them
+  for (uint32_t l = 0; l < kCnnLayerCount; ++l) {
+    const CnnLayerView& m = mean.view.cnn.layers[l];
+    const CnnLayerView& x = a.view.cnn.layers[l];
+    const CnnLayerView& y = b.view.cnn.layers[l];
+    for (uint64_t i = 0; i < weights[l]; ++i) {
+      ASSERT_NEAR(m.weights_f32[i], 0.5 * (x.weights_f32[i] + y.weights_f32[i]), 1e-6) << "layer " << l << " weight " << i;
+      largest_change = std::max(largest_change, std::abs(static_cast<double>(x.weights_f32[i]) - y.weights_f32[i]));
+    }
+    for (uint32_t i = 0; i < biases[l]; ++i) {
+      ASSERT_NEAR(m.bias_f32[i], 0.5 * (x.bias_f32[i] + y.bias_f32[i]), 1e-6) << "layer " << l << " bias " << i;
+    }
+  }
+  EXPECT_GT(largest_change, 1e-4);
+  // The controllers are the last iteration's, in both blobs.
+  const TvlgView& t = mean.view.tvlg;
+  const size_t floats = static_cast<size_t>(t.conditions) * t.horizon * tvlg_step_floats(t.state_dim, t.action_dim);
+  EXPECT_TRUE(std::equal(t.steps, t.steps + floats, b.view.tvlg.steps));
+  EXPECT_TRUE(std::equal(t.steps, t.steps + floats, last_int8.view.tvlg.steps));
+  // The record is the mean network's: its runs end elsewhere than the last network's.
+  ASSERT_EQ(result.selected_cnn_distance_cm.size(), 4u);
+  EXPECT_NE(result.selected_cnn_distance_cm, result.final_cnn_distance_cm);
+}
+
 TEST(CnnTraining, ReplayWindowSetsThePolicyStepsTrainingSet) {
   const CnnTrainConfig config = two_round_replay_config("gpsplace_cnn_replay", 3);
   const CnnTrainResult result = train_cnn_badmm(config, {});

@@ -3,7 +3,8 @@
 # check (the vectors are generated into the build tree by cnn_golden_gen).
 set(CNN_TEST_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
-add_executable(cnn_runtime_tests test_cnn_kernels.cpp test_cnn_section.cpp test_int8_action_error.cpp)
+add_executable(cnn_runtime_tests test_cnn_kernels.cpp test_cnn_section.cpp test_int8_action_error.cpp
+               test_cnn_weight_average.cpp)
 target_link_libraries(cnn_runtime_tests PRIVATE gpsplace_cnn_export GTest::gtest_main)
 target_compile_options(cnn_runtime_tests PRIVATE -Wall -Wextra)
 gtest_discover_tests(cnn_runtime_tests PROPERTIES LABELS cnn)
