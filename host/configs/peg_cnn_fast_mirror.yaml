@@ -4,9 +4,10 @@
 # round's samples (its derivative in the state, linearisation.method: network_jacobian), so the
 # controllers stay where the network can follow them. Results over five seeds in
 # tests/badmm/experiments/README.md ("Mirror descent", "After mirror descent"): the network fits
-# its controllers far closer than with BADMM and its int8 form tracks the float one (seed 3: int8
-# 25/25 test runs; seeds 1-5 float 25/100 train, 50/125 test), but the controllers converge more
-# slowly. About 21 minutes with two runs on two cores.
+# its controllers far closer than with BADMM and its int8 form tracks the float one, but the
+# controllers converge more slowly. Seeds 1-5 at the current code: float 15/100 train, 30/125
+# test (before a change to the first round, seeds 1-3 placed more: "Which network to deploy").
+# About 21 minutes with two runs on two cores.
 #   gpsplace train --config host/configs/peg_cnn_fast_mirror.yaml --out DIR
 policy: cnn
 task:
