@@ -912,7 +912,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   const cnn::PolicyTrainingSet& deployed_set = deploy_earlier ? best.training_set : last_set;
   const std::vector<gps::LinearGaussianPolicy> deployed_controllers = deploy_earlier ? best.controllers : controllers();
 
-  // Post-training quantisation, calibrated on (a spread of) the observations of the policy step that trained the deployed network.
+  // Post-training quantisation, calibrated on (a spread of) the observations of the policy step
+  // that trained the deployed network.
   if (!result.error.empty()) {
     result.int8_error = "not quantised: training stopped with an error";
   } else if (deployed_set.count > 0) {
