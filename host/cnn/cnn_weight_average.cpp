@@ -45,15 +45,15 @@ bool average_cnn_weights(const std::vector<CnnFloatWeights>& networks, CnnFloatW
     return false;
   }
   const CnnFloatWeights& first = networks.front();
+  // Every visit walks the arrays in the same order: they pair up by position.
+  std::vector<size_t> sizes;
+  for_each_array(first, [&](const char*, const std::vector<float>& a) { sizes.push_back(a.size()); });
   for (size_t n = 1; n < networks.size(); ++n) {
     if (!same_architecture(first.architecture, networks[n].architecture)) {
       *error = "network " + std::to_string(n) + ": architecture differs from network 0's";
       return false;
     }
     std::string mismatch;
-    // Both visits walk the arrays in the same order: pair them up by position.
-    std::vector<size_t> sizes;
-    for_each_array(first, [&](const char*, const std::vector<float>& a) { sizes.push_back(a.size()); });
     size_t i = 0;
     for_each_array(networks[n], [&](const char* name, const std::vector<float>& a) {
       if (mismatch.empty() && a.size() != sizes[i]) mismatch = name;

@@ -857,33 +857,37 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   }
 
   // A blob's CNN, noiseless, on every training condition, as the sampling rounds run it.
-  auto noiseless_training_runs = [&](const std::vector<uint8_t>& blob, std::vector<double>* distance_cm,
-                                     int* successes) {
+  auto noiseless_training_runs = [&](const std::vector<uint8_t>& blob) {
+    std::vector<double> distance_cm;
+    int successes = 0;
     ValidatedBlob loaded;
     load_blob_bytes(blob, &loaded);
-    if (loaded.status != Status::kOk) return;
-    const CnnPolicyRuntime runtime(loaded.view);
-    for (int m = 0; m < M; ++m) {
-      EpisodeStart start;
-      start.condition = m;
-      const Rollout r = run_cnn_episode(*plants[m], loaded.view, runtime, start, {},
-                                        episode_seed(base.seed, base.iterations, m, 0), nullptr);
-      distance_cm->push_back(100.0 * r.final_metrics.placement_error_m);
-      *successes += r.final_metrics.success && r.finite ? 1 : 0;
+    if (loaded.status == Status::kOk) {
+      const CnnPolicyRuntime runtime(loaded.view);
+      for (int m = 0; m < M; ++m) {
+        EpisodeStart start;
+        start.condition = m;
+        const Rollout r = run_cnn_episode(*plants[m], loaded.view, runtime, start, {},
+                                          episode_seed(base.seed, base.iterations, m, 0), nullptr);
+        distance_cm.push_back(100.0 * r.final_metrics.placement_error_m);
+        successes += r.final_metrics.success && r.finite ? 1 : 0;
+      }
     }
+    return training_runs_record(distance_cm, successes);
   };
   // The final CNN (the learning curve's last point).
-  noiseless_training_runs(result.blob, &result.final_cnn_distance_cm, &result.final_cnn_successes);
+  const TrainingRunsRecord final_runs = noiseless_training_runs(result.blob);
+  result.final_cnn_distance_cm = final_runs.distance_cm;
+  result.final_cnn_successes = final_runs.successes;
 
   // The network to deploy: the last, unless an earlier one did better at the training
   // conditions (cnn.network_selection; a tie goes to the last). After an error the last good
   // blob stands.
   result.selected_iteration = static_cast<int>(result.history.size()) - 1;
-  result.selected_cnn_distance_cm = result.final_cnn_distance_cm;
-  result.selected_cnn_successes = result.final_cnn_successes;
-  const bool deploy_earlier =
-      select_best && result.error.empty() && best.iteration >= 0 &&
-      better_training_runs(best.record, training_runs_record(result.final_cnn_distance_cm, result.final_cnn_successes));
+  result.selected_cnn_distance_cm = final_runs.distance_cm;
+  result.selected_cnn_successes = final_runs.successes;
+  const bool deploy_earlier = select_best && result.error.empty() && best.iteration >= 0 &&
+                              better_training_runs(best.record, final_runs);
   if (deploy_earlier) {
     result.blob = best.blob;
     result.selected_iteration = best.iteration;
@@ -902,9 +906,9 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     } else {
       result.blob = cnn_blob_of(controllers(), T, info, net);
       result.averaged_networks = static_cast<int>(recent_networks.size());
-      result.selected_cnn_distance_cm.clear();
-      result.selected_cnn_successes = 0;
-      noiseless_training_runs(result.blob, &result.selected_cnn_distance_cm, &result.selected_cnn_successes);
+      const TrainingRunsRecord mean_runs = noiseless_training_runs(result.blob);
+      result.selected_cnn_distance_cm = mean_runs.distance_cm;
+      result.selected_cnn_successes = mean_runs.successes;
     }
   }
   const cnn::CnnFloatWeights deployed_weights = deploy_earlier ? best.weights : net.weights();

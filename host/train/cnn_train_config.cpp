@@ -141,13 +141,15 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   pr.object_offset = pose.boolean("object_offset", pr.object_offset);
   pose.reject_unknown_keys();
   const std::string selection = cnn.text("network_selection", "last_iteration");
-  if (selection == "last_iteration") {
-    c.cnn.network_selection = NetworkSelection::kLastIteration;
-  } else if (selection == "best_training_runs") {
-    c.cnn.network_selection = NetworkSelection::kBestTrainingRuns;
-  } else if (selection == "weight_average") {
-    c.cnn.network_selection = NetworkSelection::kWeightAverage;
-  } else {
+  bool selection_known = false;
+  for (NetworkSelection s : {NetworkSelection::kLastIteration, NetworkSelection::kBestTrainingRuns,
+                             NetworkSelection::kWeightAverage}) {
+    if (selection == network_selection_name(s)) {
+      c.cnn.network_selection = s;
+      selection_known = true;
+    }
+  }
+  if (!selection_known) {
     cnn.fail("network_selection", "last_iteration, best_training_runs or weight_average, got '" + selection + "'");
   }
   if (cnn.has("weight_average_networks")) {
