@@ -38,6 +38,7 @@ add_library(gpsplace_cnn_runtime STATIC
   cnn_kernels_f32.cpp
   cnn_kernels_s8_common.cpp
   ${cnn_s8_kernels}
+  cnn_kernels_s16.cpp
   cnn_infer.cpp
 )
 target_include_directories(gpsplace_cnn_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../../include)

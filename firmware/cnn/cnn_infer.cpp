@@ -69,13 +69,13 @@ CnnRequantisation requantisation(const CnnLayerView& layer, const CnnQuantParams
   return r;
 }
 
-void infer_s8(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pixels,
-              const float* joint_info, float* action) {
+// The int8 image path, shared by both int8 formats: input lookup, Conv1, pool, Conv2, [pool].
+// Returns the feature map (in ws.ping or ws.pong).
+const int8_t* infer_s8_image_path(const CnnModelView& m, const CnnWorkspace& ws,
+                                  const uint8_t* pixels) {
   const CnnDims& d = m.dims;
   int8_t* ping = static_cast<int8_t*>(ws.ping);
   int8_t* pong = static_cast<int8_t*>(ws.pong);
-  int8_t* concat = static_cast<int8_t*>(ws.concat);
-  int8_t* fc2_out = static_cast<int8_t*>(ws.fc2_out);
   const uint32_t pixel_count = d.image_height * d.image_width;
   const uint32_t channels = d.image_channels;
   if (channels == 3) {
@@ -104,11 +104,29 @@ void infer_s8(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pixe
   cnn_conv3x3_s8(ping, h1, w1, d.conv1_channels, q[kCnnQuantConv1Out].zero_point,
                  L[kCnnConv2].weights_s8, L[kCnnConv2].bias_s32, d.conv2_channels,
                  requantisation(L[kCnnConv2], q[kCnnQuantConv2Out]), ws.scratch, pong);
-  const int8_t* features = pong;
   if (d.pool_after_conv2) {
     cnn_maxpool2x2_s8(pong, h1, w1, d.conv2_channels, ping);
-    features = ping;
+    return ping;
   }
+  return pong;
+}
+
+// The normalised joint value k, quantised at `scale` and `zero_point` to [lo, hi].
+inline int32_t quantise_joint(const ObservationNormalisationView& n, const float* joint_info,
+                              uint32_t k, float scale, int32_t zero_point, int32_t lo, int32_t hi) {
+  const float x = (joint_info[k] - n.joint_mean[k]) / n.joint_std[k];
+  const int32_t v = cnn_round_clamp(x / scale, -65536, 65536) + zero_point;
+  return v < lo ? lo : (v > hi ? hi : v);
+}
+
+void infer_s8(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pixels,
+              const float* joint_info, float* action) {
+  const CnnDims& d = m.dims;
+  int8_t* concat = static_cast<int8_t*>(ws.concat);
+  int8_t* fc2_out = static_cast<int8_t*>(ws.fc2_out);
+  const CnnLayerView* L = m.layers;
+  const CnnQuantParams* q = m.quant;
+  const int8_t* features = infer_s8_image_path(m, ws, pixels);
   const uint32_t flat = cnn_flat_features(d);
   if (cnn_soft_argmax(d)) {
     // Feature points at their own quantisation (equal to the concat's without FC1, validated).
@@ -129,12 +147,10 @@ void infer_s8(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pixe
     for (uint32_t i = 0; i < flat; ++i) concat[i] = features[i];  // same params (validated)
   }
   // Joint info: normalise, then quantise into the concat (FC2 input) scale.
-  const ObservationNormalisationView& n = m.normalisation;
   const CnnQuantParams cat = q[kCnnQuantConcat];
   for (uint32_t k = 0; k < d.joint_dim; ++k) {
-    const float x = (joint_info[k] - n.joint_mean[k]) / n.joint_std[k];
-    const int32_t v = cnn_round_clamp(x / cat.scale, -1024, 1024) + cat.zero_point;
-    concat[n_features + k] = static_cast<int8_t>(v < -128 ? -128 : (v > 127 ? 127 : v));
+    concat[n_features + k] = static_cast<int8_t>(
+        quantise_joint(m.normalisation, joint_info, k, cat.scale, cat.zero_point, -128, 127));
   }
   cnn_fully_connected_s8(concat, n_features + d.joint_dim, L[kCnnFc2].weights_s8,
                          L[kCnnFc2].bias_s32, d.fc2_outputs,
@@ -142,6 +158,47 @@ void infer_s8(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pixe
   cnn_fully_connected_s8_dequantise(fc2_out, d.fc2_outputs, L[kCnnFc3].weights_s8,
                                     L[kCnnFc3].bias_s32, d.action_dim,
                                     L[kCnnFc3].output_scale, action);
+}
+
+// kCnnFormatInt8Head16: the int8 image path, then the head on int16 activations (zero point 0).
+// Without FC1 the features are the soft-argmax's (validated), quantised straight to int16.
+void infer_s8_head16(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pixels,
+                     const float* joint_info, float* action) {
+  const CnnDims& d = m.dims;
+  int16_t* concat = static_cast<int16_t*>(ws.concat);
+  int16_t* fc2_out = static_cast<int16_t*>(ws.fc2_out);
+  const CnnLayerView* L = m.layers;
+  const CnnQuantParams* q = m.quant;
+  const int8_t* features = infer_s8_image_path(m, ws, pixels);
+  uint32_t n_features = cnn_flat_features(d);
+  if (d.fc1_outputs) {
+    if (cnn_soft_argmax(d)) {
+      int8_t* points = static_cast<int8_t*>(ws.feature_points);
+      const CnnQuantParams fp = q[kCnnQuantFeaturePoints];
+      cnn_soft_argmax_s8(features, cnn_feature_height(d), cnn_feature_width(d),
+                         d.conv2_channels, m.soft_argmax_table, fp.scale, fp.zero_point, points);
+      features = points;
+    }
+    cnn_fully_connected_s8_to_s16(features, n_features, L[kCnnFc1].weights_s8,
+                                  L[kCnnFc1].bias_s32, d.fc1_outputs,
+                                  requantisation(L[kCnnFc1], q[kCnnQuantConcat]), concat);
+    n_features = d.fc1_outputs;
+  } else {
+    cnn_soft_argmax_s8_to_s16(features, cnn_feature_height(d), cnn_feature_width(d),
+                              d.conv2_channels, m.soft_argmax_table, q[kCnnQuantConcat].scale,
+                              concat);
+  }
+  const float cat_scale = q[kCnnQuantConcat].scale;
+  for (uint32_t k = 0; k < d.joint_dim; ++k) {
+    concat[n_features + k] = static_cast<int16_t>(
+        quantise_joint(m.normalisation, joint_info, k, cat_scale, 0, -32768, 32767));
+  }
+  cnn_fully_connected_s16(concat, n_features + d.joint_dim, L[kCnnFc2].weights_s8,
+                          L[kCnnFc2].bias_s32, d.fc2_outputs,
+                          requantisation(L[kCnnFc2], q[kCnnQuantFc2Out]), fc2_out);
+  cnn_fully_connected_s16_dequantise(fc2_out, d.fc2_outputs, L[kCnnFc3].weights_s8,
+                                     L[kCnnFc3].bias_s32, d.action_dim,
+                                     L[kCnnFc3].output_scale, action);
 }
 
 }  // namespace
@@ -155,10 +212,16 @@ CnnStatus cnn_infer(const CnnModelView& model, const CnnWorkspace& workspace,
       image.channels != model.dims.image_channels) {
     return CnnStatus::kImageSizeMismatch;
   }
-  if (model.format == CnnNumericFormat::kFloat32) {
-    infer_f32(model, workspace, image.pixels, joint_info, action);
-  } else {
-    infer_s8(model, workspace, image.pixels, joint_info, action);
+  switch (model.format) {
+    case CnnNumericFormat::kFloat32:
+      infer_f32(model, workspace, image.pixels, joint_info, action);
+      break;
+    case CnnNumericFormat::kInt8:
+      infer_s8(model, workspace, image.pixels, joint_info, action);
+      break;
+    case CnnNumericFormat::kInt8Head16:
+      infer_s8_head16(model, workspace, image.pixels, joint_info, action);
+      break;
   }
   return CnnStatus::kOk;
 }

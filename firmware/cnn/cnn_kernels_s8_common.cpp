@@ -12,18 +12,16 @@ size_t cnn_conv3x3_s8_scratch_bytes(uint32_t width, uint32_t in_channels, uint32
 
 namespace {
 
-int8_t quantise_feature_point(float f, float scale, int32_t zero_point) {
+int8_t quantise_feature_point_s8(float f, float scale, int32_t zero_point) {
   const int32_t q = cnn_round_clamp(f / scale, -1024, 1024) + zero_point;
   return static_cast<int8_t>(q < -128 ? -128 : (q > 127 ? 127 : q));
 }
 
-}  // namespace
-
-// Not a multiply-accumulate loop (one table load and three integer adds per pixel and channel):
-// plain C on every target.
-void cnn_soft_argmax_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t channels,
-                        const uint32_t* exp_table, float out_scale, int32_t out_zero_point,
-                        int8_t* out) {
+// The soft-argmax's sums and its one float division per coordinate (cnn_soft_argmax_s8);
+// store(k, f) quantises coordinate k = 2c (x) or 2c + 1 (y) into the caller's output type.
+template <typename Store>
+void soft_argmax_s8_coordinates(const int8_t* in, uint32_t height, uint32_t width,
+                                uint32_t channels, const uint32_t* exp_table, Store store) {
   const uint32_t pixels = height * width;
   const int32_t x_span = static_cast<int32_t>(width) - 1;
   const int32_t y_span = static_cast<int32_t>(height) - 1;
@@ -43,11 +41,29 @@ void cnn_soft_argmax_s8(const int8_t* in, uint32_t height, uint32_t width, uint3
       sum += row_sum;
       sum_y += row_sum * (2 * static_cast<int32_t>(y) - y_span);
     }
-    out[2 * c] = quantise_feature_point(
-        static_cast<float>(sum_x) / static_cast<float>(sum * x_span), out_scale, out_zero_point);
-    out[2 * c + 1] = quantise_feature_point(
-        static_cast<float>(sum_y) / static_cast<float>(sum * y_span), out_scale, out_zero_point);
+    store(2 * c, static_cast<float>(sum_x) / static_cast<float>(sum * x_span));
+    store(2 * c + 1, static_cast<float>(sum_y) / static_cast<float>(sum * y_span));
   }
+}
+
+}  // namespace
+
+// Not a multiply-accumulate loop (one table load and three integer adds per pixel and channel):
+// plain C on every target.
+void cnn_soft_argmax_s8(const int8_t* in, uint32_t height, uint32_t width, uint32_t channels,
+                        const uint32_t* exp_table, float out_scale, int32_t out_zero_point,
+                        int8_t* out) {
+  soft_argmax_s8_coordinates(in, height, width, channels, exp_table, [&](uint32_t k, float f) {
+    out[k] = quantise_feature_point_s8(f, out_scale, out_zero_point);
+  });
+}
+
+void cnn_soft_argmax_s8_to_s16(const int8_t* in, uint32_t height, uint32_t width,
+                               uint32_t channels, const uint32_t* exp_table, float out_scale,
+                               int16_t* out) {
+  soft_argmax_s8_coordinates(in, height, width, channels, exp_table, [&](uint32_t k, float f) {
+    out[k] = static_cast<int16_t>(cnn_round_clamp(f / out_scale, -32768, 32767));
+  });
 }
 
 // Not on the inference path (requantisation fuses the ReLU); plain C on every target.

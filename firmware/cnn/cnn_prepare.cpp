@@ -28,7 +28,7 @@ CnnStatus cnn_prepare(const CnnModelView& model, void* arena, size_t arena_bytes
       cnn_soft_argmax(model.dims) && model.dims.fc1_outputs ? base + l.points_offset : nullptr;
   ws.image_lut_f32 = nullptr;
   ws.image_lut_s8 = nullptr;
-  ws.scratch = model.format == CnnNumericFormat::kInt8 ? base + l.scratch_offset : nullptr;
+  ws.scratch = cnn_is_int8(model.format) ? base + l.scratch_offset : nullptr;
 
   // Input lookup table: the normalised network input of every byte value of every channel,
   // x = (v / 255 - mean[c]) / std[c] (the same float operations as the trainer's forward pass).

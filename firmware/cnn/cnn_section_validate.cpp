@@ -126,6 +126,15 @@ CnnStatus read_int8_model(SectionReader* reader, CnnModelView* m) {
       return CnnStatus::kZeroPointOutOfRange;
     }
   }
+  // The 16-bit head: int16 symmetric concat and FC2 output; without FC1 its features must be
+  // the soft-argmax's (computed in float, then quantised to int16).
+  const bool head16 = m->format == CnnNumericFormat::kInt8Head16;
+  if (head16) {
+    if (m->quant[kCnnQuantConcat].zero_point != 0 || m->quant[kCnnQuantFc2Out].zero_point != 0) {
+      return CnnStatus::kHeadZeroPointNotZero;
+    }
+    if (d.fc1_outputs == 0 && !cnn_soft_argmax(d)) return CnnStatus::kHeadNeedsFeaturePoints;
+  }
   // Without FC1 the image features are written straight into the concat tensor.
   const uint32_t features = cnn_soft_argmax(d) ? kCnnQuantFeaturePoints : kCnnQuantConv2Out;
   if (d.fc1_outputs == 0 &&
@@ -133,7 +142,9 @@ CnnStatus read_int8_model(SectionReader* reader, CnnModelView* m) {
               entry + kCnnQuantConcat * kCnnQuantEntryBytes, kCnnQuantEntryBytes) != 0)) {
     return CnnStatus::kConcatQuantisationMismatch;
   }
-  // Conv inputs enter as (x - z): |x - z| <= 255. FC inputs enter as x: |x| <= 128.
+  // Conv inputs enter as (x - z): |x - z| <= 255. FC inputs enter as x: |x| <= 128, or
+  // |x| <= 32768 for the 16-bit head's FC2 and FC3 (FC1 still reads int8).
+  const int64_t head_input = head16 ? 32768 : 128;
   CNN_TRY(read_int8_weights(reader, d.conv1_channels, 9ull * d.image_channels, 255,
                             &m->layers[kCnnConv1]));
   CNN_TRY(read_requantisation(reader, d.conv1_channels, &m->layers[kCnnConv1]));
@@ -156,10 +167,11 @@ CnnStatus read_int8_model(SectionReader* reader, CnnModelView* m) {
                               &m->layers[kCnnFc1]));
     CNN_TRY(read_requantisation(reader, d.fc1_outputs, &m->layers[kCnnFc1]));
   }
-  CNN_TRY(read_int8_weights(reader, d.fc2_outputs, cnn_concat_inputs(d), 128,
+  CNN_TRY(read_int8_weights(reader, d.fc2_outputs, cnn_concat_inputs(d), head_input,
                             &m->layers[kCnnFc2]));
   CNN_TRY(read_requantisation(reader, d.fc2_outputs, &m->layers[kCnnFc2]));
-  CNN_TRY(read_int8_weights(reader, d.action_dim, d.fc2_outputs, 128, &m->layers[kCnnFc3]));
+  CNN_TRY(read_int8_weights(reader, d.action_dim, d.fc2_outputs, head_input,
+                            &m->layers[kCnnFc3]));
   CNN_TRY(reader->take_array(d.action_dim, &m->layers[kCnnFc3].output_scale));
   for (uint32_t o = 0; o < d.action_dim; ++o) {
     const float s = m->layers[kCnnFc3].output_scale[o];
@@ -178,7 +190,7 @@ CnnStatus validate_cnn_section(const uint8_t* payload, uint32_t length, CnnModel
   CnnModelView m;
   memset(&m, 0, sizeof(m));
   const uint32_t format = read_u32(payload + cnn_header_offset::kNumericFormat);
-  if (format != kCnnFormatFloat32 && format != kCnnFormatInt8) {
+  if (format != kCnnFormatFloat32 && format != kCnnFormatInt8 && format != kCnnFormatInt8Head16) {
     return CnnStatus::kUnknownNumericFormat;
   }
   m.format = static_cast<CnnNumericFormat>(format);

@@ -28,6 +28,8 @@ const char* cnn_status_name(CnnStatus status) {
     case CnnStatus::kShiftOutOfRange: return "kShiftOutOfRange";
     case CnnStatus::kAccumulatorOverflow: return "kAccumulatorOverflow";
     case CnnStatus::kConcatQuantisationMismatch: return "kConcatQuantisationMismatch";
+    case CnnStatus::kHeadZeroPointNotZero: return "kHeadZeroPointNotZero";
+    case CnnStatus::kHeadNeedsFeaturePoints: return "kHeadNeedsFeaturePoints";
     case CnnStatus::kNonPositiveStd: return "kNonPositiveStd";
     case CnnStatus::kNormalisationMismatch: return "kNormalisationMismatch";
     case CnnStatus::kUnknownImageFeatures: return "kUnknownImageFeatures";

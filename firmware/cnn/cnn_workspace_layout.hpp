@@ -1,7 +1,8 @@
 #pragma once
 // Internal: where cnn_prepare puts each workspace buffer inside the arena, computed from the
 // model's dims alone (cnn_arena_bytes and cnn_prepare share it, so the size is known before
-// anything is assigned). Element size is 4 bytes (float32 model) or 1 byte (int8 model).
+// anything is assigned). Element size is 4 bytes (float32 model) or 1 byte (int8 model); with the
+// 16-bit head (kCnnFormatInt8Head16) the concat and fc2 buffers hold 2-byte elements.
 //   ping:   max(H*W*C, H1*W1*C1, Hf*Wf*C2 when pooled twice)  input, pool1, pool2 outputs
 //   pong:   max(H*W*C1, H1*W1*C2)                              conv1, conv2 outputs
 //   concat: (F1 or N) + J                                      FC2 input
@@ -35,6 +36,7 @@ inline size_t max_of(size_t a, size_t b) { return a > b ? a : b; }
 inline WorkspaceLayout workspace_layout(const CnnModelView& model) {
   const CnnDims& d = model.dims;
   const size_t element = model.format == CnnNumericFormat::kFloat32 ? 4 : 1;
+  const size_t head_element = model.format == CnnNumericFormat::kInt8Head16 ? 2 : element;
   const size_t image = static_cast<size_t>(d.image_height) * d.image_width;
   const size_t pooled = static_cast<size_t>(cnn_pool1_height(d)) * cnn_pool1_width(d);
   size_t ping = max_of(image * d.image_channels, pooled * d.conv1_channels);
@@ -44,13 +46,13 @@ inline WorkspaceLayout workspace_layout(const CnnModelView& model) {
   l.ping_offset = 0;
   l.pong_offset = l.ping_offset + align_up(ping * element);
   l.concat_offset = l.pong_offset + align_up(pong * element);
-  l.points_offset = l.concat_offset + align_up(cnn_concat_inputs(d) * element);
+  l.points_offset = l.concat_offset + align_up(cnn_concat_inputs(d) * head_element);
   const size_t points = cnn_soft_argmax(d) && d.fc1_outputs ? cnn_flat_features(d) : 0;
   l.fc2_offset = l.points_offset + align_up(points * element);
-  l.lut_offset = l.fc2_offset + align_up(d.fc2_outputs * element);
+  l.lut_offset = l.fc2_offset + align_up(d.fc2_outputs * head_element);
   l.scratch_offset = l.lut_offset + align_up(256u * d.image_channels * element);
   size_t scratch = 0;
-  if (model.format == CnnNumericFormat::kInt8) {
+  if (cnn_is_int8(model.format)) {
     scratch = max_of(
         cnn_conv3x3_s8_scratch_bytes(d.image_width, d.image_channels, d.conv1_channels),
         cnn_conv3x3_s8_scratch_bytes(cnn_pool1_width(d), d.conv1_channels, d.conv2_channels));

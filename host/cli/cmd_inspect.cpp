@@ -135,7 +135,7 @@ void print_text(const nlohmann::json& raw, const host::ValidatedBlob& blob) {
     if (v.has_cnn) {
       const CnnDims& d = v.cnn.dims;
       std::printf("cnn policy      %s, image %ux%ux%u, conv %u/%u%s%s, fc1 %u, joints %u%s, fc2 %u, actions %u\n",
-                  v.cnn.format == CnnNumericFormat::kInt8 ? "int8" : "float32", d.image_height, d.image_width,
+                  cnn_numeric_format_name(v.cnn.format), d.image_height, d.image_width,
                   d.image_channels, d.conv1_channels, d.conv2_channels, d.pool_after_conv2 ? " +pool2" : "",
                   cnn_soft_argmax(d) ? " +soft-argmax" : "", d.fc1_outputs, d.joint_dim,
                   v.cnn.normalisation.phase_input ? " (last: phase)" : "", d.fc2_outputs, d.action_dim);

@@ -113,7 +113,8 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
     }
     const cnn::Int8ActionError& minmax = result.int8_action_error_minmax;
     if (minmax.samples > 0) {
-      std::printf("  (min/max calibration instead: RMS %.5f rad, max %.5f rad)\n", minmax.rms_rad, minmax.max_abs_rad);
+      std::printf("  (the default quantisation instead — min/max, one FC2 scale, 8-bit head: RMS %.5f rad, max %.5f rad)\n",
+                  minmax.rms_rad, minmax.max_abs_rad);
     }
   } else {
     std::fprintf(stderr, "gpsplace train: no int8 blob: %s\n", result.int8_error.c_str());

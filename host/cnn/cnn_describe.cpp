@@ -34,9 +34,9 @@ std::string describe_cnn_section(const uint8_t* payload, uint32_t length) {
   if (status != CnnStatus::kOk) return j.dump(2);
 
   const CnnDims& d = m.dims;
-  const bool int8 = m.format == CnnNumericFormat::kInt8;
+  const bool int8 = cnn_is_int8(m.format);
   const uint32_t wbytes = int8 ? 1 : 4;
-  j["format"] = int8 ? "int8" : "float32";
+  j["format"] = cnn_numeric_format_name(m.format);
   j["activation_layout"] = "HWC";
   j["image_features"] = cnn_soft_argmax(d) ? "spatial_soft_argmax" : "flatten";
   j["image"] = {d.image_height, d.image_width, d.image_channels};
@@ -103,8 +103,14 @@ std::string describe_cnn_section(const uint8_t* payload, uint32_t length) {
   j["layers"] = layers;
   if (int8) {
     json tensors = json::array();
+    const bool head16 = m.format == CnnNumericFormat::kInt8Head16;
     for (uint32_t t = 0; t < cnn_quant_tensor_count(d); ++t) {
+      // The 16-bit head's tensors: the concat, FC2's output, and the feature points when they
+      // are the concat (no FC1).
+      const bool wide = head16 && (t == kCnnQuantConcat || t == kCnnQuantFc2Out ||
+                                   (t == kCnnQuantFeaturePoints && d.fc1_outputs == 0));
       tensors.push_back({{"name", kTensorNames[t]},
+                         {"bits", wide ? 16 : 8},
                          {"scale", m.quant[t].scale},
                          {"zero_point", m.quant[t].zero_point}});
     }

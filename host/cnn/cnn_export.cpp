@@ -154,8 +154,12 @@ std::vector<uint8_t> export_cnn_section_float32(const CnnFloatWeights& w) {
 std::vector<uint8_t> export_cnn_section_int8(const CnnInt8Model& m, std::string* error) {
   const CnnArchitecture& a = m.architecture;
   const bool fc1 = a.fc1_outputs > 0;
+  if (m.head_bits != 8 && m.head_bits != 16) {
+    *error = "head_bits is " + std::to_string(m.head_bits) + ", expected 8 or 16";
+    return {};
+  }
   PayloadWriter out;
-  write_header(&out, kCnnFormatInt8, a);
+  write_header(&out, m.head_bits == 16 ? kCnnFormatInt8Head16 : kCnnFormatInt8, a);
   const uint32_t tensors = cnn_quant_tensor_count(a.dims());
   std::vector<uint8_t> table(tensors * kCnnQuantEntryBytes);
   for (uint32_t t = 0; t < tensors; ++t) {

@@ -32,6 +32,10 @@ struct Int8Layer {
 
 struct CnnInt8Model {
   CnnArchitecture architecture;
+  // 8: the int8 scheme above throughout (kCnnFormatInt8). 16: the head's activations — the
+  // concat (FC2's input) and FC2's output — int16 symmetric (zero point 0), the image path int8
+  // (kCnnFormatInt8Head16, cnn_section.hpp).
+  uint32_t head_bits = 8;
   // Indexed by CnnQuantTensor (cnn_section.hpp): input, conv1 out, conv2 out, concat, fc2 out,
   // feature points (soft-argmax only).
   TensorQuantisation tensors[kCnnQuantTensorCount];

@@ -11,12 +11,14 @@ int8_t saturate_int8(int64_t v, int32_t lo) {
   return static_cast<int8_t>(std::clamp<int64_t>(v, lo, 127));
 }
 
-// q = clamp(round_half_away(x / scale) + zero_point, -128, 127); NaN -> -128.
-int8_t quantise_value(float x, const TensorQuantisation& q) {
+// q = clamp(round_half_away(x / scale) + zero_point, -2^(bits-1), 2^(bits-1) - 1); NaN -> the
+// lowest value.
+int32_t quantise_value(float x, const TensorQuantisation& q, uint32_t bits = 8) {
+  const int64_t lo = -(int64_t{1} << (bits - 1)), hi = (int64_t{1} << (bits - 1)) - 1;
   const float t = x / q.scale;
-  if (std::isnan(t)) return -128;
+  if (std::isnan(t)) return static_cast<int32_t>(lo);
   const float r = std::round(std::clamp(t, -1.0e6f, 1.0e6f));  // ties away from zero
-  return saturate_int8(static_cast<int64_t>(r) + q.zero_point, -128);
+  return static_cast<int32_t>(std::clamp<int64_t>(static_cast<int64_t>(r) + q.zero_point, lo, hi));
 }
 
 std::vector<int8_t> conv3x3(const std::vector<int8_t>& in, uint32_t cin, uint32_t h, uint32_t w,
@@ -63,9 +65,10 @@ std::vector<int8_t> maxpool2x2(const std::vector<int8_t>& in, uint32_t c, uint32
   return out;
 }
 
-// acc[o] = bias[o] + sum_i w[o][i] (x[i] - z_in), exact in 64 bits.
-std::vector<int64_t> linear_acc(const std::vector<int8_t>& in, int32_t z_in,
-                                const Int8Layer& layer) {
+// acc[o] = bias[o] + sum_i w[o][i] (x[i] - z_in), exact in 64 bits (x int8, or int16 in the
+// 16-bit head).
+template <typename In>
+std::vector<int64_t> linear_acc(const std::vector<In>& in, int32_t z_in, const Int8Layer& layer) {
   const size_t n_out = layer.bias.size(), n_in = in.size();
   std::vector<int64_t> acc(n_out);
   for (size_t o = 0; o < n_out; ++o) {
@@ -76,23 +79,28 @@ std::vector<int64_t> linear_acc(const std::vector<int8_t>& in, int32_t z_in,
   return acc;
 }
 
-std::vector<int8_t> linear_requantised(const std::vector<int8_t>& in, int32_t z_in,
-                                       const Int8Layer& layer, const TensorQuantisation& out_q) {
+// Requantised to `bits` (8 or 16), with the ReLU every requantised FC layer has: lo = z.
+template <typename In>
+std::vector<int16_t> linear_requantised(const std::vector<In>& in, int32_t z_in,
+                                        const Int8Layer& layer, const TensorQuantisation& out_q,
+                                        uint32_t bits) {
   const std::vector<int64_t> acc = linear_acc(in, z_in, layer);
-  std::vector<int8_t> out(acc.size());
+  const int64_t hi = (int64_t{1} << (bits - 1)) - 1;
+  std::vector<int16_t> out(acc.size());
   for (size_t o = 0; o < acc.size(); ++o) {
     const int32_t r = reference_rescale(static_cast<int32_t>(acc[o]), layer.multiplier[o],
                                         layer.shift[o]);
-    out[o] = saturate_int8(int64_t{out_q.zero_point} + r, out_q.zero_point);  // ReLU: lo = z
+    out[o] = static_cast<int16_t>(std::clamp<int64_t>(int64_t{out_q.zero_point} + r, out_q.zero_point, hi));
   }
   return out;
 }
 
 // Soft-argmax of a CHW map (cnn_section.hpp): exact 64-bit sums, one float division per
-// coordinate, quantised like the joint values.
-std::vector<int8_t> soft_argmax(const std::vector<int8_t>& in, uint32_t c, uint32_t h, uint32_t w,
-                                const std::vector<uint32_t>& table, const TensorQuantisation& out_q) {
-  std::vector<int8_t> out(2 * static_cast<size_t>(c));
+// coordinate, quantised like the joint values (to `bits`, 8 or 16).
+std::vector<int16_t> soft_argmax(const std::vector<int8_t>& in, uint32_t c, uint32_t h, uint32_t w,
+                                 const std::vector<uint32_t>& table, const TensorQuantisation& out_q,
+                                 uint32_t bits) {
+  std::vector<int16_t> out(2 * static_cast<size_t>(c));
   const size_t pixels = static_cast<size_t>(h) * w;
   for (uint32_t k = 0; k < c; ++k) {
     const int8_t* map = &in[k * pixels];
@@ -106,8 +114,10 @@ std::vector<int8_t> soft_argmax(const std::vector<int8_t>& in, uint32_t c, uint3
         sy += e * (2 * int64_t{y} - (h - 1));
       }
     }
-    out[2 * k] = quantise_value(static_cast<float>(sx) / static_cast<float>(s * (w - 1)), out_q);
-    out[2 * k + 1] = quantise_value(static_cast<float>(sy) / static_cast<float>(s * (h - 1)), out_q);
+    out[2 * k] = static_cast<int16_t>(
+        quantise_value(static_cast<float>(sx) / static_cast<float>(s * (w - 1)), out_q, bits));
+    out[2 * k + 1] = static_cast<int16_t>(
+        quantise_value(static_cast<float>(sy) / static_cast<float>(s * (h - 1)), out_q, bits));
   }
   return out;
 }
@@ -141,8 +151,8 @@ CnnInt8Activations cnn_int8_reference(const CnnInt8Model& model,
     for (uint32_t x = 0; x < W; ++x) {
       for (uint32_t c = 0; c < C; ++c) {
         const float v = static_cast<float>(image[(y * W + x) * C + c]) / 255.0f;
-        act.input[(c * H + y) * W + x] =
-            quantise_value((v - n.image_mean[c]) / n.image_std[c], t[kCnnQuantInput]);
+        act.input[(c * H + y) * W + x] = static_cast<int8_t>(
+            quantise_value((v - n.image_mean[c]) / n.image_std[c], t[kCnnQuantInput]));
       }
     }
   }
@@ -154,27 +164,30 @@ CnnInt8Activations cnn_int8_reference(const CnnInt8Model& model,
                       model.conv2, a.conv2_channels, t[kCnnQuantConv2Out]);
   act.features =
       a.pool_after_conv2 ? maxpool2x2(act.conv2, a.conv2_channels, H1, W1) : act.conv2;
-  const std::vector<int8_t>* image_features = &act.features;
-  TensorQuantisation features_q = t[kCnnQuantConv2Out];
+  // The head's bits (cnn_int8_model.hpp): the concat and FC2's output, and the feature points
+  // when they are the concat.
+  const uint32_t head = model.head_bits;
   if (a.soft_argmax) {
     const uint32_t hf = cnn_feature_height(a.dims()), wf = cnn_feature_width(a.dims());
-    act.feature_points = soft_argmax(act.features, a.conv2_channels, hf, wf,
-                                     model.soft_argmax_table, t[kCnnQuantFeaturePoints]);
-    image_features = &act.feature_points;
-    features_q = t[kCnnQuantFeaturePoints];
+    act.feature_points = soft_argmax(act.features, a.conv2_channels, hf, wf, model.soft_argmax_table,
+                                     t[kCnnQuantFeaturePoints], a.fc1_outputs > 0 ? 8 : head);
   }
   if (a.fc1_outputs > 0) {
-    act.concat = linear_requantised(*image_features, features_q.zero_point, model.fc1,
-                                    t[kCnnQuantConcat]);
+    act.concat = a.soft_argmax ? linear_requantised(act.feature_points, t[kCnnQuantFeaturePoints].zero_point,
+                                                    model.fc1, t[kCnnQuantConcat], head)
+                               : linear_requantised(act.features, t[kCnnQuantConv2Out].zero_point, model.fc1,
+                                                    t[kCnnQuantConcat], head);
+  } else if (a.soft_argmax) {
+    act.concat = act.feature_points;  // the feature points' tensor is the concat tensor
   } else {
-    act.concat = *image_features;  // the features' tensor is the concat tensor
+    act.concat.assign(act.features.begin(), act.features.end());  // so is conv2's output (int8 head)
   }
   for (uint32_t k = 0; k < a.joint_dim; ++k) {
     const float x = (joint_info[k] - n.joint_mean[k]) / n.joint_std[k];
-    act.concat.push_back(quantise_value(x, t[kCnnQuantConcat]));
+    act.concat.push_back(static_cast<int16_t>(quantise_value(x, t[kCnnQuantConcat], head)));
   }
   act.fc2 = linear_requantised(act.concat, t[kCnnQuantConcat].zero_point, model.fc2,
-                               t[kCnnQuantFc2Out]);
+                               t[kCnnQuantFc2Out], head);
   const std::vector<int64_t> acc = linear_acc(act.fc2, t[kCnnQuantFc2Out].zero_point, model.fc3);
   act.action.resize(acc.size());
   for (size_t o = 0; o < acc.size(); ++o) {

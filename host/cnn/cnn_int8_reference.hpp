@@ -22,9 +22,10 @@ struct CnnInt8Activations {
   std::vector<int8_t> pool1;     // [C1][H1][W1]
   std::vector<int8_t> conv2;     // [C2][H1][W1]
   std::vector<int8_t> features;  // [C2][Hf][Wf]
-  std::vector<int8_t> feature_points;  // [C2][2] (x, y), soft-argmax only
-  std::vector<int8_t> concat;    // [Ncat]
-  std::vector<int8_t> fc2;       // [F2]
+  // int8 values, or int16 ones in the 16-bit head (CnnInt8Model::head_bits):
+  std::vector<int16_t> feature_points;  // [C2][2] (x, y), soft-argmax only; int16 when the concat
+  std::vector<int16_t> concat;   // [Ncat]
+  std::vector<int16_t> fc2;      // [F2]
   std::vector<float> action;     // [A], rad
 };
 

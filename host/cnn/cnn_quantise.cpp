@@ -117,6 +117,17 @@ TensorQuantisation tensor_quantisation_from_range(float lo, float hi, float min_
   return q;
 }
 
+TensorQuantisation tensor_quantisation_symmetric16(float lo, float hi, float min_scale) {
+  const double magnitude = std::max(std::fabs(static_cast<double>(lo)), std::fabs(static_cast<double>(hi)));
+  double scale = magnitude / 32767.0;
+  if (scale < min_scale) scale = min_scale;
+  if (!(scale > 0.0)) scale = 1.0 / 32767.0;  // an all-zero tensor
+  TensorQuantisation q;
+  q.scale = static_cast<float>(scale);
+  q.zero_point = 0;
+  return q;
+}
+
 bool quantise_multiplier(double m, int32_t* multiplier, int32_t* shift) {
   if (!(m > 0.0 && m < 1.0)) return false;
   int exponent = 0;
@@ -159,6 +170,25 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     return false;
   }
   const CnnArchitecture& a = weights.architecture;
+  if (options.head_bits != 8 && options.head_bits != 16) {
+    *error = "head_bits must be 8 or 16, got " + std::to_string(options.head_bits);
+    return false;
+  }
+  const bool head16 = options.head_bits == 16;
+  if (head16 && a.fc1_outputs == 0 && !a.soft_argmax) {
+    *error = "a 16-bit head needs FC1 or soft-argmax features: without FC1 the flattened int8 map "
+             "would be the int16 concat";
+    return false;
+  }
+  if (head16 && options.fc2_channel_scales) {
+    *error = "fc2 per-channel output scales are for the 8-bit head, not with head_bits 16";
+    return false;
+  }
+  // The head's tensors: int8 asymmetric, or int16 symmetric.
+  auto head_tensor = [head16](float lo, float hi, float min_scale) {
+    return head16 ? tensor_quantisation_symmetric16(lo, hi, min_scale)
+                  : tensor_quantisation_from_range(lo, hi, min_scale);
+  };
   if (a.linear_skip) {
     *error = "the network has a linear skip: quantise its deployable_weights (linear_skip_fold.hpp)";
     return false;
@@ -210,7 +240,9 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
   Range features = a.soft_argmax ? points : conv2;
   if (a.fc1_outputs == 0) features.add(joints);
   const TensorQuantisation features_q =
-      tensor_quantisation_from_range(features.lo, features.hi, a.soft_argmax ? 0.0f : conv2_min_scale);
+      a.fc1_outputs == 0 ? head_tensor(features.lo, features.hi, a.soft_argmax ? 0.0f : conv2_min_scale)
+                         : tensor_quantisation_from_range(features.lo, features.hi,
+                                                          a.soft_argmax ? 0.0f : conv2_min_scale);
   if (a.fc1_outputs == 0) t[kCnnQuantConcat] = features_q;
   if (a.soft_argmax) {
     t[kCnnQuantConv2Out] = tensor_quantisation_from_range(conv2.lo, conv2.hi, conv2_min_scale);
@@ -235,7 +267,7 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     const float s_c2 = t[a.soft_argmax ? kCnnQuantFeaturePoints : kCnnQuantConv2Out].scale;
     Range concat = fc1;
     concat.add(joints);
-    t[kCnnQuantConcat] = tensor_quantisation_from_range(
+    t[kCnnQuantConcat] = head_tensor(
         concat.lo, concat.hi,
         static_cast<float>(s_c2 * max_weight_scale(m.fc1) * kMultiplierMargin));
     if (!finish_layer(&m.fc1, weights.fc1_weight, weights.fc1_bias, s_c2, t[kCnnQuantConcat].scale, "fc1", error)) {
@@ -245,7 +277,7 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
 
   m.fc2 = quantise_weights(weights.fc2_weight, a.fc2_outputs);
   const float s_cat = t[kCnnQuantConcat].scale;
-  t[kCnnQuantFc2Out] = tensor_quantisation_from_range(
+  t[kCnnQuantFc2Out] = head_tensor(
       fc2.lo, fc2.hi, static_cast<float>(s_cat * max_weight_scale(m.fc2) * kMultiplierMargin));
   const float s_f2 = t[kCnnQuantFc2Out].scale;
   // Per-channel FC2 output scales s_k (QuantisationOptions::fc2_channel_scales): FC2's
@@ -285,6 +317,22 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
   for (size_t o = 0; o < a.action_dim; ++o) {
     m.fc3.output_scale[o] = static_cast<float>(static_cast<double>(s_f2) * m.fc3.weight_scale[o]);
   }
+  // The runtime's int32 accumulators: |bias| + max|x| sum|w| must fit (the section validator's
+  // bound), |x| <= 32768 in the 16-bit head, <= 128 (after the zero point is folded) otherwise.
+  if (head16) {
+    for (const auto& [layer, name] : {std::pair<const Int8Layer*, const char*>{&m.fc2, "fc2"}, {&m.fc3, "fc3"}}) {
+      const size_t n_out = layer->bias.size(), row = layer->weight.size() / n_out;
+      for (size_t o = 0; o < n_out; ++o) {
+        int64_t bound = std::abs(int64_t{layer->bias[o]});
+        for (size_t k = 0; k < row; ++k) bound += 32768 * std::abs(int64_t{layer->weight[o * row + k]});
+        if (bound > INT32_MAX) {
+          *error = std::string(name) + ": the worst-case accumulator exceeds int32 with 16-bit inputs";
+          return false;
+        }
+      }
+    }
+  }
+  m.head_bits = options.head_bits;
   *out = std::move(m);
   return true;
 }

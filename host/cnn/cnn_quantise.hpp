@@ -32,6 +32,13 @@ struct QuantisationOptions {
   // FC2 units with large activations set the tensor's range, and the many small ones are then
   // resolved by a handful of steps.
   bool fc2_channel_scales = false;
+  // 8: every activation int8 (kCnnFormatInt8). 16: the head's activations — the concat (FC2's
+  // input) and FC2's output — int16 symmetric, scale = max|x| / 32767 over the calibration set
+  // (kCnnFormatInt8Head16, cnn_section.hpp). Why: the concat's one scale spans the joint inputs'
+  // exploration outliers and the image features alike; at 8 bits the features then get a few
+  // dozen steps across their range. Needs FC1 or soft-argmax features, and is not combined with
+  // fc2_channel_scales (an 8-bit remedy for the same coarseness).
+  uint32_t head_bits = 8;
 };
 
 // images: count x H x W x C bytes, joint_info: count x J. Returns false with a message when the
@@ -49,6 +56,10 @@ void central_range(std::vector<float>& values, double coverage, float* lo, float
 // Quantisation parameters of a real range [lo, hi] (widened to contain 0; scale at least
 // min_scale): scale = (hi - lo) / 255, zero_point = round(-128 - lo / scale) in [-128, 127].
 TensorQuantisation tensor_quantisation_from_range(float lo, float hi, float min_scale);
+
+// Symmetric int16 parameters of a real range [lo, hi] (zero point 0): scale = max(|lo|, |hi|) /
+// 32767, at least min_scale.
+TensorQuantisation tensor_quantisation_symmetric16(float lo, float hi, float min_scale);
 
 // m in (0, 1) as multiplier * 2^(shift - 31), multiplier in [2^30, 2^31). False if m is not
 // in (2^-32, 1).

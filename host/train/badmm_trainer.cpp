@@ -606,6 +606,18 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           L.sampled_policy = L.sampled_controller;
           outcomes[m].stats.centred_on_policy = false;
           failure = trajectory_step(base, TrustRegion::kController, L, &opt);
+          if (failure.empty() && opt.kl > (1.0 + base.traj_opt.kl_tolerance) * opt.kl_step) {
+            // Around the sampled controller no η came within the bound either: its own gains make
+            // the fitted dynamics' closed loop diverge, so the backward pass loses positive
+            // definiteness before η is large enough (measured: KL 6.4 nats against a bound of
+            // 0.12, η at its maximum). A step the trust region cannot bound is not taken: the
+            // condition keeps its sampled controller this round, with that controller's
+            // precision as the policy step's Quu (the limit of the LQG step as η -> ∞).
+            L.policy = L.sampled_controller;
+            L.precision = L.sampled_controller.inv_pol_covar;
+            opt.kl = 0.0;
+            outcomes[m].stats.step_held = true;
+          }
         }
         if (!failure.empty()) {
           outcomes[m].error = "condition " + std::to_string(m) + ": " + failure;
@@ -936,6 +948,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     cnn::QuantisationOptions quantisation;
     quantisation.joint_range_coverage = config.cnn.calibration_joint_coverage;
     quantisation.fc2_channel_scales = config.cnn.calibration_fc2_channel_scales;
+    quantisation.head_bits = static_cast<uint32_t>(config.cnn.int8_head_bits);
     if (cnn::quantise_cnn(deployable, deployed_normalisation, images.data(), joints.data(), want, &model, &qerr,
                           quantisation)) {
       const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
@@ -953,7 +966,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
                                                           deployed_set.count);
         cnn::CnnInt8Model minmax;
         std::string minmax_error;
-        if ((quantisation.joint_range_coverage < 1.0 || quantisation.fc2_channel_scales) &&
+        if ((quantisation.joint_range_coverage < 1.0 || quantisation.fc2_channel_scales ||
+             quantisation.head_bits != 8) &&
             cnn::quantise_cnn(deployable, deployed_normalisation, images.data(), joints.data(), want, &minmax,
                               &minmax_error)) {
           result.int8_action_error_minmax =

@@ -54,6 +54,9 @@ struct CnnConditionIterationStats {
   // badmm.trust_region: policy — the trajectory step was centred on π̂ (false: on the sampled
   // controller, in the first iteration or where no η gave a PD backward pass around π̂).
   bool centred_on_policy = false;
+  // The trajectory step could be bounded around neither π̂ nor the sampled controller, so the
+  // condition kept its sampled controller this round (kl 0; log.csv centre "held").
+  bool step_held = false;
 };
 
 struct CnnIterationStats {
@@ -92,9 +95,9 @@ struct CnnTrainResult {
   // The int8 network's action against the float one on the last policy step's observations
   // (samples 0 when there is no int8 blob).
   cnn::Int8ActionError int8_action_error;
-  // With cnn.calibration_joint_coverage < 1 or calibration_fc2_scales: per_channel: the same for
-  // the default calibration (min and max, one FC2 scale), the comparison the options are judged
-  // by; samples 0 otherwise.
+  // With cnn.calibration_joint_coverage < 1, calibration_fc2_scales: per_channel or
+  // int8_head_bits: 16: the same for the default quantisation (min and max, one FC2 scale, an
+  // 8-bit head), the comparison the options are judged by; samples 0 otherwise.
   cnn::Int8ActionError int8_action_error_minmax;
   std::vector<CnnIterationStats> history;
   MethodCounts counts;             // every kept trajectory of the run (Table IV)

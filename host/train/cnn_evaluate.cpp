@@ -12,7 +12,7 @@
 namespace gpsplace::host {
 
 const char* cnn_format_name(const BlobView& blob) {
-  return blob.cnn.format == CnnNumericFormat::kInt8 ? "int8" : "float";
+  return cnn_is_int8(blob.cnn.format) ? "int8" : "float";  // either int8 format
 }
 
 EvalReport evaluate_cnn(const BlobView& blob, const sim::PlantConfig& plant_config,

@@ -40,7 +40,7 @@ void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::ve
   for (const auto& c : s.conditions) {
     std::snprintf(buf, sizeof buf, ",%s,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%s", sample_method_name(c.main),
                   c.controller_distance_cm, c.cnn_distance_cm, c.kl, c.eta, c.step_mult, c.mean_policy_weight,
-                  c.policy_kl, c.centred_on_policy ? "policy" : "controller");
+                  c.policy_kl, c.step_held ? "held" : (c.centred_on_policy ? "policy" : "controller"));
     log_ << buf;
   }
   std::snprintf(buf, sizeof buf, ",%.4f,%.4f,%.4f,%.4f,%.4f\n", s.seconds_sampling, s.seconds_dynamics,
@@ -74,6 +74,7 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["error"] = result.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(result.error);
   j["blob"] = blob_path_;
   j["blob_int8"] = result.blob_int8.empty() ? nlohmann::json(nullptr) : nlohmann::json(int8_blob_path());
+  j["int8_head_bits"] = config.cnn.int8_head_bits;
   j["int8_error"] = result.int8_error.empty() ? nlohmann::json(nullptr) : nlohmann::json(result.int8_error);
   const auto action_error_json = [](const cnn::Int8ActionError& q) {
     return q.samples > 0 ? nlohmann::json{{"samples", q.samples},

@@ -108,6 +108,13 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     cnn.fail("calibration_fc2_scales", "per_tensor or per_channel, got '" + fc2_scales + "'");
   }
   c.cnn.calibration_fc2_channel_scales = fc2_scales == "per_channel";
+  c.cnn.int8_head_bits = cnn.integer("int8_head_bits", c.cnn.int8_head_bits, 8, 16);
+  if (c.cnn.int8_head_bits != 8 && c.cnn.int8_head_bits != 16) {
+    cnn.fail("int8_head_bits", "8 or 16, got " + std::to_string(c.cnn.int8_head_bits));
+  }
+  if (c.cnn.int8_head_bits == 16 && c.cnn.calibration_fc2_channel_scales) {
+    cnn.fail("int8_head_bits", "16 is not combined with calibration_fc2_scales: per_channel");
+  }
   c.cnn.replay_iterations = cnn.integer("replay_iterations", c.cnn.replay_iterations, 1, 1000);
   c.cnn.refit_joint_normalisation = cnn.boolean("refit_joint_normalisation", c.cnn.refit_joint_normalisation);
   const std::string weighting = cnn.text("precision_weighting", "controller");

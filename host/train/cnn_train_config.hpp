@@ -21,7 +21,8 @@
 //            calibration_joint_coverage (the share of their normalised joint values the int8
 //            concat range holds, (0, 1], 1 = min/max; the rest saturate),
 //            calibration_fc2_scales (per_tensor | per_channel: FC2's output at one int8 scale
-//            per unit, folded into FC3; cnn_quantise.hpp),
+//            per unit, folded into FC3; cnn_quantise.hpp), int8_head_bits (8 | 16: the int8
+//            blob's concat and FC2 output in int16, kCnnFormatInt8Head16; 8 = the int8),
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
 //            precision_weighting (controller | task_curvature | unit_trace | isotropic),
 //            refit_joint_normalisation (true | false), perturbed_states {per_step,
@@ -152,6 +153,9 @@ struct CnnTrainingSettings {
   // cnn.calibration_fc2_scales: per_channel = cnn::QuantisationOptions::fc2_channel_scales;
   // per_tensor (the default) = one scale for FC2's output.
   bool calibration_fc2_channel_scales = false;
+  // cnn.int8_head_bits: cnn::QuantisationOptions::head_bits (8, the default: all int8; 16: the
+  // concat and FC2's output int16).
+  int int8_head_bits = 8;
   // The policy step trains on the kept samples of the last `replay_iterations` sampling rounds
   // of each condition (1 = this round only, the public GPS code). Older states are relabelled
   // with the current controller's mean action and precision at that time step, so every target

@@ -19,14 +19,33 @@
 
 namespace gpsplace {
 
-enum class CnnNumericFormat : uint32_t { kFloat32 = kCnnFormatFloat32, kInt8 = kCnnFormatInt8 };
+enum class CnnNumericFormat : uint32_t {
+  kFloat32 = kCnnFormatFloat32,
+  kInt8 = kCnnFormatInt8,
+  kInt8Head16 = kCnnFormatInt8Head16,  // int8 image path, int16 concat and FC2 output
+};
+
+// Both int8 formats: int8 weights and image path, the lookup table and conv scratch.
+inline bool cnn_is_int8(CnnNumericFormat f) {
+  return f == CnnNumericFormat::kInt8 || f == CnnNumericFormat::kInt8Head16;
+}
+
+// "float32", "int8" or "int8_head16" (a 16-bit head).
+inline const char* cnn_numeric_format_name(CnnNumericFormat f) {
+  switch (f) {
+    case CnnNumericFormat::kFloat32: return "float32";
+    case CnnNumericFormat::kInt8: return "int8";
+    case CnnNumericFormat::kInt8Head16: return "int8_head16";
+  }
+  return "unknown";
+}
 
 // Layers in execution order.
 enum CnnLayer : uint32_t { kCnnConv1 = 0, kCnnConv2, kCnnFc1, kCnnFc2, kCnnFc3, kCnnLayerCount };
 
 struct CnnQuantParams {
   float scale;         // real = scale * (q - zero_point)
-  int32_t zero_point;  // in [-128, 127]
+  int32_t zero_point;  // in [-128, 127]; 0 for the 16-bit head's tensors
 };
 
 // One layer's arrays inside the section (null where the format has no such array; FC1's are
@@ -75,8 +94,9 @@ struct CnnWorkspace {
   void* ping;            // input image, pool1 output, pool2 output
   void* pong;            // conv1 output, conv2 output
   void* concat;          // FC2 input: [features (F1), joints (J)]; unused part when no FC1
+                         // (int16 elements with the 16-bit head)
   void* feature_points;  // soft-argmax output (2*C2) when FC1 follows, else null
-  void* fc2_out;
+  void* fc2_out;         // (int16 elements with the 16-bit head)
   float* image_lut_f32;  // float: [C][256] normalised value of each byte value
   int8_t* image_lut_s8;  // int8:  [C][256] quantised normalised value of each byte value
   void* scratch;         // int8: the conv kernels' scratch (cnn_conv3x3_s8_scratch_bytes)

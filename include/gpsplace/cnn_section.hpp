@@ -6,7 +6,8 @@
 //
 // ---- kSectionCnnPolicy ------------------------------------------------------------------
 //   offset  field
-//   0       u32 numeric_format   kCnnFormatFloat32 (1) or kCnnFormatInt8 (2)
+//   0       u32 numeric_format   kCnnFormatFloat32 (1), kCnnFormatInt8 (2) or
+//                                kCnnFormatInt8Head16 (3)
 //   4       u32 image_height     H, pixels
 //   8       u32 image_width      W, pixels
 //   12      u32 image_channels   C (3 for RGB)
@@ -87,6 +88,22 @@
 //     follows (conv1, conv2, fc1, fc2), -128 otherwise.
 //   fc3 output (the action, rad): output_scale[c] * acc with output_scale = s_in * s_w[c].
 //
+// Int8 with a 16-bit head (kCnnFormatInt8Head16, an option beyond the int8 scheme above): the
+// same arrays in the same order and sizes; the image path (input, conv1, conv2, pools, the
+// soft-argmax's map, FC1's input) is int8 as above, while the head's two activation tensors —
+// the concat (FC2's input: FC1's outputs or the feature points, and the joint values) and FC2's
+// output — are int16, symmetric: zero point 0, real = scale * q, q in [-32768, 32767]. Why: one
+// int8 scale serves the whole concat, so the joint inputs' range (exploration outliers many
+// standard deviations out) coarsens the image features' step there; 16 bits give 256 times finer
+// steps. Weights stay int8 per output channel; biases int32 (no zero point to fold: the FC
+// kernels accumulate bias + sum w*x with x int16). Requantisation is the same rule, clamped to
+// [lo, 32767] (lo = 0 after a ReLU). The soft-argmax's feature points are quantised as the
+// joint values are, to int16 when they are the concat (no FC1), to int8 as above when FC1 reads
+// them. Constraints (validated): both head entries have zero point 0; without FC1 the image
+// features must be the soft-argmax's (a flattened int8 map cannot be the int16 concat), with
+// the feature points' entry equal to the concat's; every FC accumulator bound holds for
+// |x| <= 32768.
+//
 // ---- kSectionObservationNormalisation -----------------------------------------------------
 //   0  u32 joint_dim J     4  u32 image_channels C     8  u32 phase_input     12  u32 reserved 0
 //   phase_input 0: the J joint inputs are the first J entries of the state x (blob.hpp);
@@ -105,6 +122,7 @@ namespace gpsplace {
 
 constexpr uint32_t kCnnFormatFloat32 = 1;
 constexpr uint32_t kCnnFormatInt8 = 2;
+constexpr uint32_t kCnnFormatInt8Head16 = 3;  // int8 image path, int16 head activations
 
 constexpr uint32_t kCnnFeaturesFlatten = 0;
 constexpr uint32_t kCnnFeaturesSoftArgmax = 1;
@@ -237,7 +255,8 @@ constexpr uint64_t cnn_int8_layer_bytes(uint64_t weights, uint32_t outputs) {
   return cnn_padded_bytes(weights) + 3 * cnn_padded_bytes(4ull * outputs);
 }
 
-// Total payload bytes of an int8 section with these dims.
+// Total payload bytes of an int8 section with these dims (either int8 format: the 16-bit head
+// changes no array's size).
 constexpr uint64_t cnn_int8_section_bytes(const CnnDims& d) {
   return kCnnSectionHeaderBytes + cnn_padded_bytes(cnn_quant_tensor_count(d) * kCnnQuantEntryBytes) +
          cnn_int8_layer_bytes(cnn_conv1_weight_count(d), d.conv1_channels) +

@@ -18,7 +18,7 @@ enum class CnnStatus : uint8_t {
   // Section structure.
   kTruncated,               // shorter than the fixed header
   kSectionLengthMismatch,   // length differs from the size implied by the dimensions
-  kUnknownNumericFormat,    // header word 0 is neither float32 nor int8
+  kUnknownNumericFormat,    // header word 0 is not float32, int8 or int8 with a 16-bit head
   kReservedNotZero,         // a reserved word of the normalisation section is not 0
   kPaddingNotZero,          // alignment padding between arrays is not zero
   kDimensionZero,
@@ -42,6 +42,9 @@ enum class CnnStatus : uint8_t {
   kBadSoftmaxGain,          // the float soft-argmax gain beta is not > 0
   kBadSoftArgmaxTable,      // the int8 exp table does not start at 2^24 or increases
   kBadPhaseInput,           // the normalisation section's phase_input is neither 0 nor 1
+  // The 16-bit head (kCnnFormatInt8Head16).
+  kHeadZeroPointNotZero,    // the concat's or FC2 output's zero point is not 0 (int16 symmetric)
+  kHeadNeedsFeaturePoints,  // no FC1 and flattened features: an int8 map cannot be the int16 concat
   kStatusCount              // not a status: the number of codes
 };
 

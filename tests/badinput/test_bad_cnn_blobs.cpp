@@ -69,7 +69,7 @@ TEST(BadBlobs, CnnSectionStructure) {
     };
     const W words[] = {
         {"format 0", 0, 0, "kUnknownNumericFormat"},
-        {"format 3", 0, 3, "kUnknownNumericFormat"},
+        {"format 4", 0, 4, "kUnknownNumericFormat"},
         {"height 0", 4, 0, "kDimensionZero"},
         {"height 1025", 4, kCnnMaxImageSide + 1, "kDimensionTooLarge"},
         {"width 2^32-1", 8, 0xffffffffu, "kDimensionTooLarge"},
@@ -88,6 +88,10 @@ TEST(BadBlobs, CnnSectionStructure) {
         {"height 8 (length no longer matches)", 4, 8, "kSectionLengthMismatch"},
     };
     for (const W& w : words) expect_rejected(f + w.name, cnn(w.word, w.value), {Status::kCnnSectionInvalid, at, w.field});
+    // Format 3 (int8 with a 16-bit head) on these payloads: a float one has the wrong length, an
+    // 8-bit one an asymmetric concat.
+    expect_rejected(f + "format 3", cnn(0, kCnnFormatInt8Head16),
+                    {Status::kCnnSectionInvalid, at, int8 ? "kHeadZeroPointNotZero" : "kSectionLengthMismatch"});
     CnnBlob shorter = c;
     shorter.sections[4].second.resize(shorter.sections[4].second.size() - 16);
     expect_rejected(f + "16 bytes short", shorter.bytes(), {Status::kCnnSectionInvalid, at, "kSectionLengthMismatch"});

@@ -1271,11 +1271,16 @@ TEST(CnnTraining, PolicyTrustRegionRunsWithoutTheBadmmDualStep) {
         EXPECT_FALSE(c.centred_on_policy);  // no policy step yet
       }
       centred_on_policy += c.centred_on_policy ? 1 : 0;
+      if (c.step_held) {  // bounded around neither centre: the sampled controller was kept
+        EXPECT_FALSE(c.centred_on_policy);
+        EXPECT_EQ(c.kl, 0.0);
+      }
       EXPECT_DOUBLE_EQ(c.mean_policy_weight, initial) << "iteration " << s.iteration;
-      EXPECT_TRUE(std::isfinite(c.kl) && c.kl > 0.0);
+      EXPECT_TRUE(std::isfinite(c.kl) && (c.kl > 0.0 || c.step_held));
       EXPECT_LE(c.kl, (1.0 + config.base.traj_opt.kl_tolerance) * config.base.traj_opt.base_kl_step * c.step_mult *
                           (horizon + 1))
-          << "iteration " << s.iteration;
+          << "iteration " << s.iteration << " eta " << c.eta << " step_mult " << c.step_mult << " centred on the policy "
+          << c.centred_on_policy;
       EXPECT_TRUE(std::isfinite(c.policy_kl));
     }
   }

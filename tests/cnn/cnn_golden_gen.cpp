@@ -1,6 +1,7 @@
-// Writes the CNN golden vectors as a C++ header (argv[1]) for target/cnn_golden_check.cpp: two
-// small networks (16x16 image, FC1 = 26: Table I's flattened features and the spatial
-// soft-argmax variant) from libtorch's initialisation, their float and int8 sections, the shared
+// Writes the CNN golden vectors as a C++ header (argv[1]) for target/cnn_golden_check.cpp: small
+// networks (16x16 image, FC1 = 26: Table I's flattened features and the spatial soft-argmax
+// variant; the same and soft-argmax without FC1 with the int8 blob's 16-bit head) from
+// libtorch's initialisation, their float and int8 sections, the shared
 // normalisation section and inputs, libtorch's actions, the host runtime's float actions and the
 // integer reference's int8 actions (both as exact bit patterns).
 #include <algorithm>
@@ -59,7 +60,7 @@ struct GoldenModel {
 bool make_model(const char* name, const CnnArchitecture& a, uint64_t seed, float softmax_gain,
                 const ObservationNormalisation& norm, const std::vector<uint8_t>& images,
                 const std::vector<float>& joints, size_t samples, size_t calibration,
-                const std::vector<uint8_t>& norm_section, GoldenModel* out) {
+                const std::vector<uint8_t>& norm_section, GoldenModel* out, uint32_t head_bits = 8) {
   CnnPolicyNet net(a, seed);
   net.set_normalisation(norm);
   CnnFloatWeights w = net.weights();
@@ -70,7 +71,9 @@ bool make_model(const char* name, const CnnArchitecture& a, uint64_t seed, float
   }
   std::string error;
   CnnInt8Model q;
-  if (!quantise_cnn(w, norm, images.data(), joints.data(), calibration, &q, &error)) {
+  QuantisationOptions options;
+  options.head_bits = head_bits;
+  if (!quantise_cnn(w, norm, images.data(), joints.data(), calibration, &q, &error, options)) {
     std::fprintf(stderr, "cnn_golden_gen: %s: %s\n", name, error.c_str());
     return false;
   }
@@ -113,11 +116,21 @@ int main(int argc, char** argv) {
   const ObservationNormalisation norm = fit_observation_normalisation(
       a, images.data(), joints.data(), calibration, ImageNormalisation::kPerChannel);
   const std::vector<uint8_t> norm_section = export_observation_normalisation_section(norm);
-  std::vector<GoldenModel> models(2);
+  // The same two with the int8 blob's 16-bit head (kCnnFormatInt8Head16), and the soft-argmax
+  // network without FC1, whose feature points are the int16 concat.
+  CnnArchitecture soft_no_fc1 = soft;
+  soft_no_fc1.fc1_outputs = 0;
+  std::vector<GoldenModel> models(5);
   if (!make_model("table_i", a, 93, 0.0f, norm, images, joints, samples, calibration, norm_section,
                   &models[0]) ||
       !make_model("soft_argmax", soft, 94, 4.0f, norm, images, joints, samples, calibration,
-                  norm_section, &models[1])) {
+                  norm_section, &models[1]) ||
+      !make_model("table_i_head16", a, 95, 0.0f, norm, images, joints, samples, calibration,
+                  norm_section, &models[2], 16) ||
+      !make_model("soft_argmax_head16", soft, 96, 4.0f, norm, images, joints, samples, calibration,
+                  norm_section, &models[3], 16) ||
+      !make_model("soft_argmax_no_fc1_head16", soft_no_fc1, 97, 4.0f, norm, images, joints, samples,
+                  calibration, norm_section, &models[4], 16)) {
     return 1;
   }
   size_t arena = 0;

@@ -24,6 +24,7 @@ struct Case {
   CnnArchitecture arch;
   size_t samples;
   float softmax_gain = 0.0f;  // soft-argmax: beta set before the test (libtorch starts at 1)
+  uint32_t head_bits = 8;     // 16: the int8 blob has a 16-bit head (kCnnFormatInt8Head16)
 };
 
 std::vector<float> runtime_actions(const RuntimeModel& rt, const CnnArchitecture& a,
@@ -103,11 +104,14 @@ TEST_P(CnnGolden, FloatRuntimeMatchesLibtorchAndInt8MatchesIntegerReference) {
   // Int8: runtime bit-identical to the integer reference.
   CnnInt8Model q;
   std::string error;
-  ASSERT_TRUE(quantise_cnn(weights, norm, images.data(), joints.data(), c.samples, &q, &error))
+  QuantisationOptions options;
+  options.head_bits = c.head_bits;
+  ASSERT_TRUE(quantise_cnn(weights, norm, images.data(), joints.data(), c.samples, &q, &error, options))
       << error;
   const RuntimeModel rt_q(export_cnn_section_int8(q, &error),
                           export_observation_normalisation_section(norm));
   ASSERT_EQ(rt_q.status, CnnStatus::kOk) << cnn_status_name(rt_q.status);
+  EXPECT_EQ(rt_q.view.format, c.head_bits == 16 ? CnnNumericFormat::kInt8Head16 : CnnNumericFormat::kInt8);
   const std::vector<float> int8_actions = runtime_actions(rt_q, a, images, joints, c.samples);
   for (size_t s = 0; s < c.samples; ++s) {
     const CnnInt8Activations r = cnn_int8_reference(q, norm, images.data() + s * a.image_bytes(),
@@ -200,6 +204,74 @@ TEST(CnnQuantise, PerChannelFc2ScalesMatchTheReferenceAndResolveTheSmallUnits) {
   EXPECT_EQ(e_channel.concat_rms, e_tensor.concat_rms);  // upstream of FC2 nothing changed
 }
 
+// The 16-bit head (QuantisationOptions::head_bits = 16): on observations whose joint inputs have
+// exploration outliers — one wrist velocity 15 standard deviations out in a few samples, which
+// sets the 8-bit concat's range — the 16-bit head's concat error and action error are well below
+// the 8-bit head's, and its runtime still matches the integer reference bit for bit. What stays
+// of the concat's error is the int8 image path's, in the feature points (measured when written:
+// concat RMS 0.0202 -> 0.0033, action 0.0050 -> 0.0014 rad).
+TEST(CnnQuantise, SixteenBitHeadResolvesTheConcatThatJointOutliersCoarsen) {
+  const CnnArchitecture a = soft_argmax_architecture(16, true, 0);
+  CnnPolicyNet net(a, 21);
+  const size_t samples = 12;
+  CalibrationBatch b = calibration_batch(a, samples, 22);
+  CnnFloatWeights weights = net.weights();
+  weights.softmax_gain = {5.0f};
+  // Outliers after the normalisation was fitted: the network reads them 15 std out.
+  for (size_t s = 0; s < samples; s += 4) {
+    const size_t k = a.joint_dim - 1;
+    b.joints[s * a.joint_dim + k] = b.norm.joint_mean[k] + 15.0f * b.norm.joint_std[k];
+  }
+  std::string error;
+  CnnInt8Model head8, head16;
+  ASSERT_TRUE(quantise_cnn(weights, b.norm, b.images.data(), b.joints.data(), samples, &head8, &error)) << error;
+  QuantisationOptions options;
+  options.head_bits = 16;
+  ASSERT_TRUE(quantise_cnn(weights, b.norm, b.images.data(), b.joints.data(), samples, &head16, &error, options))
+      << error;
+  EXPECT_EQ(head16.head_bits, 16u);
+  EXPECT_EQ(head16.tensors[kCnnQuantConcat].zero_point, 0);
+  EXPECT_EQ(head16.tensors[kCnnQuantFc2Out].zero_point, 0);
+  EXPECT_EQ(head16.tensors[kCnnQuantFeaturePoints].scale, head16.tensors[kCnnQuantConcat].scale);
+  // 255 steps over the 8-bit range, 2 * 32767 over the 16-bit one (symmetric, so the step is
+  // finer by 128 to 257 times).
+  EXPECT_LT(head16.tensors[kCnnQuantConcat].scale, head8.tensors[kCnnQuantConcat].scale / 100.0f);
+  EXPECT_EQ(int8_runtime_actions_matching_reference(head16, a, b, samples).size(), samples * a.action_dim);
+  const Int8ActionError e8 = int8_action_error(weights, head8, b.norm, b.images.data(), b.joints.data(), samples);
+  const Int8ActionError e16 = int8_action_error(weights, head16, b.norm, b.images.data(), b.joints.data(), samples);
+  std::printf("8-bit head: concat %.3g, action %.3g rad; 16-bit head: concat %.3g, action %.3g rad\n",
+              e8.concat_rms, e8.rms_rad, e16.concat_rms, e16.rms_rad);
+  EXPECT_LT(e16.concat_rms, 0.25 * e8.concat_rms);
+  EXPECT_LT(e16.rms_rad, 0.5 * e8.rms_rad);
+}
+
+// A 16-bit head needs its concat computed at 16 bits: flattened features without FC1 are the
+// int8 map itself, so the quantiser refuses, as it refuses other bit counts and the per-channel
+// FC2 scales with it.
+TEST(CnnQuantise, SixteenBitHeadRefusesWhatItCannotRepresent) {
+  std::string error;
+  CnnInt8Model q;
+  QuantisationOptions options;
+  options.head_bits = 16;
+  {
+    const CnnArchitecture a = small_architecture(16, true, 0);
+    const CalibrationBatch b = calibration_batch(a, 2, 31);
+    CnnPolicyNet net(a, 32);
+    EXPECT_FALSE(quantise_cnn(net.weights(), b.norm, b.images.data(), b.joints.data(), 2, &q, &error, options));
+    EXPECT_NE(error.find("needs FC1 or soft-argmax"), std::string::npos) << error;
+  }
+  const CnnArchitecture a = small_architecture(16, true, 26);
+  const CalibrationBatch b = calibration_batch(a, 2, 33);
+  CnnPolicyNet net(a, 34);
+  options.fc2_channel_scales = true;
+  EXPECT_FALSE(quantise_cnn(net.weights(), b.norm, b.images.data(), b.joints.data(), 2, &q, &error, options));
+  EXPECT_NE(error.find("per-channel"), std::string::npos) << error;
+  options.fc2_channel_scales = false;
+  options.head_bits = 12;
+  EXPECT_FALSE(quantise_cnn(net.weights(), b.norm, b.images.data(), b.joints.data(), 2, &q, &error, options));
+  EXPECT_NE(error.find("head_bits"), std::string::npos) << error;
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Architectures, CnnGolden,
     ::testing::Values(Case{"TableI_32", small_architecture(32, false, 26), 8},
@@ -211,7 +283,12 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"SoftArgmaxSharp_32", soft_argmax_architecture(32, false, 26), 8, 20.0f},
                       Case{"SoftArgmaxNoFc1_16", soft_argmax_architecture(16, true, 0), 8, 5.0f},
                       Case{"SoftArgmaxOdd_15", soft_argmax_architecture(15, true, 26), 4, 3.0f},
-                      Case{"SoftArgmax_64", soft_argmax_architecture(64, false, 26), 4, 4.0f}),
+                      Case{"SoftArgmax_64", soft_argmax_architecture(64, false, 26), 4, 4.0f},
+                      Case{"TableI_32_Head16", small_architecture(32, false, 26), 8, 0.0f, 16},
+                      Case{"IVA3_32_Head16", small_architecture(32, true, 15), 8, 0.0f, 16},
+                      Case{"SoftArgmax_32_Head16", soft_argmax_architecture(32, false, 26), 8, 1.0f, 16},
+                      Case{"SoftArgmaxNoFc1_16_Head16", soft_argmax_architecture(16, true, 0), 8, 5.0f, 16},
+                      Case{"TableI_200_Head16", CnnArchitecture::table_i(), 2, 0.0f, 16}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -203,6 +203,68 @@ TEST(CnnKernels, FullyConnectedS8AndDequantise) {
   }
 }
 
+// The 16-bit head's kernels (kCnnFormatInt8Head16): int16 (or int8) inputs against int8 weights,
+// the int8 rule's requantisation clamped to [lo, 32767], and the dequantising FC3.
+TEST(CnnKernels, FullyConnectedS16AndS8ToS16AndDequantise) {
+  const uint32_t n_in = 57, n_out = 9;
+  std::mt19937_64 rng(17);
+  std::uniform_int_distribution<int> wide(-32768, 32767);
+  std::vector<int16_t> in16(n_in);
+  for (int16_t& x : in16) x = static_cast<int16_t>(wide(rng));
+  const std::vector<int8_t> in8 = random_s8(n_in, -128, 127, &rng);
+  const std::vector<int8_t> wt = random_s8(n_in * n_out, -127, 127, &rng);  // output-major
+  std::vector<int32_t> bias(n_out), mult(n_out, 1518500250), shift(n_out, -6);
+  std::vector<float> scale(n_out);
+  for (uint32_t o = 0; o < n_out; ++o) {
+    bias[o] = static_cast<int32_t>(o) * 100000 - 400000;
+    scale[o] = 1e-6f * (o + 1);
+  }
+  const CnnRequantisation relu{mult.data(), shift.data(), 0, 0};
+  std::vector<int16_t> out16(n_out), out8to16(n_out);
+  std::vector<float> outf(n_out);
+  cnn_fully_connected_s16(in16.data(), n_in, wt.data(), bias.data(), n_out, relu, out16.data());
+  cnn_fully_connected_s8_to_s16(in8.data(), n_in, wt.data(), bias.data(), n_out, relu, out8to16.data());
+  cnn_fully_connected_s16_dequantise(in16.data(), n_in, wt.data(), bias.data(), n_out, scale.data(),
+                                     outf.data());
+  bool clamped_high = false, clamped_low = false;
+  for (uint32_t o = 0; o < n_out; ++o) {
+    int64_t acc16 = bias[o], acc8 = bias[o];
+    for (uint32_t i = 0; i < n_in; ++i) {
+      acc16 += int64_t{wt[o * n_in + i]} * in16[i];
+      acc8 += int64_t{wt[o * n_in + i]} * in8[i];
+    }
+    const int64_t r16 = reference_rescale(static_cast<int32_t>(acc16), mult[o], shift[o]);
+    EXPECT_EQ(out16[o], std::clamp<int64_t>(r16, 0, 32767)) << o;
+    clamped_high = clamped_high || r16 > 32767;
+    clamped_low = clamped_low || r16 < 0;
+    EXPECT_EQ(out8to16[o],
+              std::clamp<int64_t>(reference_rescale(static_cast<int32_t>(acc8), mult[o], shift[o]), 0, 32767));
+    EXPECT_EQ(outf[o], scale[o] * static_cast<float>(acc16));
+  }
+  EXPECT_TRUE(clamped_high && clamped_low);  // both ends of the clamp were exercised
+}
+
+// The int16 soft-argmax is the int8 one's float coordinates quantised at 16 bits: both round the
+// same quotient f, so their dequantised outputs are within half a step of each other's scale.
+TEST(CnnKernels, SoftArgmaxS8ToS16IsTheInt8CoordinatesAtSixteenBits) {
+  std::mt19937_64 rng(16);
+  std::vector<uint32_t> table(kCnnSoftArgmaxTableSize);
+  for (uint32_t d = 0; d < table.size(); ++d) {
+    table[d] = static_cast<uint32_t>(std::llround(std::ldexp(std::exp(-0.05 * d), 24)));
+  }
+  const uint32_t h = 10, w = 9, c = 5;
+  const std::vector<int8_t> in = random_s8(size_t{h} * w * c, -128, 127, &rng);
+  const float scale8 = 2.0f / 255.0f, scale16 = 1.0f / 32767.0f;
+  std::vector<int8_t> out8(2 * c);
+  std::vector<int16_t> out16(2 * c);
+  cnn_soft_argmax_s8(in.data(), h, w, c, table.data(), scale8, 0, out8.data());
+  cnn_soft_argmax_s8_to_s16(in.data(), h, w, c, table.data(), scale16, out16.data());
+  for (uint32_t k = 0; k < 2 * c; ++k) {
+    // Both quantise the same float f: |q8 s8 - f| <= s8 / 2 and |q16 s16 - f| <= s16 / 2.
+    EXPECT_LE(std::fabs(out16[k] * scale16 - out8[k] * scale8), 0.5 * (scale8 + scale16) + 1e-7) << k;
+  }
+}
+
 TEST(CnnKernels, ExpNonPositiveIsWithinTwoUlpOfLibm) {
   double worst = 0.0;
   for (int i = 0; i <= 800000; ++i) {

@@ -70,9 +70,13 @@ TEST(CnnNoAllocation, PrepareAndInferAllocateNothing) {
   CnnInt8Model q;
   std::string error;
   ASSERT_TRUE(quantise_cnn(w, norm, images.data(), joints.data(), 2, &q, &error));
+  CnnInt8Model q16;
+  QuantisationOptions head16;
+  head16.head_bits = 16;
+  ASSERT_TRUE(quantise_cnn(w, norm, images.data(), joints.data(), 2, &q16, &error, head16)) << error;
   const AlignedPayload n(export_observation_normalisation_section(norm));
   for (const std::vector<uint8_t>& section :
-       {export_cnn_section_float32(w), export_cnn_section_int8(q, &error)}) {
+       {export_cnn_section_float32(w), export_cnn_section_int8(q, &error), export_cnn_section_int8(q16, &error)}) {
     const AlignedPayload p(section);
     std::vector<uint8_t> arena(1 << 20);
     float action[6] = {};

@@ -285,6 +285,71 @@ TEST_F(CnnSectionTest, NormalisationSectionAndBinding) {
   EXPECT_FALSE(m.has_normalisation);
 }
 
+// The 16-bit head (kCnnFormatInt8Head16): its concat and FC2 output must be symmetric, a
+// flattened map without FC1 cannot feed it, and its accumulator bound is for |x| <= 32768, so an
+// int8 section whose FC2 passes at 128 can fail at 16 bits.
+TEST(CnnSectionHead16, ZeroPointsFeaturesAndAccumulatorsAreValidated) {
+  const CnnArchitecture a = small_architecture(8, false, 26);
+  const CnnFloatWeights w = random_weights(a, 41);
+  const std::vector<uint8_t> images = random_images(a, 3, 42);
+  const std::vector<float> joints = random_joints(a, 3, 43);
+  CnnInt8Model m;
+  std::string error;
+  QuantisationOptions options;
+  options.head_bits = 16;
+  ASSERT_TRUE(quantise_cnn(w, identity_normalisation(a), images.data(), joints.data(), 3, &m, &error, options))
+      << error;
+  const std::vector<uint8_t> q = export_cnn_section_int8(m, &error);
+  ASSERT_EQ(q.size(), cnn_int8_section_bytes(a.dims()));  // the same arrays as int8
+  AlignedPayload p(q);
+  CnnModelView view;
+  ASSERT_EQ(validate_cnn_section(p.data(), p.size(), &view), CnnStatus::kOk);
+  EXPECT_EQ(view.format, CnnNumericFormat::kInt8Head16);
+  EXPECT_STREQ(cnn_numeric_format_name(view.format), "int8_head16");
+  for (const uint32_t tensor : {uint32_t{kCnnQuantConcat}, uint32_t{kCnnQuantFc2Out}}) {
+    std::vector<uint8_t> b = q;
+    put_i32(&b, kCnnSectionHeaderBytes + tensor * kCnnQuantEntryBytes + 4, 1);
+    EXPECT_EQ(validate(b), CnnStatus::kHeadZeroPointNotZero) << tensor;
+  }
+  // An 8-bit section relabelled: its asymmetric concat is refused.
+  CnnInt8Model m8;
+  ASSERT_TRUE(quantise_cnn(w, identity_normalisation(a), images.data(), joints.data(), 3, &m8, &error));
+  std::vector<uint8_t> b = export_cnn_section_int8(m8, &error);
+  ASSERT_EQ(validate(b), CnnStatus::kOk);
+  ASSERT_NE(m8.tensors[kCnnQuantConcat].zero_point, 0);
+  put_u32(&b, cnn_header_offset::kNumericFormat, kCnnFormatInt8Head16);
+  EXPECT_EQ(validate(b), CnnStatus::kHeadZeroPointNotZero);
+  // FC2's bias near 2^31 with a full row of 127s: within int32 at |x| <= 128, not at 32768.
+  b = q;
+  const CnnDims d = a.dims();
+  const size_t fc2_weights = kCnnSectionHeaderBytes + cnn_padded_bytes(5 * kCnnQuantEntryBytes) +
+                             cnn_int8_layer_bytes(cnn_conv1_weight_count(d), a.conv1_channels) +
+                             cnn_int8_layer_bytes(cnn_conv2_weight_count(d), a.conv2_channels) +
+                             cnn_int8_layer_bytes(cnn_fc1_weight_count(d), a.fc1_outputs);
+  for (uint32_t k = 0; k < cnn_concat_inputs(d); ++k) b[fc2_weights + k] = 127;
+  const int32_t headroom = static_cast<int32_t>(cnn_concat_inputs(d)) * 127 * 1000;  // 128 < 1000 < 32768
+  put_i32(&b, fc2_weights + cnn_padded_bytes(cnn_fc2_weight_count(d)), INT32_MAX - headroom);
+  EXPECT_EQ(validate(b), CnnStatus::kAccumulatorOverflow);
+  put_u32(&b, cnn_header_offset::kNumericFormat, kCnnFormatInt8);
+  put_i32(&b, kCnnSectionHeaderBytes + kCnnQuantConcat * kCnnQuantEntryBytes + 4, 0);
+  EXPECT_EQ(validate(b), CnnStatus::kOk);  // the same arrays pass as int8
+  // No FC1 and flattened features.
+  const CnnArchitecture flat = small_architecture(8, true, 0);
+  CnnInt8Model mf;
+  const std::vector<uint8_t> flat_images = random_images(flat, 2, 44);
+  const std::vector<float> flat_joints = random_joints(flat, 2, 45);
+  ASSERT_TRUE(quantise_cnn(random_weights(flat, 46), identity_normalisation(flat), flat_images.data(),
+                           flat_joints.data(), 2, &mf, &error));
+  b = export_cnn_section_int8(mf, &error);
+  put_u32(&b, cnn_header_offset::kNumericFormat, kCnnFormatInt8Head16);
+  for (const uint32_t tensor : {uint32_t{kCnnQuantConv2Out}, uint32_t{kCnnQuantConcat}, uint32_t{kCnnQuantFc2Out}}) {
+    put_i32(&b, kCnnSectionHeaderBytes + tensor * kCnnQuantEntryBytes + 4, 0);
+  }
+  EXPECT_EQ(validate(b), CnnStatus::kHeadNeedsFeaturePoints);
+  put_u32(&b, cnn_header_offset::kNumericFormat, 4);
+  EXPECT_EQ(validate(b), CnnStatus::kUnknownNumericFormat);
+}
+
 TEST(CnnArena, TableIBytesMatchTheBufferPlan) {
   // Table I at 200x200, worked by hand: ping max(200*200*3, 100*100*12) = 120000 elements,
   // pong max(200*200*12, 100*100*10) = 480000, concat 26 + 12 = 38, fc2 20, lut 3*256; each
@@ -301,6 +366,10 @@ TEST(CnnArena, TableIBytesMatchTheBufferPlan) {
   EXPECT_EQ(cnn_conv3x3_s8_scratch_bytes(200, 3, 12), 4664u);
   EXPECT_EQ(cnn_conv3x3_s8_scratch_bytes(100, 12, 10), 10136u);
   EXPECT_EQ(cnn_arena_bytes(m), 120000u + 480000u + 48u + 32u + 768u + 10144u + 15u);
+  // The 16-bit head: concat 38 * 2 = 76 -> 80 bytes, fc2 20 * 2 = 40 -> 48.
+  m.format = CnnNumericFormat::kInt8Head16;
+  EXPECT_EQ(cnn_arena_bytes(m), 120000u + 480000u + 80u + 48u + 768u + 10144u + 15u);
+  m.format = CnnNumericFormat::kInt8;
   // IV.A.3: pool2 output 50*50*10 fits in ping; concat 15 + 12 = 27.
   m.dims = CnnArchitecture::section_iv_a3().dims();
   EXPECT_EQ(cnn_arena_bytes(m), 120000u + 480000u + 32u + 32u + 768u + 10144u + 15u);
