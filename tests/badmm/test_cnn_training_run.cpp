@@ -902,6 +902,32 @@ TEST(CnnTrainConfig, CalibrationJointCoverageKey) {
   }
 }
 
+// cnn.int8_head_bits: 8 (absent) or 16, and not 16 with calibration_fc2_scales: per_channel. A
+// run with 16 writes an int8 blob with the 16-bit head that eval runs, and the summary compares
+// its action error with the 8-bit head's on the same observations.
+TEST(CnnTrainConfig, Int8HeadBitsKeyAndARun) {
+  const std::string dir = unique_temp("gpsplace_cnn_head16");
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.int8_head_bits, 8);
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "b.yaml", "  int8_head_bits: 12"), "cnn.int8_head_bits");
+  expect_config_error_naming(
+      tiny_config_with_cnn_key(dir, "c.yaml", "  int8_head_bits: 16\n  calibration_fc2_scales: per_channel"),
+      "cnn.int8_head_bits");
+  const std::string config = tiny_config_with_cnn_key(dir, "h.yaml", "  int8_head_bits: 16");
+  ASSERT_EQ(load_cnn_train_config(config).cnn.int8_head_bits, 16);
+  ASSERT_EQ(train_and_evaluate_cnn_blobs(config, dir + "/run").size(), 2u);
+  ValidatedBlob blob;
+  std::string message;
+  ASSERT_TRUE(read_blob_file(dir + "/run/policy_int8.blob", &blob, &message)) << message;
+  EXPECT_EQ(blob.view.cnn.format, CnnNumericFormat::kInt8Head16);
+  EXPECT_STREQ(cnn_format_name(blob.view), "int8");  // eval's --quant int8 takes either int8 format
+  const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
+  EXPECT_EQ(s["int8_head_bits"], 16);
+  ASSERT_TRUE(s["int8_action_error_minmax"].is_object());
+  EXPECT_EQ(s["int8_action_error_minmax"]["samples"], s["int8_action_error"]["samples"]);
+  EXPECT_LT(s["int8_action_error"]["concat_rms"].get<double>(), s["int8_action_error_minmax"]["concat_rms"].get<double>());
+}
+
 // cnn.robot_input: target_relative needs the pose term (it trains the network's estimate of
 // the target) and refuses the object's offset labels and a joint re-normalisation;
 // image_to_fc2: false only with it. A run exports plain networks of J = dX inputs (the estimate
