@@ -114,6 +114,15 @@ void cnn_fully_connected_s8(const int8_t* in, uint32_t n_in, const int8_t* weigh
   }
 }
 
+void cnn_fully_connected_s8_to_s16(const int8_t* in, uint32_t n_in, const int8_t* weights_oi,
+                                   const int32_t* bias, uint32_t n_out,
+                                   const CnnRequantisation& requant, int16_t* out) {
+  for (uint32_t o = 0; o < n_out; ++o) {
+    const int32_t acc = bias[o] + dot_s8(in, weights_oi + static_cast<size_t>(o) * n_in, n_in);
+    out[o] = cnn_detail::requantise_s16(acc, o, requant);
+  }
+}
+
 void cnn_fully_connected_s8_dequantise(const int8_t* in, uint32_t n_in, const int8_t* weights_oi,
                                        const int32_t* bias, uint32_t n_out,
                                        const float* output_scale, float* out) {

@@ -16,6 +16,15 @@ inline int8_t requantise(int32_t acc, uint32_t channel, const CnnRequantisation&
   return static_cast<int8_t>(q);
 }
 
+// The 16-bit head's requantisation: q = clamp(z_out + rescale(acc, M[c], shift[c]), lo, 32767)
+// (z_out = 0 for its int16 tensors).
+inline int16_t requantise_s16(int32_t acc, uint32_t channel, const CnnRequantisation& rq) {
+  int32_t q = rq.output_zero_point + cnn_rescale(acc, rq.multiplier[channel], rq.shift[channel]);
+  if (q < rq.activation_min) q = rq.activation_min;
+  if (q > 32767) q = 32767;
+  return static_cast<int16_t>(q);
+}
+
 // d[c] = max of the 2x2 window for c < count: a, b point at channel 0 of the window's left pixel
 // in its top and bottom row; the right pixel is `channels` further.
 inline void maxpool_window_s8(const int8_t* a, const int8_t* b, uint32_t count, uint32_t channels,

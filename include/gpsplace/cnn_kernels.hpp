@@ -99,17 +99,19 @@ void cnn_soft_argmax_s8(const int8_t* in, uint32_t height, uint32_t width, uint3
 void cnn_relu_s8(int8_t* x, uint32_t count, int32_t zero_point);
 
 // ---- the 16-bit head (kCnnFormatInt8Head16, cnn_section.hpp) ----
-// Portable C on every target (cnn_kernels_s16.cpp): the head is a few thousand multiply-
-// accumulates against the convs' millions. Requantisation as for int8, clamped to
-// [activation_min, 32767]; the int16 tensors have zero point 0 (requant.output_zero_point 0).
+// Requantisation as for int8, clamped to [activation_min, 32767]; the int16 tensors have zero
+// point 0 (requant.output_zero_point 0).
 
 // Fully connected, int8 input (zero point folded into the bias, as cnn_fully_connected_s8) to
-// int16 output: FC1 writing into the int16 concat.
+// int16 output: FC1 writing into the int16 concat. In both int8 kernel sets (portable and DSP:
+// FC1 reads the flattened map, 2.6 million multiply-accumulates in Table I at 200x200).
 void cnn_fully_connected_s8_to_s16(const int8_t* in, uint32_t n_in, const int8_t* weights_oi,
                                    const int32_t* bias, uint32_t n_out,
                                    const CnnRequantisation& requant, int16_t* out);
 
 // Fully connected, int16 input: acc = bias[o] + sum_i w[o][i] * in[i], requantised to int16.
+// This and the next: portable C on every target (cnn_kernels_s16.cpp; FC2 and FC3 are a few
+// thousand multiply-accumulates).
 void cnn_fully_connected_s16(const int16_t* in, uint32_t n_in, const int8_t* weights_oi,
                              const int32_t* bias, uint32_t n_out, const CnnRequantisation& requant,
                              int16_t* out);

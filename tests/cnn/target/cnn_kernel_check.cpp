@@ -55,6 +55,7 @@ float g_scale[kMaxOut];
 alignas(16) int8_t g_out[kMaxActivations + kGuard];
 int8_t g_expect[kMaxActivations];
 float g_out_f[kMaxOut + kGuard / 4];
+alignas(16) int16_t g_out16[kMaxOut + kGuard / 2];
 alignas(16) uint8_t g_scratch[kMaxScratch + kGuard];
 
 void fill_s8(int8_t* p, uint32_t n, int32_t lo, int32_t hi, Rng* rng) {
@@ -238,6 +239,22 @@ void check_fc(const FcCase& fc, Mode mode, uint32_t seed, Checker* chk) {
     chk->expect(memcmp(g_out, g_expect, no) == 0 &&
                     guard_intact(reinterpret_cast<const uint8_t*>(g_out) + no),
                 "cnn kernel check: fully_connected_s8 output differs or overruns");
+  }
+  // The 16-bit head's FC1: the same accumulators requantised to int16 (zero point 0, ReLU).
+  {
+    int16_t expect16[kMaxOut];
+    for (uint32_t o = 0; o < no; ++o) {
+      int32_t q = cnn_rescale(static_cast<int32_t>(acc[o]), g_multiplier[o], g_shift[o]);
+      q = q < 0 ? 0 : (q > 32767 ? 32767 : q);
+      expect16[o] = static_cast<int16_t>(q);
+    }
+    int16_t* out16 = g_out16;
+    memset(g_out16, kGuardByte, sizeof(g_out16));
+    const CnnRequantisation rq16{g_multiplier, g_shift, 0, 0};
+    cnn_fully_connected_s8_to_s16(g_in, ni, g_weights, g_bias, no, rq16, out16);
+    chk->expect(memcmp(out16, expect16, 2 * no) == 0 &&
+                    guard_intact(reinterpret_cast<const uint8_t*>(out16 + no)),
+                "cnn kernel check: fully_connected_s8_to_s16 output differs or overruns");
   }
   memset(g_out_f, kGuardByte, sizeof(g_out_f));
   cnn_fully_connected_s8_dequantise(g_in, ni, g_weights, g_bias, no, g_scale, g_out_f);
