@@ -19,8 +19,11 @@ int8_t quantise_feature_point_s8(float f, float scale, int32_t zero_point) {
 
 // The soft-argmax's sums and its one float division per coordinate (cnn_soft_argmax_s8);
 // store(k, f) quantises coordinate k = 2c (x) or 2c + 1 (y) into the caller's output type.
+// Forced inline: left to itself GCC for the Cortex-M4 keeps one out-of-line copy per caller
+// whose pixel loop costs 7 300 more instructions per soft-argmax network (gpsplace_cnn_bench:
+// 1.54 instead of 1.49 per MAC).
 template <typename Store>
-void soft_argmax_s8_coordinates(const int8_t* in, uint32_t height, uint32_t width,
+__attribute__((always_inline)) inline void soft_argmax_s8_coordinates(const int8_t* in, uint32_t height, uint32_t width,
                                 uint32_t channels, const uint32_t* exp_table, Store store) {
   const uint32_t pixels = height * width;
   const int32_t x_span = static_cast<int32_t>(width) - 1;
