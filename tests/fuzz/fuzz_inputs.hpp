@@ -181,9 +181,9 @@ inline std::vector<uint8_t> random_images(const cnn::CnnArchitecture& a, size_t 
 }
 
 // {cnn policy payload, observation normalisation payload}; int8 sections are quantised from
-// random float weights calibrated on random observations.
+// random float weights calibrated on random observations (head_bits 16: with the 16-bit head).
 inline std::pair<std::vector<uint8_t>, std::vector<uint8_t>> cnn_payloads(
-    const cnn::CnnArchitecture& a, bool int8, uint64_t seed) {
+    const cnn::CnnArchitecture& a, bool int8, uint64_t seed, uint32_t head_bits = 8) {
   const cnn::CnnFloatWeights w = random_cnn_weights(a, seed);
   cnn::ObservationNormalisation norm = cnn::identity_normalisation(a);
   for (size_t k = 0; k < norm.joint_std.size(); ++k) norm.joint_std[k] = 0.5f + 0.1f * static_cast<float>(k);
@@ -199,7 +199,9 @@ inline std::pair<std::vector<uint8_t>, std::vector<uint8_t>> cnn_payloads(
     const std::vector<float> joints = uniform_floats(count * a.joint_dim, 1.5f, &rng);
     cnn::CnnInt8Model model;
     std::string error;
-    if (!cnn::quantise_cnn(w, norm, images.data(), joints.data(), count, &model, &error)) {
+    cnn::QuantisationOptions options;
+    options.head_bits = head_bits;
+    if (!cnn::quantise_cnn(w, norm, images.data(), joints.data(), count, &model, &error, options)) {
       throw std::runtime_error("cnn_payloads: quantisation failed: " + error);
     }
     cnn_bytes = cnn::export_cnn_section_int8(model, &error);
@@ -231,9 +233,9 @@ inline host::BlobSpec overflowing_gains_spec() {
 
 // A controller blob (small_spec) with the two CNN sections appended.
 inline std::vector<uint8_t> cnn_blob(uint32_t joints, uint32_t points, const cnn::CnnArchitecture& a,
-                                     bool int8, uint64_t seed) {
+                                     bool int8, uint64_t seed, uint32_t head_bits = 8) {
   std::vector<Section> sections = split_sections(host::write_blob(small_spec(2, 3, joints, points, seed)));
-  auto payloads = cnn_payloads(a, int8, seed);
+  auto payloads = cnn_payloads(a, int8, seed, head_bits);
   sections.emplace_back(kSectionCnnPolicy, std::move(payloads.first));
   sections.emplace_back(kSectionObservationNormalisation, std::move(payloads.second));
   return assemble_blob(sections);

@@ -59,6 +59,7 @@ int blob_seeds(const std::string& dir) {
     uint32_t fc1, channels;
     bool int8;
     bool soft_argmax = false;
+    uint32_t head_bits = 8;  // 16: the int8 section's 16-bit head
   };
   const CnnCase cases[] = {
       {"cnn_f32_fc1.blob", 2, 6, false, 4, 3, false},
@@ -68,11 +69,13 @@ int blob_seeds(const std::string& dir) {
       {"cnn_s8_pool2_fc1.blob", 3, 8, true, 3, 3, true},
       {"cnn_f32_soft_argmax_fc1.blob", 2, 6, false, 4, 3, false, true},
       {"cnn_s8_soft_argmax_nofc1.blob", 2, 8, true, 0, 3, true, true},
+      {"cnn_s8_head16_fc1.blob", 2, 6, false, 4, 3, true, false, 16},
+      {"cnn_s8_head16_soft_argmax_nofc1.blob", 2, 8, true, 0, 3, true, true, 16},
   };
   for (const CnnCase& c : cases) {
     const cnn::CnnArchitecture a =
         fuzzinput::small_cnn_architecture(c.joints, c.side, c.pool2, c.fc1, c.channels, c.soft_argmax);
-    emit(c.name, fuzzinput::cnn_blob(c.joints, 1, a, c.int8, 40 + count));
+    emit(c.name, fuzzinput::cnn_blob(c.joints, 1, a, c.int8, 40 + count, c.head_bits));
   }
   return count;
 }
