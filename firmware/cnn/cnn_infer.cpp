@@ -111,6 +111,16 @@ const int8_t* infer_s8_image_path(const CnnModelView& m, const CnnWorkspace& ws,
   return pong;
 }
 
+// The soft-argmax's feature points of `map`, int8 at their own quantisation, written to `out`
+// (FC1's input, or without FC1 the 8-bit concat, whose parameters are validated to be equal).
+const int8_t* soft_argmax_points_s8(const CnnModelView& m, const int8_t* map, int8_t* out) {
+  const CnnDims& d = m.dims;
+  const CnnQuantParams fp = m.quant[kCnnQuantFeaturePoints];
+  cnn_soft_argmax_s8(map, cnn_feature_height(d), cnn_feature_width(d), d.conv2_channels,
+                     m.soft_argmax_table, fp.scale, fp.zero_point, out);
+  return out;
+}
+
 // The normalised joint value k, quantised at `scale` and `zero_point` to [lo, hi].
 inline int32_t quantise_joint(const ObservationNormalisationView& n, const float* joint_info,
                               uint32_t k, float scale, int32_t zero_point, int32_t lo, int32_t hi) {
@@ -129,12 +139,8 @@ void infer_s8(const CnnModelView& m, const CnnWorkspace& ws, const uint8_t* pixe
   const int8_t* features = infer_s8_image_path(m, ws, pixels);
   const uint32_t flat = cnn_flat_features(d);
   if (cnn_soft_argmax(d)) {
-    // Feature points at their own quantisation (equal to the concat's without FC1, validated).
-    int8_t* points = d.fc1_outputs ? static_cast<int8_t*>(ws.feature_points) : concat;
-    const CnnQuantParams fp = q[kCnnQuantFeaturePoints];
-    cnn_soft_argmax_s8(features, cnn_feature_height(d), cnn_feature_width(d), d.conv2_channels,
-                       m.soft_argmax_table, fp.scale, fp.zero_point, points);
-    features = points;
+    features = soft_argmax_points_s8(
+        m, features, d.fc1_outputs ? static_cast<int8_t*>(ws.feature_points) : concat);
   }
   uint32_t n_features = flat;
   if (d.fc1_outputs) {
@@ -173,11 +179,7 @@ void infer_s8_head16(const CnnModelView& m, const CnnWorkspace& ws, const uint8_
   uint32_t n_features = cnn_flat_features(d);
   if (d.fc1_outputs) {
     if (cnn_soft_argmax(d)) {
-      int8_t* points = static_cast<int8_t*>(ws.feature_points);
-      const CnnQuantParams fp = q[kCnnQuantFeaturePoints];
-      cnn_soft_argmax_s8(features, cnn_feature_height(d), cnn_feature_width(d),
-                         d.conv2_channels, m.soft_argmax_table, fp.scale, fp.zero_point, points);
-      features = points;
+      features = soft_argmax_points_s8(m, features, static_cast<int8_t*>(ws.feature_points));
     }
     cnn_fully_connected_s8_to_s16(features, n_features, L[kCnnFc1].weights_s8,
                                   L[kCnnFc1].bias_s32, d.fc1_outputs,

@@ -239,10 +239,11 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
   // concat (FC2's input), whose range then covers the normalised joint info too.
   Range features = a.soft_argmax ? points : conv2;
   if (a.fc1_outputs == 0) features.add(joints);
-  const TensorQuantisation features_q =
-      a.fc1_outputs == 0 ? head_tensor(features.lo, features.hi, a.soft_argmax ? 0.0f : conv2_min_scale)
-                         : tensor_quantisation_from_range(features.lo, features.hi,
-                                                          a.soft_argmax ? 0.0f : conv2_min_scale);
+  // (without FC1 they are the head's first tensor, int16 with a 16-bit head)
+  const float features_min_scale = a.soft_argmax ? 0.0f : conv2_min_scale;
+  const TensorQuantisation features_q = a.fc1_outputs == 0
+                                            ? head_tensor(features.lo, features.hi, features_min_scale)
+                                            : tensor_quantisation_from_range(features.lo, features.hi, features_min_scale);
   if (a.fc1_outputs == 0) t[kCnnQuantConcat] = features_q;
   if (a.soft_argmax) {
     t[kCnnQuantConv2Out] = tensor_quantisation_from_range(conv2.lo, conv2.hi, conv2_min_scale);
