@@ -28,6 +28,14 @@ option(GPSPLACE_SANITIZE "Build the host with AddressSanitizer and UndefinedBeha
 if(GPSPLACE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # The host side's Eigen and libtorch code (host/, sim/ and the tests of the trainer, the GPS
+  # maths, the simulator and the libtorch network) leaves out UBSan's null and alignment checks:
+  # they instrument every pointer Eigen touches and are 40 % of that code's compile time under
+  # the sanitizers (the first GPS batch: 64 s, 41 s without them), ASan still reports a null
+  # dereference, and Eigen aligns its own storage. Everything that runs on the Cortex-M4F — the
+  # runtime, the CNN kernels, the link codec, the controller application — and their tests keep
+  # every check: there a misaligned multi-word access faults.
+  set(GPSPLACE_HOST_SANITIZE_OPTIONS -fno-sanitize=null,alignment)
 endif()
 
 # Host targets compile their files in batches (CMake unity build): the Eigen, gtest and libtorch

@@ -1,4 +1,5 @@
 # Host side: GPS trainer, exporter, evaluator, HIL harness and the `gpsplace` CLI.
+add_compile_options(${GPSPLACE_HOST_SANITIZE_OPTIONS})  # empty unless GPSPLACE_SANITIZE (root CMakeLists.txt)
 add_subdirectory(io)
 add_subdirectory(gps)
 add_subdirectory(cnn)

@@ -1,4 +1,5 @@
 # ODE simulation of a URDF arm: world, servo, tasks, camera.
+add_compile_options(${GPSPLACE_HOST_SANITIZE_OPTIONS})  # empty unless GPSPLACE_SANITIZE (root CMakeLists.txt)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SIM_DEPS REQUIRED IMPORTED_TARGET ode urdfdom yaml-cpp libpng)

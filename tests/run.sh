@@ -5,7 +5,8 @@
 #      GPSPLACE_FUZZ_SECONDS each (default 20), failing on any finding;
 #   3. the whole host ctest suite under AddressSanitizer + UndefinedBehaviorSanitizer, leak
 #      checking on (tests/sanitize.sh: build/asan, the release tree's Cortex-M4F images; only the
-#      tests whose work is all inside those images are left to step 4);
+#      tests whose work is all inside those images, and the reduced reproduction protocol, are
+#      left to step 4);
 #   4. ctest on the release build: unit tests, golden vectors, the Cortex-M4F suite and
 #      bit-identity checks in QEMU, SIL and HIL episodes, bad-input contract, the reduced
 #      reproduction protocol.

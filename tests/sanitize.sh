@@ -8,14 +8,17 @@
 # -fsanitize=address,undefined -fno-sanitize-recover=all), builds all of it and runs ctest there:
 # runtime, CNN kernels and the libtorch golden and trainer tests, BADMM, GPS maths, simulator,
 # link codec and controller application, HIL episodes on the host runtime and on QEMU, crafted
-# bad inputs and fuzz regressions, the CLI bad-input contract, the reduced reproduction protocol.
+# bad inputs and fuzz regressions, the CLI bad-input contract.
 # Any sanitizer report, leaks included, fails the test (or the build step) that triggered it.
 #
 # arm-none-eabi-gcc has no sanitizers: the Cortex-M4F images are taken from the release tree
 # build/host (built there first if they are not) instead of being built a second time, and the
 # tests whose work is all inside those images or the arm toolchain (ctest label "target", set
 # with its reason in tests/*/CMakeLists.txt) are left to the release ctest. Tests that drive the
-# images from host code (host-vs-QEMU bit identity, HIL on QEMU) run here.
+# images from host code (host-vs-QEMU bit identity, HIL on QEMU) run here. The reduced
+# reproduction protocol (label "reproduction", tests/host/CMakeLists.txt) runs in the release
+# ctest only. The host side's Eigen and libtorch code is built without UBSan's null and alignment
+# checks, the code that runs on the Cortex-M4F with all of them (root CMakeLists.txt).
 #
 # Reports from uninstrumented Debian libraries that are not ours are suppressed entry by entry in
 # tests/sanitizer/*.supp, each entry with its reason.
@@ -56,5 +59,5 @@ cmake --build "$build" -j"$jobs"
 built=$(date +%s)
 echo "sanitizer build: $((built - start)) s"
 
-ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 1800 -LE target "$@"
+ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 1800 -LE "^(target|reproduction)$" "$@"
 echo "sanitizer tests: $(($(date +%s) - built)) s"

@@ -1,5 +1,6 @@
 # BADMM guided policy search with the CNN policy: ε-greedy sampling, BADMM terms, a short
 # training run end to end through the CLI, NaN handling, camera/network size checks.
+add_compile_options(${GPSPLACE_HOST_SANITIZE_OPTIONS})  # empty unless GPSPLACE_SANITIZE (root CMakeLists.txt)
 add_executable(test_badmm
   test_badmm_sampling.cpp
   test_badmm_terms.cpp

@@ -1124,7 +1124,8 @@ TEST(CnnTrainConfig, ReplayAndPrecisionWeightingKeys) {
 TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   for (const char* name : {"peg_cnn", "peg_cnn_fast", "peg_cnn_iva3", "peg_cnn_nofc1", "peg_cnn_fast_onpolicy",
                            "peg_cnn_fast_perturbed", "peg_cnn_fast_enlarged", "peg_cnn_fast_softargmax",
-                           "peg_cnn_fast_target_relative"}) {
+                           "peg_cnn_fast_target_relative", "peg_cnn_fast_target_relative_features",
+                           "peg_cnn_fast_mirror"}) {
     const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
     ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
   }
@@ -1179,7 +1180,18 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(relative.cnn.train_steps, soft.cnn.train_steps);
   EXPECT_EQ(relative.cnn.weight_decay, soft.cnn.weight_decay);
   EXPECT_EQ(relative.base.iterations, soft.base.iterations);
-  // The target-relative config with the features into FC2 and mirror descent.
+  // The target-relative config with the feature points into FC2 as well; nothing else differs.
+  const CnnTrainConfig features =
+      load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_target_relative_features.yaml");
+  EXPECT_TRUE(features.cnn.architecture.image_to_fc2);
+  EXPECT_EQ(features.cnn.robot_input, CnnRobotInput::kTargetRelative);
+  EXPECT_EQ(features.badmm.trust_region, TrustRegion::kController);
+  EXPECT_EQ(features.cnn.train_steps, relative.cnn.train_steps);
+  EXPECT_EQ(features.cnn.pose_regression.weight, relative.cnn.pose_regression.weight);
+  EXPECT_EQ(features.cnn.perturbed_states.per_step, relative.cnn.perturbed_states.per_step);
+  EXPECT_EQ(features.badmm.dual.max_weight, relative.badmm.dual.max_weight);
+  EXPECT_EQ(features.base.iterations, relative.base.iterations);
+  // The same with mirror descent.
   const CnnTrainConfig mirror = load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_mirror.yaml");
   EXPECT_EQ(mirror.badmm.trust_region, TrustRegion::kPolicy);
   EXPECT_EQ(mirror.badmm.linearisation_method, PolicyLinearisationMethod::kNetworkJacobian);

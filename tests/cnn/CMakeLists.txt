@@ -18,13 +18,13 @@ gtest_discover_tests(cnn_no_alloc_tests PROPERTIES LABELS cnn)
 add_executable(cnn_torch_tests test_cnn_golden.cpp test_cnn_trainer.cpp test_linear_skip.cpp
                test_target_estimate_fold.cpp)
 target_link_libraries(cnn_torch_tests PRIVATE gpsplace_cnn GTest::gtest_main)
-target_compile_options(cnn_torch_tests PRIVATE -Wall -Wextra)
+target_compile_options(cnn_torch_tests PRIVATE -Wall -Wextra ${GPSPLACE_HOST_SANITIZE_OPTIONS})
 gtest_discover_tests(cnn_torch_tests PROPERTIES LABELS cnn DISCOVERY_TIMEOUT 60)
 
 # Golden vectors for every target: generated header in the build tree.
 add_executable(cnn_golden_gen cnn_golden_gen.cpp)
 target_link_libraries(cnn_golden_gen PRIVATE gpsplace_cnn)
-target_compile_options(cnn_golden_gen PRIVATE -Wall -Wextra)
+target_compile_options(cnn_golden_gen PRIVATE -Wall -Wextra ${GPSPLACE_HOST_SANITIZE_OPTIONS})
 set(CNN_GOLDEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(CNN_GOLDEN_HEADER ${CNN_GOLDEN_DIR}/cnn_golden_vectors.hpp)
 add_custom_command(

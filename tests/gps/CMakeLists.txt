@@ -1,4 +1,5 @@
 # Tests and benchmarks of the guided-policy-search mathematics (host/gps) and host/io.
+add_compile_options(${GPSPLACE_HOST_SANITIZE_OPTIONS})  # empty unless GPSPLACE_SANITIZE (root CMakeLists.txt)
 add_executable(gps_tests
   test_gmm.cpp
   test_dynamics_fit.cpp

@@ -1,4 +1,5 @@
 # Host trainer, evaluator and CLI tests.
+add_compile_options(${GPSPLACE_HOST_SANITIZE_OPTIONS})  # empty unless GPSPLACE_SANITIZE (root CMakeLists.txt)
 add_executable(test_host
   test_controller_export.cpp
   test_eval_report.cpp
@@ -18,6 +19,8 @@ add_test(NAME host.reproduce_quick
   COMMAND ${CMAKE_COMMAND} -E env bash -c
     "rm -rf reproduce_quick && $<TARGET_FILE:gpsplace> reproduce --quick --jobs 2 --out reproduce_quick && python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_reproduce_report.py reproduce_quick table2,table3,table4,table5,table6,table7,fig3,fig4_samples_to_success,fig4_curves,fig9 fig3,fig4,fig9"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-# The longest test by far (and under the sanitizers longer than the rest together on two cores):
-# a high COST makes ctest start it first, also on a fresh tree without timing data.
-set_tests_properties(host.reproduce_quick PROPERTIES TIMEOUT 1200 COST 10000)
+# The longest test by far: a high COST makes ctest start it first, also on a fresh tree without
+# timing data. Label "reproduction": the sanitizer stage (tests/sanitize.sh) leaves it to the
+# release ctest — its nine child training runs repeat trainer code that the trainer and CLI tests
+# already run under the sanitizers, at 221 s of the stage's 889 s of test time.
+set_tests_properties(host.reproduce_quick PROPERTIES TIMEOUT 1200 COST 10000 LABELS reproduction)

@@ -1,4 +1,5 @@
 # Tests of the simulation: URDF loading, kinematics, ODE plant, tasks, camera, YAML config, CLI.
+add_compile_options(${GPSPLACE_HOST_SANITIZE_OPTIONS})  # empty unless GPSPLACE_SANITIZE (root CMakeLists.txt)
 add_executable(test_sim
   test_kinematics.cpp
   test_urdf_errors.cpp
