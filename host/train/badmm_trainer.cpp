@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -226,6 +227,474 @@ struct NetworkCandidate {
   cnn::PolicyTrainingSet training_set;
 };
 
+// What every condition's sampling round shares (steps 1–2 of an iteration).
+struct SamplingRoundContext {
+  const CnnTrainConfig& config;
+  const BlobView& view;                  // the blob this round samples: controllers and CNN
+  const std::vector<float>& noise_chol;  // the CNN's exploration noise: lower Cholesky, row-major
+  int iteration = 0;
+  int horizon = 0;                       // T control steps
+  TrustRegion trust_region = TrustRegion::kController;
+};
+
+// Steps 1–2 of condition m's round: section II.C's sampling (ε-greedy or the controller's N
+// samples) and the label-only CNN episodes, the perturbed states, the dynamics fit, the cost's
+// quadratisation and, with the controller as the trust region's centre, the step size. Fills L's
+// samples, dynamics, cost and replay window and out's statistics and timings, or out.error.
+void sample_condition(const SamplingRoundContext& round, int m, sim::Plant& plant, ConditionLearner& L,
+                      ConditionOutcome& out) {
+  const CnnTrainConfig& config = round.config;
+  const TrainConfig& base = config.base;
+  const BlobView& view = round.view;
+  const int T = round.horizon, N = base.samples_per_condition, itr = round.iteration;
+  const CnnPolicyRuntime cnn_runtime(view);
+  EpisodeStart start;
+  start.condition = m;
+  auto seed_of = [&](int s) { return episode_seed(base.seed, itr, m, s); };
+  auto run_method = [&](SampleMethod method, bool noise, int s, KeptSample* k) {
+    k->method = method;
+    if (method == SampleMethod::kController) {
+      k->rollout = run_tvlg_episode_observed(plant, view, start, static_cast<uint32_t>(m), noise, seed_of(s),
+                                             &k->observations);
+    } else {
+      k->rollout = run_cnn_episode(plant, view, cnn_runtime, start, noise ? round.noise_chol : std::vector<float>{},
+                                   seed_of(s), &k->observations);
+    }
+  };
+  auto t0 = Clock::now();
+  L.samples.clear();
+  KeptSample ctrl, cnn_run;
+  bool cnn_run_kept = false;
+  run_method(SampleMethod::kController, false, 0, &ctrl);
+  run_method(SampleMethod::kCnn, false, 1, &cnn_run);
+  out.stats.controller_distance_cm = 100.0 * ctrl.rollout.final_metrics.placement_error_m;
+  out.stats.cnn_distance_cm = 100.0 * cnn_run.rollout.final_metrics.placement_error_m;
+  out.stats.cnn_success = cnn_run.rollout.final_metrics.success && cnn_run.rollout.finite;
+  if (config.sampling.scheme == SamplingScheme::kEpsilonGreedy) {
+    const double c_ctrl = trajectory_cost(L.cost, ctrl.rollout);
+    const double c_cnn = cnn_run.rollout.finite ? trajectory_cost(L.cost, cnn_run.rollout) : NAN;
+    const EpsilonGreedyPlan plan =
+        plan_epsilon_greedy(c_ctrl, c_cnn, N, config.sampling.epsilon, seed_of(1 << 18));
+    out.stats.main = plan.main;
+    cnn_run_kept = plan.main == SampleMethod::kCnn;
+    L.samples.push_back(cnn_run_kept ? std::move(cnn_run) : std::move(ctrl));
+    for (size_t i = 0; i < plan.noisy.size(); ++i) {
+      KeptSample k;
+      run_method(plan.noisy[i], true, 2 + static_cast<int>(i), &k);
+      L.samples.push_back(std::move(k));
+    }
+  } else {
+    for (int s = 0; s < N; ++s) {
+      KeptSample k;
+      run_method(SampleMethod::kController, true, 2 + s, &k);
+      L.samples.push_back(std::move(k));
+    }
+  }
+  // The CNN's own episodes for the policy step only: the dropped noiseless run first.
+  std::vector<KeptSample> label_only;
+  for (int i = 0; i < config.sampling.label_runs; ++i) {
+    KeptSample k;
+    if (i == 0 && !cnn_run_kept) {
+      k = std::move(cnn_run);
+    } else {
+      run_method(SampleMethod::kCnn, true, (1 << 16) + i, &k);
+    }
+    // A diverging CNN episode has nothing to teach: its states are not labelled.
+    if (k.rollout.finite) label_only.push_back(std::move(k));
+  }
+  out.stats.label_only = static_cast<int>(label_only.size());
+  gps::SampleBatch batch;
+  for (const KeptSample& k : L.samples) {
+    if (!k.rollout.finite) {
+      out.error = "condition " + std::to_string(m) + ": a non-finite " + sample_method_name(k.method) + " sample";
+      return;
+    }
+    out.stats.counts.add(k.method);
+    batch.X.push_back(k.rollout.X);
+    batch.U.push_back(k.rollout.U);
+  }
+  if (config.cnn.perturbed_states.per_step > 0) {
+    auto perturb_all = [&](std::vector<KeptSample>& samples, int seed_offset) {
+      for (size_t s = 0; s < samples.size(); ++s) {
+        samples[s].perturbed = perturb_visited_states(plant, view.layout, samples[s].observations, T,
+                                                      config.cnn.perturbed_states,
+                                                      seed_of(seed_offset + static_cast<int>(s)));
+      }
+    };
+    perturb_all(L.samples, 1 << 17);
+    perturb_all(label_only, (1 << 17) + (1 << 12));
+  }
+  out.seconds_sampling = seconds_since(t0);
+
+  t0 = Clock::now();
+  std::string failure =
+      fit_condition_dynamics(base, batch, base.seed + 7919u * static_cast<uint64_t>(itr) + m, &L.prior, &L.dynamics);
+  if (failure.empty()) failure = quadratise_condition_cost(L.cost, batch, &L.cost_now, &out.stats.mean_cost);
+  if (!failure.empty()) {
+    out.error = "condition " + std::to_string(m) + ": " + failure;
+    return;
+  }
+  out.seconds_dynamics = seconds_since(t0);
+  if (L.has_previous && round.trust_region == TrustRegion::kController) {
+    const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
+    const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
+    const double actual = expected_total_cost(L.dynamics, L.policy, L.cost_now);
+    if (std::isfinite(previous) && std::isfinite(predicted) && std::isfinite(actual)) {
+      L.step_mult = gps::adjust_step_mult(L.step_mult, previous, predicted, actual, base.step).new_step_mult;
+    }
+  }
+  L.sampled_policy = L.policy;
+  L.sampled_controller = L.policy;
+  L.replay.push_back(SamplingRound{L.samples, std::move(label_only)});
+  while (static_cast<int>(L.replay.size()) > config.cnn.replay_iterations) L.replay.pop_front();
+}
+
+// The trajectory step (a) of condition m around the round's centre, falling back to the sampled
+// controller where π̂ cannot be the centre, and holding the sampled controller where neither
+// can bound the step. Fills L's new controller and out's KL, η and timing, or out.error.
+void trajectory_step_of_condition(const TrainConfig& base, TrustRegion trust_region, int m, ConditionLearner& L,
+                                  ConditionOutcome& out) {
+  const auto t0 = Clock::now();
+  gps::KlTrajOptResult opt;
+  std::string failure = trajectory_step(base, trust_region, L, &opt);
+  const bool outside_bound = opt.kl > (1.0 + base.traj_opt.kl_tolerance) * opt.kl_step;
+  if ((!failure.empty() || outside_bound) && out.stats.centred_on_policy) {
+    // No η gave a positive-definite backward pass around π̂, or none came within the
+    // bound: π̂'s gains can make the fitted dynamics' closed loop diverge (an untrained
+    // network's, or a regression's that reads the trajectory's progress as feedback),
+    // and then the value function's round-off grows without bound at large η. This
+    // round the condition is centred on its sampled controller instead.
+    L.sampled_policy = L.sampled_controller;
+    out.stats.centred_on_policy = false;
+    failure = trajectory_step(base, TrustRegion::kController, L, &opt);
+    if (failure.empty() && opt.kl > (1.0 + base.traj_opt.kl_tolerance) * opt.kl_step) {
+      // Around the sampled controller no η came within the bound either: its own gains make
+      // the fitted dynamics' closed loop diverge, so the backward pass loses positive
+      // definiteness before η is large enough (measured: KL 6.4 nats against a bound of
+      // 0.12, η at its maximum). A step the trust region cannot bound is not taken: the
+      // condition keeps its sampled controller this round, with that controller's
+      // precision as the policy step's Quu (the limit of the LQG step as η -> ∞).
+      L.policy = L.sampled_controller;
+      L.precision = L.sampled_controller.inv_pol_covar;
+      opt.kl = 0.0;
+      out.stats.step_held = true;
+    }
+  }
+  if (!failure.empty()) {
+    out.error = "condition " + std::to_string(m) + ": " + failure;
+    return;
+  }
+  out.seconds_traj_opt += seconds_since(t0);
+  out.stats.kl = opt.kl;
+  out.stats.eta = opt.eta;
+  out.stats.step_mult = L.step_mult;
+}
+
+// One iteration's target-position images (cnn.pose_regression): the arm where the kept samples
+// went, the fixture anywhere in the box, `settings.images_per_iteration` of them appended to
+// `pool`, which then keeps its newest `settings.pool`.
+void add_pose_images(const std::vector<ConditionLearner>& learners, int T, int J, size_t image_bytes,
+                     const PoseRegressionSettings& settings, double attitude_rad, uint64_t seed,
+                     const TargetPositionBox& box, sim::Plant& pose_plant, cnn::PoseTrainingSet* pool) {
+  const int n = pose_plant.dofs();
+  std::vector<Eigen::VectorXd> arm_poses;
+  for (const ConditionLearner& L : learners) {
+    for (const KeptSample& k : L.samples) {
+      for (int t = 0; t < T; ++t) {
+        const float* info = k.observations.joint_info.data() + static_cast<size_t>(t) * J;
+        Eigen::VectorXd q(n);
+        for (int j = 0; j < n; ++j) q[j] = info[j];
+        arm_poses.push_back(q);
+      }
+    }
+  }
+  render_target_position_images(pose_plant, box, attitude_rad, arm_poses,
+                                static_cast<size_t>(settings.images_per_iteration), seed, settings.object_offset,
+                                pool);
+  const size_t keep = static_cast<size_t>(settings.pool);
+  if (pool->count > keep) {
+    const size_t drop = pool->count - keep;
+    pool->images.erase(pool->images.begin(), pool->images.begin() + static_cast<std::ptrdiff_t>(drop * image_bytes));
+    pool->position.erase(pool->position.begin(),
+                         pool->position.begin() + static_cast<std::ptrdiff_t>(drop * pool->outputs));
+    pool->count = keep;
+  }
+}
+
+// π̂ of one condition's samples: the network linearised by the configured method; `means`, the
+// network's actions there, when the caller has them.
+using PolicyLineariser = std::function<gps::Status(const ConditionObservations& observed,
+                                                   const std::vector<Eigen::MatrixXd>* means,
+                                                   gps::LinearGaussianPolicy* lin)>;
+
+// Mirror descent (TrustRegion::kPolicy): each condition's trust region is centred on the network
+// that sampled this round, linearised on its samples, except where its noiseless CNN run ended
+// more than badmm.policy_centre_max_gap_cm farther from the target than the controller's. The
+// step size adapts as the public GPS algorithm_mdgps does, on Laplace estimates of the policy's
+// cost:
+//   previous  — the previous round's centre under the previous dynamics,
+//   predicted — the controller the previous trajectory step made, same dynamics,
+//   actual    — this round's π̂ under this round's dynamics and cost,
+// i.e. how much of the improvement the trajectory step promised the network delivered. One
+// thread: the network is shared. Returns the first error, or "".
+std::string centre_on_policy(const TrainConfig& base, const BadmmSettings& badmm, const PolicyLineariser& linearise,
+                             int T, size_t image_bytes, size_t J, std::vector<ConditionLearner>& learners,
+                             std::vector<ConditionOutcome>& outcomes) {
+  std::string error;
+  for (size_t m = 0; m < learners.size() && error.empty(); ++m) {
+    ConditionLearner& L = learners[m];
+    const CnnConditionIterationStats& noiseless = outcomes[m].stats;
+    if (!(noiseless.cnn_distance_cm - noiseless.controller_distance_cm <= badmm.policy_centre_max_gap_cm)) {
+      continue;  // centred on the sampled controller (policy_centre_max_gap_cm)
+    }
+    const ConditionObservations observed = condition_observations(L.samples, T, image_bytes, J);
+    gps::LinearGaussianPolicy lin;
+    const gps::Status st = linearise(observed, nullptr, &lin);
+    if (st != gps::Status::kOk) {
+      error = "condition " + std::to_string(m) + ": policy linearisation: " + gps::status_name(st);
+      break;
+    }
+    if (L.has_previous) {
+      const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
+      const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
+      const double actual = expected_total_cost(L.dynamics, lin, L.cost_now);
+      if (std::isfinite(previous) && std::isfinite(predicted) && std::isfinite(actual)) {
+        L.step_mult = gps::adjust_step_mult(L.step_mult, previous, predicted, actual, base.step).new_step_mult;
+      }
+    }
+    L.sampled_policy = std::move(lin);
+    outcomes[m].stats.centred_on_policy = true;
+  }
+  return error;
+}
+
+// The policy step's training set (eq. 11): every state the replay window holds, labelled by the
+// new controllers, with its Quu as the weight.
+struct PolicyStepSet {
+  cnn::PolicyTrainingSet set;
+  // Quu of every state as the controllers have it (before precision_weighting): the policy
+  // covariance of the policy step is their mean's inverse.
+  std::vector<float> controller_precisions;
+  PolicyStepRecord record;  // where each state comes from (gpsplace train --dump)
+  size_t fresh_count = 0;   // this round's visited states, which come first
+};
+
+// Builds round `itr`'s set: this round's visited states of every condition first (the dual
+// step reads them by offset), then the older rounds of the replay window, the label-only CNN
+// episodes, the perturbed states and the cross-condition states (rendered here, one thread:
+// plants[b] holds condition b's fixture after its sampling round); then precision_weighting and
+// late_step_weight. Returns "" or an error.
+std::string build_policy_step_set(const CnnTrainConfig& config, const std::vector<ConditionLearner>& learners,
+                                  const std::vector<std::unique_ptr<sim::Plant>>& plants,
+                                  const cnn::CnnArchitecture& arch, const Eigen::VectorXd& max_increment, int itr,
+                                  PolicyStepSet* out) {
+  const TrainConfig& base = config.base;
+  const int M = static_cast<int>(learners.size());
+  const int T = plants[0]->horizon(), n = plants[0]->dofs();
+  const int J = static_cast<int>(arch.joint_dim), dU = static_cast<int>(arch.action_dim);
+  const size_t image_bytes = arch.image_bytes();
+  cnn::PolicyTrainingSet& set = out->set;
+  std::vector<float>& controller_precisions = out->controller_precisions;
+  // This round's samples of every condition first (the dual step (c) reads them by offset),
+  // then the older rounds of the replay window.
+  auto precision_scale = [&](const ConditionLearner& L, int t) {
+    switch (config.cnn.precision_weighting) {
+      case PrecisionWeighting::kController: return 1.0;
+      case PrecisionWeighting::kTaskCurvature: return L.eta + L.terms.policy_weight(t);
+      case PrecisionWeighting::kUnitTrace: return static_cast<double>(dU) / L.precision[t].trace();
+      case PrecisionWeighting::kIsotropic: return 1.0;  // Quu as is: made s·I once the set is built
+    }
+    return 1.0;
+  };
+  PolicyStepRecord& record = out->record;
+  record.iteration = itr;
+  record.image_shape = {arch.image_height, arch.image_width, arch.image_channels};
+  // One state of condition m's sample s at time step t, labelled by the new controller.
+  auto add_state = [&](int m, int s, int t, int round, bool perturbed, const Eigen::VectorXd& x,
+                       const uint8_t* image, const float* joint_info) {
+    const ConditionLearner& L = learners[m];
+    record.condition.push_back(m);
+    record.sample.push_back(s);
+    record.time_step.push_back(t);
+    record.round.push_back(round);
+    record.perturbed.push_back(perturbed ? 1 : 0);
+    const Eigen::VectorXd mu = L.policy.K[t] * x + L.policy.k[t];
+    const Eigen::VectorXd target = executable_policy_target(mu, L.precision[t], L.terms.lambda_mean[t],
+                                                            L.terms.policy_weight(t), max_increment);
+    set.images.insert(set.images.end(), image, image + image_bytes);
+    set.joint_info.insert(set.joint_info.end(), joint_info, joint_info + J);
+    for (int i = 0; i < dU; ++i) set.target_action.push_back(static_cast<float>(target(i)));
+    for (int i = 0; i < dU; ++i)
+      for (int j = 0; j < dU; ++j) {
+        set.precision.push_back(static_cast<float>(precision_scale(L, t) * L.precision[t](i, j)));
+        controller_precisions.push_back(static_cast<float>(L.precision[t](i, j)));
+      }
+    ++set.count;
+  };
+  // `first_index`: the sample index of samples[0] in the record (label-only episodes are
+  // numbered after the kept ones of their round).
+  auto add_samples = [&](int m, int round, const std::vector<KeptSample>& samples, size_t first_index) {
+    for (size_t s = 0; s < samples.size(); ++s) {
+      const KeptSample& k = samples[s];
+      for (int t = 0; t < T; ++t) {
+        add_state(m, static_cast<int>(first_index + s), t, round, false, k.rollout.X.row(t).transpose(),
+                  k.observations.images.data() + t * image_bytes, k.observations.joint_info.data() + t * J);
+      }
+    }
+  };
+  auto add_perturbed = [&](int m, int round, const std::vector<KeptSample>& samples, size_t first_index) {
+    for (size_t s = 0; s < samples.size(); ++s) {
+      const PerturbedStates& p = samples[s].perturbed;
+      for (size_t i = 0; i < p.count(); ++i) {
+        add_state(m, static_cast<int>(first_index + s), p.time_step[i], round, true,
+                  p.X.row(static_cast<Eigen::Index>(i)).transpose(), p.observations.images.data() + i * image_bytes,
+                  p.observations.joint_info.data() + i * J);
+      }
+    }
+  };
+  auto round_age = [](const ConditionLearner& L, size_t r) { return static_cast<int>(L.replay.size() - 1 - r); };
+  for (int m = 0; m < M; ++m) add_samples(m, 0, learners[m].samples, 0);
+  out->fresh_count = set.count;
+  for (int m = 0; m < M; ++m) {
+    const ConditionLearner& L = learners[m];
+    for (size_t r = 0; r + 1 < L.replay.size(); ++r) add_samples(m, round_age(L, r), L.replay[r].kept, 0);
+  }
+  // The CNN's own episodes (sampling.label_runs), visited states, all rounds.
+  for (int m = 0; m < M; ++m) {
+    const ConditionLearner& L = learners[m];
+    for (size_t r = 0; r < L.replay.size(); ++r) {
+      add_samples(m, round_age(L, r), L.replay[r].label_only, L.replay[r].kept.size());
+    }
+  }
+  // The simulator's states after every visited one (the dual step reads only the visited).
+  for (int m = 0; m < M; ++m) {
+    const ConditionLearner& L = learners[m];
+    for (size_t r = 0; r < L.replay.size(); ++r) {
+      add_perturbed(m, round_age(L, r), L.replay[r].kept, 0);
+      add_perturbed(m, round_age(L, r), L.replay[r].label_only, L.replay[r].kept.size());
+    }
+  }
+  // Cross-condition states (CnnTrainingSettings::cross_condition_states): condition a's
+  // visited states in condition b's scene, labelled by b's controller. Rendered here, one
+  // thread: plants[b] holds condition b's fixture after its sampling round.
+  if (config.cnn.cross_condition_states > 0 && M > 1) {
+    std::mt19937_64 draw(episode_seed(base.seed, itr, M, 1 << 20));
+    sim::Image cross_image;
+    std::vector<int> others;
+    Eigen::VectorXd q(n);
+    for (int a = 0; a < M; ++a) {
+      const std::vector<KeptSample>& kept = learners[a].samples;
+      for (size_t s = 0; s < kept.size(); ++s) {
+        for (int t = 0; t < T; ++t) {
+          others.clear();
+          for (int b = 0; b < M; ++b)
+            if (b != a) others.push_back(b);
+          std::shuffle(others.begin(), others.end(), draw);
+          const size_t count = std::min(others.size(), static_cast<size_t>(config.cnn.cross_condition_states));
+          const Eigen::VectorXd x = kept[s].rollout.X.row(t).transpose();
+          q = x.head(n);
+          for (size_t c = 0; c < count; ++c) {
+            plants[static_cast<size_t>(others[c])]->render_at(q, cross_image);
+            add_state(others[c], static_cast<int>(s), t, 0, true, x, cross_image.rgb.data(),
+                      kept[s].observations.joint_info.data() + static_cast<size_t>(t) * J);
+          }
+        }
+      }
+    }
+  }
+  if (config.cnn.precision_weighting == PrecisionWeighting::kIsotropic) {
+    cnn::make_precisions_isotropic(&set, static_cast<size_t>(dU));
+  }
+  if (config.cnn.late_step_weight != 1.0 &&
+      !cnn::ramp_precisions_over_time(&set, record.time_step, T, config.cnn.late_step_weight,
+                                      static_cast<size_t>(dU))) {
+    return "internal: the policy step's time steps do not match its training set";
+  }
+  return "";
+}
+
+// The int8 blob (result->blob_int8): post-training quantisation of the deployed network,
+// calibrated on a spread of cnn.calibration_samples observations of the policy step that trained
+// it, with its controllers; and the int8 network's action error on that whole set. Fills
+// result->int8_error instead where it cannot, and skips quantisation after a training error.
+void export_int8_blob(const CnnTrainConfig& config, const cnn::CnnFloatWeights& deployed_weights,
+                      const cnn::ObservationNormalisation& deployed_normalisation,
+                      const cnn::PolicyTrainingSet& deployed_set,
+                      const std::vector<gps::LinearGaussianPolicy>& deployed_controllers,
+                      const cnn::CnnArchitecture& arch, int T, const DeploymentInfo& info, CnnTrainResult* result) {
+  const size_t image_bytes = arch.image_bytes();
+  const size_t J = arch.joint_dim;
+  if (!result->error.empty()) {
+    result->int8_error = "not quantised: training stopped with an error";
+  } else if (deployed_set.count > 0) {
+    const size_t want = std::min<size_t>(deployed_set.count, static_cast<size_t>(config.cnn.calibration_samples));
+    std::vector<uint8_t> images;
+    std::vector<float> joints;
+    for (size_t i = 0; i < want; ++i) {
+      const size_t s = i * deployed_set.count / want;
+      images.insert(images.end(), deployed_set.images.begin() + s * image_bytes,
+                    deployed_set.images.begin() + (s + 1) * image_bytes);
+      joints.insert(joints.end(), deployed_set.joint_info.begin() + s * J, deployed_set.joint_info.begin() + (s + 1) * J);
+    }
+    cnn::CnnInt8Model model;
+    std::string qerr;
+    const cnn::CnnFloatWeights deployable = cnn::deployable_weights(deployed_weights, deployed_normalisation);
+    cnn::QuantisationOptions quantisation;
+    quantisation.joint_range_coverage = config.cnn.calibration_joint_coverage;
+    quantisation.fc2_channel_scales = config.cnn.calibration_fc2_channel_scales;
+    quantisation.head_bits = static_cast<uint32_t>(config.cnn.int8_head_bits);
+    if (cnn::quantise_cnn(deployable, deployed_normalisation, images.data(), joints.data(), want, &model, &qerr,
+                          quantisation)) {
+      const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
+      if (!section.empty()) {
+        try {
+          result->blob_int8 = cnn_policy_blob(export_controller_blob(deployed_controllers, T, info), section,
+                                             cnn::export_observation_normalisation_section(deployed_normalisation));
+        } catch (const std::exception& e) {
+          qerr = e.what();
+        }
+      }
+      if (!result->blob_int8.empty()) {
+        result->int8_action_error = cnn::int8_action_error(deployable, model, deployed_normalisation,
+                                                          deployed_set.images.data(), deployed_set.joint_info.data(),
+                                                          deployed_set.count);
+        cnn::CnnInt8Model minmax;
+        std::string minmax_error;
+        if ((quantisation.joint_range_coverage < 1.0 || quantisation.fc2_channel_scales ||
+             quantisation.head_bits != 8) &&
+            cnn::quantise_cnn(deployable, deployed_normalisation, images.data(), joints.data(), want, &minmax,
+                              &minmax_error)) {
+          result->int8_action_error_minmax =
+              cnn::int8_action_error(deployable, minmax, deployed_normalisation, deployed_set.images.data(),
+                                     deployed_set.joint_info.data(), deployed_set.count);
+        }
+      }
+    }
+    result->int8_error = qerr;
+  } else {
+    result->int8_error = "no samples to calibrate the int8 model on";
+  }
+}
+
+// The policy step's settings (eq. 11, Adam) from the config; `pose_outputs` > 0 adds the
+// target-position term with that many labels (cnn.pose_regression).
+cnn::PolicyTrainerConfig policy_trainer_config(const CnnTrainingSettings& cnn_settings, size_t pose_outputs) {
+  cnn::PolicyTrainerConfig c;
+  c.learning_rate = cnn_settings.learning_rate;
+  c.final_learning_rate = cnn_settings.final_learning_rate;
+  c.weight_decay = cnn_settings.weight_decay;
+  c.batch_size = static_cast<size_t>(cnn_settings.batch_size);
+  c.iterations = static_cast<size_t>(cnn_settings.train_steps);
+  c.head_iterations = static_cast<size_t>(cnn_settings.head_train_steps);
+  c.head_batch_size = static_cast<size_t>(cnn_settings.head_batch_size);
+  c.seed = cnn_settings.seed;
+  if (pose_outputs > 0) {
+    c.pose_outputs = pose_outputs;
+    c.pose_weight = cnn_settings.pose_regression.weight;
+  }
+  return c;
+}
+
 }  // namespace
 
 CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallbacks& callbacks) {
@@ -307,21 +776,10 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       throw std::runtime_error("internal: the target estimate's constants do not fit the network");
     }
   }
-  cnn::PolicyTrainerConfig trainer_config;
-  trainer_config.learning_rate = config.cnn.learning_rate;
-  trainer_config.final_learning_rate = config.cnn.final_learning_rate;
-  trainer_config.weight_decay = config.cnn.weight_decay;
-  trainer_config.batch_size = static_cast<size_t>(config.cnn.batch_size);
-  trainer_config.iterations = static_cast<size_t>(config.cnn.train_steps);
-  trainer_config.head_iterations = static_cast<size_t>(config.cnn.head_train_steps);
-  trainer_config.head_batch_size = static_cast<size_t>(config.cnn.head_batch_size);
-  trainer_config.seed = config.cnn.seed;
-  if (pose_on) {
-    trainer_config.pose_outputs = target_position_outputs(pose_box, pose_settings.object_offset,
-                                                          pose_plant->object_points_in_flange().size());
-    trainer_config.pose_weight = pose_settings.weight;
-  }
-  cnn::PolicyTrainer trainer(&net, trainer_config);
+  const size_t pose_outputs =
+      pose_on ? target_position_outputs(pose_box, pose_settings.object_offset, pose_plant->object_points_in_flange().size())
+              : 0;
+  cnn::PolicyTrainer trainer(&net, policy_trainer_config(config.cnn, pose_outputs));
   // π̂ of one condition's samples by the configured method (the policy covariance as it stands).
   Eigen::MatrixXd policy_covariance = Eigen::MatrixXd::Identity(dU, dU) * base.init.var;
   // `means`: the network's actions there when the caller has them (the regression reads them).
@@ -343,7 +801,6 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   };
   CnnTrainResult result;
   result.blob = cnn_blob_of(controllers(), T, info, net);
-  const int N = base.samples_per_condition;
   int trajectories = 0;
   cnn::PolicyTrainingSet last_set;  // for the int8 calibration
   const bool select_best = config.cnn.network_selection == NetworkSelection::kBestTrainingRuns;
@@ -371,111 +828,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
 
     // ---- 1–2: sampling, dynamics, cost, step size, per condition in parallel.
     std::vector<ConditionOutcome> outcomes(M);
-    auto run_condition = [&](int m) {
-      ConditionLearner& L = learners[m];
-      ConditionOutcome& out = outcomes[m];
-      sim::Plant& plant = *plants[m];
-      const CnnPolicyRuntime cnn_runtime(view);
-      EpisodeStart start;
-      start.condition = m;
-      auto seed_of = [&](int s) { return episode_seed(base.seed, itr, m, s); };
-      auto run_method = [&](SampleMethod method, bool noise, int s, KeptSample* k) {
-        k->method = method;
-        if (method == SampleMethod::kController) {
-          k->rollout = run_tvlg_episode_observed(plant, view, start, static_cast<uint32_t>(m), noise, seed_of(s),
-                                                 &k->observations);
-        } else {
-          k->rollout = run_cnn_episode(plant, view, cnn_runtime, start, noise ? noise_chol : std::vector<float>{},
-                                       seed_of(s), &k->observations);
-        }
-      };
-      auto t0 = Clock::now();
-      L.samples.clear();
-      KeptSample ctrl, cnn_run;
-      bool cnn_run_kept = false;
-      run_method(SampleMethod::kController, false, 0, &ctrl);
-      run_method(SampleMethod::kCnn, false, 1, &cnn_run);
-      out.stats.controller_distance_cm = 100.0 * ctrl.rollout.final_metrics.placement_error_m;
-      out.stats.cnn_distance_cm = 100.0 * cnn_run.rollout.final_metrics.placement_error_m;
-      out.stats.cnn_success = cnn_run.rollout.final_metrics.success && cnn_run.rollout.finite;
-      if (config.sampling.scheme == SamplingScheme::kEpsilonGreedy) {
-        const double c_ctrl = trajectory_cost(L.cost, ctrl.rollout);
-        const double c_cnn = cnn_run.rollout.finite ? trajectory_cost(L.cost, cnn_run.rollout) : NAN;
-        const EpsilonGreedyPlan plan =
-            plan_epsilon_greedy(c_ctrl, c_cnn, N, config.sampling.epsilon, seed_of(1 << 18));
-        out.stats.main = plan.main;
-        cnn_run_kept = plan.main == SampleMethod::kCnn;
-        L.samples.push_back(cnn_run_kept ? std::move(cnn_run) : std::move(ctrl));
-        for (size_t i = 0; i < plan.noisy.size(); ++i) {
-          KeptSample k;
-          run_method(plan.noisy[i], true, 2 + static_cast<int>(i), &k);
-          L.samples.push_back(std::move(k));
-        }
-      } else {
-        for (int s = 0; s < N; ++s) {
-          KeptSample k;
-          run_method(SampleMethod::kController, true, 2 + s, &k);
-          L.samples.push_back(std::move(k));
-        }
-      }
-      // The CNN's own episodes for the policy step only: the dropped noiseless run first.
-      std::vector<KeptSample> label_only;
-      for (int i = 0; i < config.sampling.label_runs; ++i) {
-        KeptSample k;
-        if (i == 0 && !cnn_run_kept) {
-          k = std::move(cnn_run);
-        } else {
-          run_method(SampleMethod::kCnn, true, (1 << 16) + i, &k);
-        }
-        // A diverging CNN episode has nothing to teach: its states are not labelled.
-        if (k.rollout.finite) label_only.push_back(std::move(k));
-      }
-      out.stats.label_only = static_cast<int>(label_only.size());
-      gps::SampleBatch batch;
-      for (const KeptSample& k : L.samples) {
-        if (!k.rollout.finite) {
-          out.error = "condition " + std::to_string(m) + ": a non-finite " + sample_method_name(k.method) + " sample";
-          return;
-        }
-        out.stats.counts.add(k.method);
-        batch.X.push_back(k.rollout.X);
-        batch.U.push_back(k.rollout.U);
-      }
-      if (config.cnn.perturbed_states.per_step > 0) {
-        auto perturb_all = [&](std::vector<KeptSample>& samples, int seed_offset) {
-          for (size_t s = 0; s < samples.size(); ++s) {
-            samples[s].perturbed = perturb_visited_states(plant, view.layout, samples[s].observations, T,
-                                                          config.cnn.perturbed_states,
-                                                          seed_of(seed_offset + static_cast<int>(s)));
-          }
-        };
-        perturb_all(L.samples, 1 << 17);
-        perturb_all(label_only, (1 << 17) + (1 << 12));
-      }
-      out.seconds_sampling = seconds_since(t0);
-
-      t0 = Clock::now();
-      std::string failure =
-          fit_condition_dynamics(base, batch, base.seed + 7919u * static_cast<uint64_t>(itr) + m, &L.prior, &L.dynamics);
-      if (failure.empty()) failure = quadratise_condition_cost(L.cost, batch, &L.cost_now, &out.stats.mean_cost);
-      if (!failure.empty()) {
-        out.error = "condition " + std::to_string(m) + ": " + failure;
-        return;
-      }
-      out.seconds_dynamics = seconds_since(t0);
-      if (L.has_previous && trust_region == TrustRegion::kController) {
-        const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
-        const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
-        const double actual = expected_total_cost(L.dynamics, L.policy, L.cost_now);
-        if (std::isfinite(previous) && std::isfinite(predicted) && std::isfinite(actual)) {
-          L.step_mult = gps::adjust_step_mult(L.step_mult, previous, predicted, actual, base.step).new_step_mult;
-        }
-      }
-      L.sampled_policy = L.policy;
-      L.sampled_controller = L.policy;
-      L.replay.push_back(SamplingRound{L.samples, std::move(label_only)});
-      while (static_cast<int>(L.replay.size()) > config.cnn.replay_iterations) L.replay.pop_front();
-    };
+    const SamplingRoundContext sampling_round{config, view, noise_chol, itr, T, trust_region};
+    auto run_condition = [&](int m) { sample_condition(sampling_round, m, *plants[m], learners[m], outcomes[m]); };
     auto parallel = [&](const std::function<void(int)>& body) {
       std::vector<std::thread> pool;
       for (int w = 0; w < workers; ++w) {
@@ -520,69 +874,16 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     }
     double seconds_centres = 0.0;  // π̂ as the trust regions' centres, counted as dynamics
     if (trust_region == TrustRegion::kPolicy && error.empty()) {
-      // Mirror descent: the trust region's centre is the network that sampled this round,
-      // linearised on its samples (one thread: the network is shared). The step size adapts
-      // as the public GPS algorithm_mdgps does, on Laplace estimates of the policy's cost:
-      //   previous  — the previous round's centre under the previous dynamics,
-      //   predicted — the controller the previous trajectory step made, same dynamics,
-      //   actual    — this round's π̂ under this round's dynamics and cost,
-      // i.e. how much of the improvement the trajectory step promised the network delivered.
       const auto t0 = Clock::now();
-      for (int m = 0; m < M && error.empty(); ++m) {
-        ConditionLearner& L = learners[m];
-        const CnnConditionIterationStats& noiseless = outcomes[m].stats;
-        if (!(noiseless.cnn_distance_cm - noiseless.controller_distance_cm <= config.badmm.policy_centre_max_gap_cm)) {
-          continue;  // centred on the sampled controller (policy_centre_max_gap_cm)
-        }
-        const ConditionObservations observed = condition_observations(L.samples, T, image_bytes, static_cast<size_t>(J));
-        gps::LinearGaussianPolicy lin;
-        const gps::Status st = linearise_policy(observed, nullptr, &lin);
-        if (st != gps::Status::kOk) {
-          error = "condition " + std::to_string(m) + ": policy linearisation: " + gps::status_name(st);
-          break;
-        }
-        if (L.has_previous) {
-          const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
-          const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
-          const double actual = expected_total_cost(L.dynamics, lin, L.cost_now);
-          if (std::isfinite(previous) && std::isfinite(predicted) && std::isfinite(actual)) {
-            L.step_mult = gps::adjust_step_mult(L.step_mult, previous, predicted, actual, base.step).new_step_mult;
-          }
-        }
-        L.sampled_policy = std::move(lin);
-        outcomes[m].stats.centred_on_policy = true;
-      }
+      error = centre_on_policy(base, config.badmm, linearise_policy, T, image_bytes, static_cast<size_t>(J), learners,
+                               outcomes);
       seconds_centres = seconds_since(t0);
     }
     double seconds_pose_images = 0.0;  // counted as sampling: rendering, like the perturbed states
     if (pose_on && error.empty()) {
-      // This iteration's pose images: the arm where the kept samples went, the fixture anywhere
-      // in the box. The pool keeps the newest pose_settings.pool images.
       const auto t0 = Clock::now();
-      std::vector<Eigen::VectorXd> arm_poses;
-      for (const ConditionLearner& L : learners) {
-        for (const KeptSample& k : L.samples) {
-          for (int t = 0; t < T; ++t) {
-            const float* info = k.observations.joint_info.data() + static_cast<size_t>(t) * J;
-            Eigen::VectorXd q(n);
-            for (int j = 0; j < n; ++j) q[j] = info[j];
-            arm_poses.push_back(q);
-          }
-        }
-      }
-      render_target_position_images(*pose_plant, pose_box, plants[0]->condition(0).attitude_rad, arm_poses,
-                                    static_cast<size_t>(pose_settings.images_per_iteration),
-                                    episode_seed(base.seed, itr, M, 1 << 19), pose_settings.object_offset,
-                                    &pose_pool);
-      const size_t keep = static_cast<size_t>(pose_settings.pool);
-      if (pose_pool.count > keep) {
-        const size_t drop = pose_pool.count - keep;
-        pose_pool.images.erase(pose_pool.images.begin(),
-                               pose_pool.images.begin() + static_cast<std::ptrdiff_t>(drop * image_bytes));
-        pose_pool.position.erase(pose_pool.position.begin(),
-                                 pose_pool.position.begin() + static_cast<std::ptrdiff_t>(drop * pose_pool.outputs));
-        pose_pool.count = keep;
-      }
+      add_pose_images(learners, T, J, image_bytes, pose_settings, plants[0]->condition(0).attitude_rad,
+                      episode_seed(base.seed, itr, M, 1 << 19), pose_box, *pose_plant, &pose_pool);
       seconds_pose_images = seconds_since(t0);
     }
 
@@ -591,168 +892,17 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     stats.trajectories_before = trajectories;
     for (int inner = 0; inner < config.badmm.inner_iterations && error.empty(); ++inner) {
       // ---- (a) trajectory step.
-      parallel([&](int m) {
-        const auto t0 = Clock::now();
-        gps::KlTrajOptResult opt;
-        std::string failure = trajectory_step(base, trust_region, learners[m], &opt);
-        const bool outside_bound = opt.kl > (1.0 + base.traj_opt.kl_tolerance) * opt.kl_step;
-        if ((!failure.empty() || outside_bound) && outcomes[m].stats.centred_on_policy) {
-          // No η gave a positive-definite backward pass around π̂, or none came within the
-          // bound: π̂'s gains can make the fitted dynamics' closed loop diverge (an untrained
-          // network's, or a regression's that reads the trajectory's progress as feedback),
-          // and then the value function's round-off grows without bound at large η. This
-          // round the condition is centred on its sampled controller instead.
-          ConditionLearner& L = learners[m];
-          L.sampled_policy = L.sampled_controller;
-          outcomes[m].stats.centred_on_policy = false;
-          failure = trajectory_step(base, TrustRegion::kController, L, &opt);
-          if (failure.empty() && opt.kl > (1.0 + base.traj_opt.kl_tolerance) * opt.kl_step) {
-            // Around the sampled controller no η came within the bound either: its own gains make
-            // the fitted dynamics' closed loop diverge, so the backward pass loses positive
-            // definiteness before η is large enough (measured: KL 6.4 nats against a bound of
-            // 0.12, η at its maximum). A step the trust region cannot bound is not taken: the
-            // condition keeps its sampled controller this round, with that controller's
-            // precision as the policy step's Quu (the limit of the LQG step as η -> ∞).
-            L.policy = L.sampled_controller;
-            L.precision = L.sampled_controller.inv_pol_covar;
-            opt.kl = 0.0;
-            outcomes[m].stats.step_held = true;
-          }
-        }
-        if (!failure.empty()) {
-          outcomes[m].error = "condition " + std::to_string(m) + ": " + failure;
-          return;
-        }
-        outcomes[m].seconds_traj_opt += seconds_since(t0);
-        outcomes[m].stats.kl = opt.kl;
-        outcomes[m].stats.eta = opt.eta;
-        outcomes[m].stats.step_mult = learners[m].step_mult;
-      });
+      parallel([&](int m) { trajectory_step_of_condition(base, trust_region, m, learners[m], outcomes[m]); });
       error = first_error();
       if (!error.empty()) break;
 
       // ---- (b) policy step on every condition's samples.
       const auto tp = Clock::now();
-      cnn::PolicyTrainingSet set;
-      // Quu of every sample as the controllers have it (before precision_weighting): the policy
-      // covariance of the policy step is their mean's inverse.
-      std::vector<float> controller_precisions;
-      // This round's samples of every condition first (the dual step (c) reads them by offset),
-      // then the older rounds of the replay window.
-      auto precision_scale = [&](const ConditionLearner& L, int t) {
-        switch (config.cnn.precision_weighting) {
-          case PrecisionWeighting::kController: return 1.0;
-          case PrecisionWeighting::kTaskCurvature: return L.eta + L.terms.policy_weight(t);
-          case PrecisionWeighting::kUnitTrace: return static_cast<double>(dU) / L.precision[t].trace();
-          case PrecisionWeighting::kIsotropic: return 1.0;  // Quu as is: made s·I once the set is built
-        }
-        return 1.0;
-      };
-      PolicyStepRecord record;
-      record.iteration = itr;
-      record.image_shape = {arch.image_height, arch.image_width, arch.image_channels};
-      // One state of condition m's sample s at time step t, labelled by the new controller.
-      auto add_state = [&](int m, int s, int t, int round, bool perturbed, const Eigen::VectorXd& x,
-                           const uint8_t* image, const float* joint_info) {
-        const ConditionLearner& L = learners[m];
-        record.condition.push_back(m);
-        record.sample.push_back(s);
-        record.time_step.push_back(t);
-        record.round.push_back(round);
-        record.perturbed.push_back(perturbed ? 1 : 0);
-        const Eigen::VectorXd mu = L.policy.K[t] * x + L.policy.k[t];
-        const Eigen::VectorXd target = executable_policy_target(mu, L.precision[t], L.terms.lambda_mean[t],
-                                                                L.terms.policy_weight(t), info.max_increment);
-        set.images.insert(set.images.end(), image, image + image_bytes);
-        set.joint_info.insert(set.joint_info.end(), joint_info, joint_info + J);
-        for (int i = 0; i < dU; ++i) set.target_action.push_back(static_cast<float>(target(i)));
-        for (int i = 0; i < dU; ++i)
-          for (int j = 0; j < dU; ++j) {
-            set.precision.push_back(static_cast<float>(precision_scale(L, t) * L.precision[t](i, j)));
-            controller_precisions.push_back(static_cast<float>(L.precision[t](i, j)));
-          }
-        ++set.count;
-      };
-      // `first_index`: the sample index of samples[0] in the record (label-only episodes are
-      // numbered after the kept ones of their round).
-      auto add_samples = [&](int m, int round, const std::vector<KeptSample>& samples, size_t first_index) {
-        for (size_t s = 0; s < samples.size(); ++s) {
-          const KeptSample& k = samples[s];
-          for (int t = 0; t < T; ++t) {
-            add_state(m, static_cast<int>(first_index + s), t, round, false, k.rollout.X.row(t).transpose(),
-                      k.observations.images.data() + t * image_bytes, k.observations.joint_info.data() + t * J);
-          }
-        }
-      };
-      auto add_perturbed = [&](int m, int round, const std::vector<KeptSample>& samples, size_t first_index) {
-        for (size_t s = 0; s < samples.size(); ++s) {
-          const PerturbedStates& p = samples[s].perturbed;
-          for (size_t i = 0; i < p.count(); ++i) {
-            add_state(m, static_cast<int>(first_index + s), p.time_step[i], round, true,
-                      p.X.row(static_cast<Eigen::Index>(i)).transpose(), p.observations.images.data() + i * image_bytes,
-                      p.observations.joint_info.data() + i * J);
-          }
-        }
-      };
-      auto round_age = [](const ConditionLearner& L, size_t r) { return static_cast<int>(L.replay.size() - 1 - r); };
-      for (int m = 0; m < M; ++m) add_samples(m, 0, learners[m].samples, 0);
-      const size_t fresh_count = set.count;
-      for (int m = 0; m < M; ++m) {
-        const ConditionLearner& L = learners[m];
-        for (size_t r = 0; r + 1 < L.replay.size(); ++r) add_samples(m, round_age(L, r), L.replay[r].kept, 0);
-      }
-      // The CNN's own episodes (sampling.label_runs), visited states, all rounds.
-      for (int m = 0; m < M; ++m) {
-        const ConditionLearner& L = learners[m];
-        for (size_t r = 0; r < L.replay.size(); ++r) {
-          add_samples(m, round_age(L, r), L.replay[r].label_only, L.replay[r].kept.size());
-        }
-      }
-      // The simulator's states after every visited one (the dual step reads only the visited).
-      for (int m = 0; m < M; ++m) {
-        const ConditionLearner& L = learners[m];
-        for (size_t r = 0; r < L.replay.size(); ++r) {
-          add_perturbed(m, round_age(L, r), L.replay[r].kept, 0);
-          add_perturbed(m, round_age(L, r), L.replay[r].label_only, L.replay[r].kept.size());
-        }
-      }
-      // Cross-condition states (CnnTrainingSettings::cross_condition_states): condition a's
-      // visited states in condition b's scene, labelled by b's controller. Rendered here, one
-      // thread: plants[b] holds condition b's fixture after its sampling round.
-      if (config.cnn.cross_condition_states > 0 && M > 1) {
-        std::mt19937_64 draw(episode_seed(base.seed, itr, M, 1 << 20));
-        sim::Image cross_image;
-        std::vector<int> others;
-        Eigen::VectorXd q(n);
-        for (int a = 0; a < M; ++a) {
-          const std::vector<KeptSample>& kept = learners[a].samples;
-          for (size_t s = 0; s < kept.size(); ++s) {
-            for (int t = 0; t < T; ++t) {
-              others.clear();
-              for (int b = 0; b < M; ++b)
-                if (b != a) others.push_back(b);
-              std::shuffle(others.begin(), others.end(), draw);
-              const size_t count = std::min(others.size(), static_cast<size_t>(config.cnn.cross_condition_states));
-              const Eigen::VectorXd x = kept[s].rollout.X.row(t).transpose();
-              q = x.head(n);
-              for (size_t c = 0; c < count; ++c) {
-                plants[static_cast<size_t>(others[c])]->render_at(q, cross_image);
-                add_state(others[c], static_cast<int>(s), t, 0, true, x, cross_image.rgb.data(),
-                          kept[s].observations.joint_info.data() + static_cast<size_t>(t) * J);
-              }
-            }
-          }
-        }
-      }
-      if (config.cnn.precision_weighting == PrecisionWeighting::kIsotropic) {
-        cnn::make_precisions_isotropic(&set, static_cast<size_t>(dU));
-      }
-      if (config.cnn.late_step_weight != 1.0 &&
-          !cnn::ramp_precisions_over_time(&set, record.time_step, T, config.cnn.late_step_weight,
-                                          static_cast<size_t>(dU))) {
-        error = "internal: the policy step's time steps do not match its training set";
-        break;
-      }
+      PolicyStepSet step;
+      error = build_policy_step_set(config, learners, plants, arch, info.max_increment, itr, &step);
+      if (!error.empty()) break;
+      cnn::PolicyTrainingSet& set = step.set;
+      PolicyStepRecord& record = step.record;
       if (itr == 0 && inner == 0) {
         cnn::ObservationNormalisation fitted = cnn::fit_observation_normalisation(
             arch, set.images.data(), set.joint_info.data(), set.count, config.cnn.image_normalisation);
@@ -766,7 +916,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
           break;
         }
       }
-      if (inner == 0) stats.policy_fresh_rms = cnn::action_rms(net, set, fresh_count).error;
+      if (inner == 0) stats.policy_fresh_rms = cnn::action_rms(net, set, step.fresh_count).error;
       if (callbacks.on_policy_step) {
         record.set = &set;
         callbacks.on_policy_step(record);
@@ -791,7 +941,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         if (pose_holdout.count > 0) stats.pose_holdout_cm = pose_cm_per_unit * trainer.pose_rms(pose_holdout);
       }
       Eigen::MatrixXd covariance;
-      if (cnn::policy_covariance_from_precisions(controller_precisions.data(), set.count, dU, &covariance)) {
+      if (cnn::policy_covariance_from_precisions(step.controller_precisions.data(), set.count, dU, &covariance)) {
         policy_covariance = covariance;
       }
       // ---- (c) dual step: the CNN's means on the samples, its linearisation, multipliers, weights.
@@ -928,58 +1078,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   const cnn::PolicyTrainingSet& deployed_set = deploy_earlier ? best.training_set : last_set;
   const std::vector<gps::LinearGaussianPolicy> deployed_controllers = deploy_earlier ? best.controllers : controllers();
 
-  // Post-training quantisation, calibrated on (a spread of) the observations of the policy step
-  // that trained the deployed network.
-  if (!result.error.empty()) {
-    result.int8_error = "not quantised: training stopped with an error";
-  } else if (deployed_set.count > 0) {
-    const size_t want = std::min<size_t>(deployed_set.count, static_cast<size_t>(config.cnn.calibration_samples));
-    std::vector<uint8_t> images;
-    std::vector<float> joints;
-    for (size_t i = 0; i < want; ++i) {
-      const size_t s = i * deployed_set.count / want;
-      images.insert(images.end(), deployed_set.images.begin() + s * image_bytes,
-                    deployed_set.images.begin() + (s + 1) * image_bytes);
-      joints.insert(joints.end(), deployed_set.joint_info.begin() + s * J, deployed_set.joint_info.begin() + (s + 1) * J);
-    }
-    cnn::CnnInt8Model model;
-    std::string qerr;
-    const cnn::CnnFloatWeights deployable = cnn::deployable_weights(deployed_weights, deployed_normalisation);
-    cnn::QuantisationOptions quantisation;
-    quantisation.joint_range_coverage = config.cnn.calibration_joint_coverage;
-    quantisation.fc2_channel_scales = config.cnn.calibration_fc2_channel_scales;
-    quantisation.head_bits = static_cast<uint32_t>(config.cnn.int8_head_bits);
-    if (cnn::quantise_cnn(deployable, deployed_normalisation, images.data(), joints.data(), want, &model, &qerr,
-                          quantisation)) {
-      const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
-      if (!section.empty()) {
-        try {
-          result.blob_int8 = cnn_policy_blob(export_controller_blob(deployed_controllers, T, info), section,
-                                             cnn::export_observation_normalisation_section(deployed_normalisation));
-        } catch (const std::exception& e) {
-          qerr = e.what();
-        }
-      }
-      if (!result.blob_int8.empty()) {
-        result.int8_action_error = cnn::int8_action_error(deployable, model, deployed_normalisation,
-                                                          deployed_set.images.data(), deployed_set.joint_info.data(),
-                                                          deployed_set.count);
-        cnn::CnnInt8Model minmax;
-        std::string minmax_error;
-        if ((quantisation.joint_range_coverage < 1.0 || quantisation.fc2_channel_scales ||
-             quantisation.head_bits != 8) &&
-            cnn::quantise_cnn(deployable, deployed_normalisation, images.data(), joints.data(), want, &minmax,
-                              &minmax_error)) {
-          result.int8_action_error_minmax =
-              cnn::int8_action_error(deployable, minmax, deployed_normalisation, deployed_set.images.data(),
-                                     deployed_set.joint_info.data(), deployed_set.count);
-        }
-      }
-    }
-    result.int8_error = qerr;
-  } else {
-    result.int8_error = "no samples to calibrate the int8 model on";
-  }
+  export_int8_blob(config, deployed_weights, deployed_normalisation, deployed_set, deployed_controllers, arch, T, info,
+                   &result);
   return result;
 }
 
