@@ -3,7 +3,7 @@
 #   1. install what is missing, build host and firmware (release);
 #   2. the libFuzzer harnesses (blob loader + executor + CNN, loop sensor frames, link decoder),
 #      GPSPLACE_FUZZ_SECONDS each (default 20), failing on any finding;
-#   3. the whole host ctest suite under AddressSanitizer + UndefinedBehaviorSanitizer, leak
+#   3. the host ctest suite under AddressSanitizer + UndefinedBehaviorSanitizer, leak
 #      checking on (tests/sanitize.sh: build/asan, the release tree's Cortex-M4F images; only the
 #      tests whose work is all inside those images, and the reduced reproduction protocol, are
 #      left to step 4);

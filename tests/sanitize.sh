@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# The whole host test suite under AddressSanitizer + UndefinedBehaviorSanitizer: the sanitizer
-# stage of tests/run.sh (which calls this script), and the same thing run on its own.
+# The host test suite under AddressSanitizer + UndefinedBehaviorSanitizer: the sanitizer stage of
+# tests/run.sh (which calls this script), and the same thing run on its own.
 #
 #   bash tests/sanitize.sh [extra ctest arguments, e.g. -R badinput]
 #
 # Configures build/asan with -DGPSPLACE_SANITIZE=ON (every host target compiled with
-# -fsanitize=address,undefined -fno-sanitize-recover=all), builds all of it and runs ctest there:
+# -fsanitize=address,undefined -fno-sanitize-recover=all; see below for the host side's Eigen and
+# libtorch code), builds all of it and runs ctest there:
 # runtime, CNN kernels and the libtorch golden and trainer tests, BADMM, GPS maths, simulator,
 # link codec and controller application, HIL episodes on the host runtime and on QEMU, crafted
 # bad inputs and fuzz regressions, the CLI bad-input contract.
