@@ -227,6 +227,20 @@ struct NetworkCandidate {
   cnn::PolicyTrainingSet training_set;
 };
 
+// The trust region's step size from Laplace estimates of the expected cost (gps/step_adjust.hpp):
+//   previous  — the previous round's centre under the previous dynamics and cost,
+//   predicted — the controller the previous trajectory step made, same dynamics and cost,
+//   actual    — `centre`, this round's centre, under this round's dynamics and cost.
+// Left as it is where an estimate is not finite.
+void adapt_step_mult(const TrainConfig& base, const gps::LinearGaussianPolicy& centre, ConditionLearner* L) {
+  const double previous = expected_total_cost(L->previous_dynamics, L->previous_policy, L->previous_cost);
+  const double predicted = expected_total_cost(L->previous_dynamics, L->policy, L->previous_cost);
+  const double actual = expected_total_cost(L->dynamics, centre, L->cost_now);
+  if (std::isfinite(previous) && std::isfinite(predicted) && std::isfinite(actual)) {
+    L->step_mult = gps::adjust_step_mult(L->step_mult, previous, predicted, actual, base.step).new_step_mult;
+  }
+}
+
 // What every condition's sampling round shares (steps 1–2 of an iteration).
 struct SamplingRoundContext {
   const CnnTrainConfig& config;
@@ -335,14 +349,7 @@ void sample_condition(const SamplingRoundContext& round, int m, sim::Plant& plan
     return;
   }
   out.seconds_dynamics = seconds_since(t0);
-  if (L.has_previous && round.trust_region == TrustRegion::kController) {
-    const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
-    const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
-    const double actual = expected_total_cost(L.dynamics, L.policy, L.cost_now);
-    if (std::isfinite(previous) && std::isfinite(predicted) && std::isfinite(actual)) {
-      L.step_mult = gps::adjust_step_mult(L.step_mult, previous, predicted, actual, base.step).new_step_mult;
-    }
-  }
+  if (L.has_previous && round.trust_region == TrustRegion::kController) adapt_step_mult(base, L.policy, &L);
   L.sampled_policy = L.policy;
   L.sampled_controller = L.policy;
   L.replay.push_back(SamplingRound{L.samples, std::move(label_only)});
@@ -430,13 +437,9 @@ using PolicyLineariser = std::function<gps::Status(const ConditionObservations& 
 // Mirror descent (TrustRegion::kPolicy): each condition's trust region is centred on the network
 // that sampled this round, linearised on its samples, except where its noiseless CNN run ended
 // more than badmm.policy_centre_max_gap_cm farther from the target than the controller's. The
-// step size adapts as the public GPS algorithm_mdgps does, on Laplace estimates of the policy's
-// cost:
-//   previous  — the previous round's centre under the previous dynamics,
-//   predicted — the controller the previous trajectory step made, same dynamics,
-//   actual    — this round's π̂ under this round's dynamics and cost,
-// i.e. how much of the improvement the trajectory step promised the network delivered. One
-// thread: the network is shared. Returns the first error, or "".
+// step size adapts as the public GPS algorithm_mdgps does, with π̂ as this round's centre in
+// adapt_step_mult: how much of the improvement the trajectory step promised the network
+// delivered. One thread: the network is shared. Returns the first error, or "".
 std::string centre_on_policy(const TrainConfig& base, const BadmmSettings& badmm, const PolicyLineariser& linearise,
                              int T, size_t image_bytes, size_t J, std::vector<ConditionLearner>& learners,
                              std::vector<ConditionOutcome>& outcomes) {
@@ -454,14 +457,7 @@ std::string centre_on_policy(const TrainConfig& base, const BadmmSettings& badmm
       error = "condition " + std::to_string(m) + ": policy linearisation: " + gps::status_name(st);
       break;
     }
-    if (L.has_previous) {
-      const double previous = expected_total_cost(L.previous_dynamics, L.previous_policy, L.previous_cost);
-      const double predicted = expected_total_cost(L.previous_dynamics, L.policy, L.previous_cost);
-      const double actual = expected_total_cost(L.dynamics, lin, L.cost_now);
-      if (std::isfinite(previous) && std::isfinite(predicted) && std::isfinite(actual)) {
-        L.step_mult = gps::adjust_step_mult(L.step_mult, previous, predicted, actual, base.step).new_step_mult;
-      }
-    }
+    if (L.has_previous) adapt_step_mult(base, lin, &L);
     L.sampled_policy = std::move(lin);
     outcomes[m].stats.centred_on_policy = true;
   }
