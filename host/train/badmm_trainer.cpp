@@ -491,8 +491,7 @@ std::string build_policy_step_set(const CnnTrainConfig& config, const std::vecto
   const size_t image_bytes = arch.image_bytes();
   cnn::PolicyTrainingSet& set = out->set;
   std::vector<float>& controller_precisions = out->controller_precisions;
-  // This round's samples of every condition first (the dual step (c) reads them by offset),
-  // then the older rounds of the replay window.
+  // The weight of state t's Quu under cnn.precision_weighting.
   auto precision_scale = [&](const ConditionLearner& L, int t) {
     switch (config.cnn.precision_weighting) {
       case PrecisionWeighting::kController: return 1.0;
