@@ -249,7 +249,11 @@ int run_reproduce(int argc, char** argv) {
                    "standard deviation over the training runs. Our plant is an ODE simulation of a UR10 from URDF "
                    "with our own fixtures (`host/configs/*.yaml`), not the paper's MuJoCo peg model (Tables II–IV) "
                    "or its Gazebo scenes (Tables V–VII, Fig. 4), so positions are numbered as in our configs and "
-                   "absolute errors are comparable in kind, not in detail. Wall time: " + fmt(wall, 0) + " s with " +
+                   "absolute errors are comparable in kind, not in detail. Fig. 4 and Tables V–VI run each task "
+                   "with its config's time weights (`cost.weights`: peg `" + host::config_weights(o, "peg") +
+                   "`, hanger `" + host::config_weights(o, "hanger") + "`, book `" + host::config_weights(o, "book") +
+                   "`; `paper` is eq. 8, and `book.yaml` says why the book's differ). Wall time: " + fmt(wall, 0) +
+                   " s with " +
                    std::to_string(o.jobs) + " parallel runs.");
   std::string failures = list_errors(runs);
   for (const host::CnnRun& r : cnn_runs) {
@@ -274,8 +278,8 @@ int run_reproduce(int argc, char** argv) {
   if (host::experiment_selected(o, "table5")) {
     report.heading("Table V — placement error at three positions (cm)");
     std::vector<std::vector<std::string>> rows;
-    const auto peg = select(runs, "peg", "paper");
-    const auto book = select(runs, "book", "paper");
+    const auto peg = select(runs, "peg", host::config_weights(o, "peg"));
+    const auto book = select(runs, "book", host::config_weights(o, "book"));
     for (size_t m = 0; m < 3; ++m)
       rows.push_back({"peg insertion", std::to_string(m + 1), cell(final_error(peg, m)), fmt(host::paper::kTable5Peg[m])});
     for (size_t m = 0; m < 3; ++m)
@@ -285,7 +289,7 @@ int run_reproduce(int argc, char** argv) {
   if (host::experiment_selected(o, "table6")) {
     report.heading("Table VI — book attitude error (degrees)");
     std::vector<std::vector<std::string>> rows;
-    const auto book = select(runs, "book", "paper");
+    const auto book = select(runs, "book", host::config_weights(o, "book"));
     const char* attitudes[3] = {"30°", "60°", "90°"};
     for (size_t m = 0; m < 3; ++m) {
       std::vector<double> v;
@@ -301,7 +305,7 @@ int run_reproduce(int argc, char** argv) {
     std::vector<Curve> curves;
     std::vector<std::vector<std::string>> rows;
     for (const char* task : {"hanger", "book", "peg"}) {
-      const auto sel = select(runs, task, "paper");
+      const auto sel = select(runs, task, host::config_weights(o, task));
       curves.push_back(learning_curve(sel, task));
       std::vector<double> first;
       int never = 0;

@@ -26,9 +26,14 @@ cost:
   alpha1: 10.0
   alpha2: 0.1
   rho: 1.0e-5
-  weights: paper
-  final_weight: 10.0
+  # Constant weights and a final weight of 1 instead of eq. 8's ramp and ω̃_T = 10: under eq. 8
+  # the first steps weigh almost nothing, the arm lowers the book at once and it comes to rest
+  # on the partitions before it has turned; with every step weighted alike it turns and crosses
+  # above them. Seeds 1-8, slots placed (30° / 60° / 90°): 8 / 8 / 6 here, 7 / 2 / 1 with eq. 8's
+  # weights and base_kl_step 0.2 (README, "Book placement").
+  weights: constant
+  final_weight: 1.0
 init:
   var: 2.0e-3                    # rad², σ ≈ 0.045 rad per joint increment
 traj_opt:
-  base_kl_step: 0.2
+  base_kl_step: 0.1              # was 0.2; eq. 8's weights at 0.1 place 8 / 6 / 0 of seeds 1-8

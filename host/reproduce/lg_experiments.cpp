@@ -80,6 +80,12 @@ void read_run_results(LgRun& run, int samples_per_condition) {
 
 }  // namespace
 
+std::string config_weights(const ReproduceOptions& o, const std::string& task) {
+  const YAML::Node doc = YAML::LoadFile(base_config(o, task));
+  if (doc["cost"] && doc["cost"]["weights"]) return doc["cost"]["weights"].as<std::string>();
+  return "paper";
+}
+
 bool experiment_selected(const ReproduceOptions& o, const std::string& name) {
   return o.only.empty() || std::find(o.only.begin(), o.only.end(), name) != o.only.end();
 }
@@ -95,16 +101,17 @@ std::vector<LgRun> plan_lg_runs(const ReproduceOptions& o) {
     want("peg", "linear");
     want("peg", "paper");
   }
+  auto as_shipped = [&](const std::string& task) { want(task, config_weights(o, task)); };
   if (experiment_selected(o, "fig4")) {
-    want("hanger", "paper");
-    want("book", "paper");
-    want("peg", "paper");
+    as_shipped("hanger");
+    as_shipped("book");
+    as_shipped("peg");
   }
   if (experiment_selected(o, "table5")) {
-    want("peg", "paper");
-    want("book", "paper");
+    as_shipped("peg");
+    as_shipped("book");
   }
-  if (experiment_selected(o, "table6")) want("book", "paper");
+  if (experiment_selected(o, "table6")) as_shipped("book");
 
   std::vector<LgRun> runs;
   for (const auto& [task, weights] : variants) {

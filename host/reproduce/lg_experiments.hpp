@@ -24,7 +24,7 @@ bool experiment_selected(const ReproduceOptions& o, const std::string& name);
 // One training run and its evaluation.
 struct LgRun {
   std::string task;     // peg, book, hanger
-  std::string weights;  // paper, linear, constant
+  std::string weights;  // paper, linear, constant (cost.weights of the run's config)
   int seed = 1;
   int iterations = 0;
   std::string dir;      // DIR/runs/<task>_<weights>_s<seed>
@@ -39,6 +39,11 @@ struct LgRun {
   std::vector<int> samples_until_success;          // per condition, −1 = never
   double wall_seconds = 0.0;
 };
+
+// cost.weights of the task's shipped config (host/configs/<task>.yaml; "paper" where the key is
+// absent). Fig. 4 and Tables V and VI run each task as its config ships it: the peg and the
+// hanger with eq. 8's weights, the book with constant ones (see book.yaml for why).
+std::string config_weights(const ReproduceOptions& o, const std::string& task);
 
 // The runs the selected experiments need (deduplicated: the paper-weight peg runs serve
 // Table II, Fig. 4 and Table V).

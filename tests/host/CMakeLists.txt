@@ -3,10 +3,11 @@ add_compile_options(${GPSPLACE_HOST_SANITIZE_OPTIONS})  # empty unless GPSPLACE_
 add_executable(test_host
   test_controller_export.cpp
   test_eval_report.cpp
+  test_reproduce_plan.cpp
   test_train_config.cpp
   test_training_run.cpp
 )
-target_link_libraries(test_host PRIVATE gpsplace_train GTest::gtest_main)
+target_link_libraries(test_host PRIVATE gpsplace_train gpsplace_reproduce GTest::gtest_main)
 target_compile_options(test_host PRIVATE -Wall -Wextra)
 target_compile_definitions(test_host PRIVATE
   GPSPLACE_CLI="$<TARGET_FILE:gpsplace>"
