@@ -30,7 +30,7 @@ cost:
   # the first steps weigh almost nothing, the arm lowers the book at once and it comes to rest
   # on the partitions before it has turned; with every step weighted alike it turns and crosses
   # above them. Seeds 1-8, slots placed (30° / 60° / 90°): 8 / 8 / 6 here, 7 / 2 / 1 with eq. 8's
-  # weights and base_kl_step 0.2 (README, "Book placement").
+  # weights and base_kl_step 0.2 (README, "Design notes").
   weights: constant
   final_weight: 1.0
 init:

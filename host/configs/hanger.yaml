@@ -8,7 +8,7 @@ plant:
   control_period: 0.1
   horizon: 20
 train:
-  iterations: 10
+  iterations: 20                 # seeds 1-8 place 15 of 16 rails (10 iterations: 11; README, Status)
   samples_per_condition: 5
   seed: 1
   threads: 2
