@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
@@ -238,6 +239,9 @@ int run_reproduce(int argc, char** argv) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
+  // Fig. 4 and Tables V–VI use each task's runs under its shipped config's weights.
+  std::map<std::string, std::string> shipped_weights;
+  for (const char* task : {"peg", "book", "hanger"}) shipped_weights[task] = host::config_weights(o, task);
   host::ReportWriter report(o.out_dir);
   report.paragraph(std::string("# Reproduction of the paper's experiments\n\nProtocol: ") +
                    (o.quick ? "**quick** (1 seed per experiment, 3 GPS iterations; for CI, not for conclusions)"
@@ -250,8 +254,8 @@ int run_reproduce(int argc, char** argv) {
                    "with our own fixtures (`host/configs/*.yaml`), not the paper's MuJoCo peg model (Tables II–IV) "
                    "or its Gazebo scenes (Tables V–VII, Fig. 4), so positions are numbered as in our configs and "
                    "absolute errors are comparable in kind, not in detail. Fig. 4 and Tables V–VI run each task "
-                   "with its config's time weights (`cost.weights`: peg `" + host::config_weights(o, "peg") +
-                   "`, hanger `" + host::config_weights(o, "hanger") + "`, book `" + host::config_weights(o, "book") +
+                   "with its config's time weights (`cost.weights`: peg `" + shipped_weights["peg"] +
+                   "`, hanger `" + shipped_weights["hanger"] + "`, book `" + shipped_weights["book"] +
                    "`; `paper` is eq. 8, and `book.yaml` says why the book's differ). Wall time: " + fmt(wall, 0) +
                    " s with " +
                    std::to_string(o.jobs) + " parallel runs.");
@@ -278,8 +282,8 @@ int run_reproduce(int argc, char** argv) {
   if (host::experiment_selected(o, "table5")) {
     report.heading("Table V — placement error at three positions (cm)");
     std::vector<std::vector<std::string>> rows;
-    const auto peg = select(runs, "peg", host::config_weights(o, "peg"));
-    const auto book = select(runs, "book", host::config_weights(o, "book"));
+    const auto peg = select(runs, "peg", shipped_weights["peg"]);
+    const auto book = select(runs, "book", shipped_weights["book"]);
     for (size_t m = 0; m < 3; ++m)
       rows.push_back({"peg insertion", std::to_string(m + 1), cell(final_error(peg, m)), fmt(host::paper::kTable5Peg[m])});
     for (size_t m = 0; m < 3; ++m)
@@ -289,7 +293,7 @@ int run_reproduce(int argc, char** argv) {
   if (host::experiment_selected(o, "table6")) {
     report.heading("Table VI — book attitude error (degrees)");
     std::vector<std::vector<std::string>> rows;
-    const auto book = select(runs, "book", host::config_weights(o, "book"));
+    const auto book = select(runs, "book", shipped_weights["book"]);
     const char* attitudes[3] = {"30°", "60°", "90°"};
     for (size_t m = 0; m < 3; ++m) {
       std::vector<double> v;
@@ -305,7 +309,7 @@ int run_reproduce(int argc, char** argv) {
     std::vector<Curve> curves;
     std::vector<std::vector<std::string>> rows;
     for (const char* task : {"hanger", "book", "peg"}) {
-      const auto sel = select(runs, task, host::config_weights(o, task));
+      const auto sel = select(runs, task, shipped_weights[task]);
       curves.push_back(learning_curve(sel, task));
       std::vector<double> first;
       int never = 0;
