@@ -50,6 +50,7 @@ TorchPolicyModuleImpl::TorchPolicyModuleImpl(const CnnArchitecture& architecture
   image_std = register_buffer("image_std", torch::ones({1, C, 1, 1}));
   joint_mean = register_buffer("joint_mean", torch::zeros({1, J}));
   joint_std = register_buffer("joint_std", torch::ones({1, J}));
+  robot_input_mask = register_buffer("robot_input_mask", torch::ones({1, J}));
 }
 
 torch::Tensor TorchPolicyModuleImpl::image_features(const torch::Tensor& images_u8) {
@@ -82,6 +83,7 @@ torch::Tensor TorchPolicyModuleImpl::fc2_input(const torch::Tensor& features, co
     const torch::Tensor target_points = target_head->forward(features).matmul(target_points_map.t()) + target_points_offset;
     j = j - relative_input * (target_points - joint_mean) / joint_std;
   }
+  j = j * robot_input_mask;
   return arch.image_to_fc2 ? torch::cat({features, j}, 1) : j;
 }
 
@@ -161,6 +163,15 @@ const ObservationNormalisation& CnnPolicyNet::normalisation() const {
   return impl_->normalisation;
 }
 
+bool CnnPolicyNet::set_unread_robot_inputs(const std::vector<bool>& unread) {
+  TorchPolicyModuleImpl& m = *impl_->module;
+  if (unread.size() != m.arch.joint_dim) return false;
+  std::vector<float> mask(unread.size());
+  for (size_t j = 0; j < unread.size(); ++j) mask[j] = unread[j] ? 0.0f : 1.0f;
+  copy_into(m.robot_input_mask, mask);
+  return true;
+}
+
 bool CnnPolicyNet::rescale_joint_normalisation(const std::vector<float>& joint_mean,
                                                const std::vector<float>& joint_std) {
   TorchPolicyModuleImpl& m = *impl_->module;
@@ -208,6 +219,15 @@ CnnFloatWeights CnnPolicyNet::weights() const {
   w.fc3_weight = to_vector(m.fc3->weight);
   w.fc3_bias = to_vector(m.fc3->bias);
   if (m.skip) w.skip_weight = to_vector(m.skip->weight);
+  // An unread robot input's columns have had no effect in training (the mask zeroes the input);
+  // zero they give the same function on the raw input the deployed network is fed.
+  const std::vector<float> mask = to_vector(m.robot_input_mask);
+  const size_t inputs = m.arch.fc2_inputs(), first_robot = inputs - m.arch.joint_dim;
+  for (size_t j = 0; j < mask.size(); ++j) {
+    if (mask[j] != 0.0f) continue;
+    for (size_t row = 0; row < m.arch.fc2_outputs; ++row) w.fc2_weight[row * inputs + first_robot + j] = 0.0f;
+    for (size_t row = 0; row < w.skip_weight.size() / inputs; ++row) w.skip_weight[row * inputs + first_robot + j] = 0.0f;
+  }
   if (m.target_head) {
     w.target_weight = to_vector(m.target_head->weight);
     w.target_bias = to_vector(m.target_head->bias);

@@ -43,6 +43,11 @@ class CnnPolicyNet {
   // those standard deviations). Returns false (nothing changed) on a size or std mismatch.
   bool rescale_joint_normalisation(const std::vector<float>& joint_mean, const std::vector<float>& joint_std);
 
+  // Robot inputs FC2 does not read (unread[j] for j < J): training sees them as 0, and
+  // weights() holds their FC2 (and skip) columns at zero, so the exported network computes the
+  // same action from the raw input. Returns false (nothing changed) on a size mismatch.
+  bool set_unread_robot_inputs(const std::vector<bool>& unread);
+
   CnnFloatWeights weights() const;
   // Sizes must match the architecture (returns false otherwise, weights unchanged).
   bool set_weights(const CnnFloatWeights& weights);

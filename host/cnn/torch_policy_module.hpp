@@ -47,6 +47,9 @@ struct TorchPolicyModuleImpl : torch::nn::Module {
   torch::Tensor grid_x, grid_y;  // [1, 1, Hf*Wf] buffers
   torch::Tensor image_mean, image_std;  // [1, C, 1, 1] buffers
   torch::Tensor joint_mean, joint_std;  // [1, J] buffers
+  // [1, J] buffer of 1 and 0: FC2 reads robot input j only where it is 1 (CnnPolicyNet::
+  // set_unread_robot_inputs); all 1 unless the trainer sets it.
+  torch::Tensor robot_input_mask;
 };
 TORCH_MODULE(TorchPolicyModule);
 

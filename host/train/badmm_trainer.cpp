@@ -771,6 +771,12 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
       throw std::runtime_error("internal: the target estimate's constants do not fit the network");
     }
   }
+  if (config.cnn.unread_robot_inputs != UnreadRobotInputs::kNone) {
+    const int unread = config.cnn.unread_robot_inputs == UnreadRobotInputs::kJoints ? 2 * n : n;  // [q; qd] lead x
+    std::vector<bool> mask(static_cast<size_t>(J), false);
+    for (int j = 0; j < unread; ++j) mask[static_cast<size_t>(j)] = true;
+    if (!net.set_unread_robot_inputs(mask)) throw std::runtime_error("internal: the robot input mask does not fit");
+  }
   const size_t pose_outputs =
       pose_on ? target_position_outputs(pose_box, pose_settings.object_offset, pose_plant->object_points_in_flange().size())
               : 0;

@@ -109,6 +109,7 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
                        {"image_features", a.soft_argmax ? "soft_argmax" : "flatten"},
                        {"linear_skip", a.linear_skip},
                        {"robot_input", robot_input_name(config.cnn.robot_input)},
+                       {"unread_robot_inputs", unread_robot_inputs_name(config.cnn.unread_robot_inputs)},
                        {"phase_input", config.cnn.phase_input},
                        {"image_to_fc2", a.image_to_fc2}};
   double sampling = 0, dynamics = 0, traj = 0, policy = 0, iter_wall = 0;

@@ -15,6 +15,15 @@ const char* robot_input_name(CnnRobotInput input) {
   return "unknown";
 }
 
+const char* unread_robot_inputs_name(UnreadRobotInputs unread) {
+  switch (unread) {
+    case UnreadRobotInputs::kNone: return "none";
+    case UnreadRobotInputs::kJointAngles: return "joint_angles";
+    case UnreadRobotInputs::kJoints: return "joints";
+  }
+  return "unknown";
+}
+
 const char* network_selection_name(NetworkSelection selection) {
   switch (selection) {
     case NetworkSelection::kLastIteration: return "last_iteration";
@@ -77,6 +86,16 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     c.cnn.robot_input = CnnRobotInput::kTargetRelative;
   } else {
     cnn.fail("robot_input", "joints, state or target_relative, got '" + robot + "'");
+  }
+  const std::string unread = cnn.text("unread_robot_inputs", "none");
+  if (unread == "none") {
+    c.cnn.unread_robot_inputs = UnreadRobotInputs::kNone;
+  } else if (unread == "joint_angles") {
+    c.cnn.unread_robot_inputs = UnreadRobotInputs::kJointAngles;
+  } else if (unread == "joints") {
+    c.cnn.unread_robot_inputs = UnreadRobotInputs::kJoints;
+  } else {
+    cnn.fail("unread_robot_inputs", "none, joint_angles or joints, got '" + unread + "'");
   }
   a.image_to_fc2 = cnn.boolean("image_to_fc2", a.image_to_fc2);
   c.cnn.phase_input = cnn.boolean("phase_input", c.cnn.phase_input);

@@ -9,6 +9,7 @@
 //            soft-argmax's initial β), linear_skip (true: FC3's output plus a linear map of
 //            FC2's input, folded into FC2 and FC3 for the blob, linear_skip_fold.hpp; false =
 //            Table I), robot_input (joints | state | target_relative, CnnRobotInput),
+//            unread_robot_inputs (none | joint_angles | joints, UnreadRobotInputs),
 //            image_to_fc2 (false: with target_relative only, the image reaches the action
 //            only through the target's estimate; true = Table I); the input size is the
 //            camera's (plant.camera.width/height). Training (eq. 11):
@@ -103,6 +104,18 @@ enum class CnnRobotInput {
 };
 const char* robot_input_name(CnnRobotInput input);  // the config's word: joints, state, target_relative
 
+// Robot inputs the network is given but FC2 does not read (CnnPolicyNet::set_unread_robot_inputs;
+// beyond Table I). The arm's configuration tells the network which training target it is heading
+// for from the first steps on (held-out error with blank images 0.0238 rad against 0.0224 with
+// them), so it can fit each target's controller without reading where the target is; without
+// q it has to act on the peg's offset from the estimated target and its velocities.
+enum class UnreadRobotInputs {
+  kNone,         // Table I
+  kJointAngles,  // q
+  kJoints,       // q and qd
+};
+const char* unread_robot_inputs_name(UnreadRobotInputs unread);  // none, joint_angles, joints
+
 // Which of the run's networks its blobs hold.
 enum class NetworkSelection {
   kLastIteration,  // the last policy step's (the paper)
@@ -129,6 +142,7 @@ const char* network_selection_name(NetworkSelection selection);
 struct CnnTrainingSettings {
   cnn::CnnArchitecture architecture;  // image size set from the camera, joint_dim by the trainer
   CnnRobotInput robot_input = CnnRobotInput::kJoints;
+  UnreadRobotInputs unread_robot_inputs = UnreadRobotInputs::kNone;
   // Soft-argmax features: the softmax gain β the network starts from (it is learnt). At β = 1
   // a softmax over a 32 × 32 map of ReLU outputs of order 1 is nearly uniform.
   double softmax_gain = 1.0;

@@ -968,6 +968,23 @@ TEST(CnnTrainConfig, RobotInputTargetRelativeKeysAndARun) {
   EXPECT_EQ(s["architecture"]["image_to_fc2"], false);
 }
 
+// cnn.unread_robot_inputs: none by default, another word names the key; with joint_angles a run
+// exports networks that eval runs (their q columns zero: UnreadRobotInputs.* in tests/cnn).
+TEST(CnnTrainConfig, UnreadRobotInputsKeysAndARun) {
+  const std::string dir = unique_temp("gpsplace_cnn_unread");
+  std::filesystem::remove_all(dir);
+  auto with_cnn_key = [&](const std::string& line) { return tiny_config_with_cnn_key(dir, "u.yaml", line); };
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.unread_robot_inputs, UnreadRobotInputs::kNone);
+  expect_config_error_naming(with_cnn_key("  unread_robot_inputs: elbow"), "cnn.unread_robot_inputs");
+  EXPECT_EQ(load_cnn_train_config(with_cnn_key("  unread_robot_inputs: joints")).cnn.unread_robot_inputs,
+            UnreadRobotInputs::kJoints);
+  const std::string config = with_cnn_key("  unread_robot_inputs: joint_angles");
+  ASSERT_EQ(load_cnn_train_config(config).cnn.unread_robot_inputs, UnreadRobotInputs::kJointAngles);
+  EXPECT_EQ(train_and_evaluate_cnn_blobs(config, dir + "/run").size(), 2u);
+  const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
+  EXPECT_EQ(s["architecture"]["unread_robot_inputs"], "joint_angles");
+}
+
 // cnn.pose_regression: off by default, range errors name the key; on, every policy step trains
 // the target-position term on a pool of rendered images that grows to its cap, and the run
 // reports the head's error on the pool and on held-out images.
