@@ -45,6 +45,9 @@ struct CnnConditionIterationStats {
   double controller_distance_cm = 0.0;     // noiseless controller, final placement error
   double cnn_distance_cm = 0.0;            // noiseless CNN (the one this iteration sampled)
   bool cnn_success = false;
+  // With cnn.pose_regression: the sampling network's target estimate on the last control step's
+  // image of the noiseless controller / CNN run, RMS error per axis (cm); NaN without the term.
+  double controller_last_estimate_cm = NAN, cnn_last_estimate_cm = NAN;
   SampleMethod main = SampleMethod::kController;  // ε-greedy main method
   MethodCounts counts;                     // kept trajectories by method
   int label_only = 0;                      // CNN episodes for the policy step only (label_runs)

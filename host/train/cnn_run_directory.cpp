@@ -23,7 +23,8 @@ CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::mo
           "policy_fresh_rms,pose_pool_size,pose_pool_cm,pose_holdout_cm";
   for (int m = 0; m < conditions; ++m) {
     log_ << ",main_" << m << ",controller_dist_cm_" << m << ",cnn_dist_cm_" << m << ",kl_" << m << ",eta_" << m
-         << ",step_mult_" << m << ",policy_weight_" << m << ",policy_kl_" << m << ",centre_" << m;
+         << ",step_mult_" << m << ",policy_weight_" << m << ",policy_kl_" << m << ",centre_" << m
+         << ",estimate_cm_controller_last_" << m << ",estimate_cm_cnn_last_" << m;
   }
   log_ << ",seconds_sampling,seconds_dynamics,seconds_traj_opt,seconds_policy,wall_seconds\n";
   log_.flush();
@@ -38,9 +39,10 @@ void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::ve
                 s.policy_fresh_rms, s.pose_pool_size, s.pose_pool_cm, s.pose_holdout_cm);
   log_ << buf;
   for (const auto& c : s.conditions) {
-    std::snprintf(buf, sizeof buf, ",%s,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%s", sample_method_name(c.main),
+    std::snprintf(buf, sizeof buf, ",%s,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%s,%.4f,%.4f", sample_method_name(c.main),
                   c.controller_distance_cm, c.cnn_distance_cm, c.kl, c.eta, c.step_mult, c.mean_policy_weight,
-                  c.policy_kl, c.step_held ? "held" : (c.centred_on_policy ? "policy" : "controller"));
+                  c.policy_kl, c.step_held ? "held" : (c.centred_on_policy ? "policy" : "controller"),
+                  c.controller_last_estimate_cm, c.cnn_last_estimate_cm);
     log_ << buf;
   }
   std::snprintf(buf, sizeof buf, ",%.4f,%.4f,%.4f,%.4f,%.4f\n", s.seconds_sampling, s.seconds_dynamics,

@@ -1024,7 +1024,22 @@ TEST(CnnTrainConfig, PoseRegressionKeysAndARun) {
     EXPECT_LT(s.pose_pool_cm, 20.0);
     EXPECT_GT(s.pose_holdout_cm, 0.0);
     EXPECT_LT(s.pose_holdout_cm, 20.0);
+    // The sampling network's estimate on its runs' last images: measured at every condition.
+    for (const CnnConditionIterationStats& c : s.conditions) {
+      EXPECT_GT(c.controller_last_estimate_cm, 0.0);
+      EXPECT_LT(c.controller_last_estimate_cm, 100.0);
+      EXPECT_GT(c.cnn_last_estimate_cm, 0.0);
+      EXPECT_LT(c.cnn_last_estimate_cm, 100.0);
+    }
   }
+  // The second round samples the network the first trained: its estimate is better than the
+  // untrained one's on the controllers' last images.
+  auto mean_controller_estimate = [](const CnnIterationStats& s) {
+    double sum = 0.0;
+    for (const CnnConditionIterationStats& c : s.conditions) sum += c.controller_last_estimate_cm;
+    return sum / static_cast<double>(s.conditions.size());
+  };
+  EXPECT_LT(mean_controller_estimate(result.history[1]), mean_controller_estimate(result.history[0]));
   ASSERT_FALSE(result.blob.empty());
   // With the object's offset in the labels (a non-boolean names the key) the run trains too.
   expect_config_error_naming(with_cnn_key("  pose_regression: {object_offset: 2}"),
