@@ -219,8 +219,8 @@ CnnFloatWeights CnnPolicyNet::weights() const {
   w.fc3_weight = to_vector(m.fc3->weight);
   w.fc3_bias = to_vector(m.fc3->bias);
   if (m.skip) w.skip_weight = to_vector(m.skip->weight);
-  // An unread robot input's columns have had no effect in training (the mask zeroes the input);
-  // zero they give the same function on the raw input the deployed network is fed.
+  // An unread robot input's columns had no effect in training (the mask zeroed the input). Held
+  // at zero, they let the deployed network, fed the raw input, compute the trained function.
   const std::vector<float> mask = to_vector(m.robot_input_mask);
   const size_t inputs = m.arch.fc2_inputs(), first_robot = inputs - m.arch.joint_dim;
   for (size_t j = 0; j < mask.size(); ++j) {
