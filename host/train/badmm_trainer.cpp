@@ -782,9 +782,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     }
   }
   if (config.cnn.unread_robot_inputs != UnreadRobotInputs::kNone) {
-    const int unread = config.cnn.unread_robot_inputs == UnreadRobotInputs::kJoints ? 2 * n : n;  // [q; qd] lead x
-    std::vector<bool> mask(static_cast<size_t>(J), false);
-    for (int j = 0; j < unread; ++j) mask[static_cast<size_t>(j)] = true;
+    const std::vector<bool> mask = unread_robot_input_mask(config.cnn.unread_robot_inputs, n, J);
     if (!net.set_unread_robot_inputs(mask)) throw std::runtime_error("internal: the robot input mask does not fit");
   }
   const size_t pose_outputs =

@@ -20,8 +20,30 @@ const char* unread_robot_inputs_name(UnreadRobotInputs unread) {
     case UnreadRobotInputs::kNone: return "none";
     case UnreadRobotInputs::kJointAngles: return "joint_angles";
     case UnreadRobotInputs::kJoints: return "joints";
+    case UnreadRobotInputs::kJointsAndPointVelocities: return "joints_and_point_velocities";
   }
   return "unknown";
+}
+
+std::vector<bool> unread_robot_input_mask(UnreadRobotInputs unread, int n, int J) {
+  if (n < 1 || J < 2 * n) return {};
+  std::vector<bool> mask(static_cast<size_t>(J), false);
+  auto set_range = [&](int begin, int end) {
+    for (int j = begin; j < end; ++j) mask[static_cast<size_t>(j)] = true;
+  };
+  switch (unread) {
+    case UnreadRobotInputs::kNone: break;
+    case UnreadRobotInputs::kJointAngles: set_range(0, n); break;
+    case UnreadRobotInputs::kJoints: set_range(0, 2 * n); break;
+    case UnreadRobotInputs::kJointsAndPointVelocities: {
+      const int point_entries = J - 2 * n;  // 6P: the points, then their velocities
+      if (point_entries < 6 || point_entries % 6 != 0) return {};
+      set_range(0, 2 * n);
+      set_range(2 * n + point_entries / 2, J);
+      break;
+    }
+  }
+  return mask;
 }
 
 const char* network_selection_name(NetworkSelection selection) {
@@ -94,8 +116,14 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     c.cnn.unread_robot_inputs = UnreadRobotInputs::kJointAngles;
   } else if (unread == "joints") {
     c.cnn.unread_robot_inputs = UnreadRobotInputs::kJoints;
+  } else if (unread == "joints_and_point_velocities") {
+    c.cnn.unread_robot_inputs = UnreadRobotInputs::kJointsAndPointVelocities;
+    if (c.cnn.robot_input == CnnRobotInput::kJoints) {
+      cnn.fail("unread_robot_inputs", "none, joint_angles or joints with robot_input: joints (the network reads no points)");
+    }
   } else {
-    cnn.fail("unread_robot_inputs", "none, joint_angles or joints, got '" + unread + "'");
+    cnn.fail("unread_robot_inputs",
+             "none, joint_angles, joints or joints_and_point_velocities, got '" + unread + "'");
   }
   a.image_to_fc2 = cnn.boolean("image_to_fc2", a.image_to_fc2);
   c.cnn.phase_input = cnn.boolean("phase_input", c.cnn.phase_input);

@@ -9,7 +9,8 @@
 //            soft-argmax's initial β), linear_skip (true: FC3's output plus a linear map of
 //            FC2's input, folded into FC2 and FC3 for the blob, linear_skip_fold.hpp; false =
 //            Table I), robot_input (joints | state | target_relative, CnnRobotInput),
-//            unread_robot_inputs (none | joint_angles | joints, UnreadRobotInputs),
+//            unread_robot_inputs (none | joint_angles | joints | joints_and_point_velocities,
+//            UnreadRobotInputs),
 //            image_to_fc2 (false: with target_relative only, the image reaches the action
 //            only through the target's estimate; true = Table I); the input size is the
 //            camera's (plant.camera.width/height). Training (eq. 11):
@@ -47,6 +48,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "cnn/cnn_architecture.hpp"
 #include "cnn/observation_normalisation.hpp"
@@ -108,13 +110,23 @@ const char* robot_input_name(CnnRobotInput input);  // the config's word: joints
 // beyond Table I). The arm's configuration tells the network which training target it is heading
 // for from the first steps on (held-out error with blank images 0.0238 rad against 0.0224 with
 // them), so it can fit each target's controller without reading where the target is; without
-// q it has to act on the peg's offset from the estimated target and its velocities.
+// q it has to act on the peg's offset from the estimated target and its velocities. Without
+// any velocity it cannot copy the motion it is in: behaviour cloned from smooth trajectories
+// learns u_t ≈ c·(velocity) where the velocity predicts the next action, and that action then
+// dies out with the motion (in a stall the network's command settles by step 8 while the
+// controllers keep moving; tests/badmm/experiments/README.md).
 enum class UnreadRobotInputs {
-  kNone,         // Table I
-  kJointAngles,  // q
-  kJoints,       // q and qd
+  kNone,                      // Table I
+  kJointAngles,               // q
+  kJoints,                    // q and qd
+  kJointsAndPointVelocities,  // q, qd and the points' velocities: FC2 reads the points alone
 };
-const char* unread_robot_inputs_name(UnreadRobotInputs unread);  // none, joint_angles, joints
+// none, joint_angles, joints, joints_and_point_velocities
+const char* unread_robot_inputs_name(UnreadRobotInputs unread);
+// unread[j] for the J robot inputs of an arm of n joints, the leading entries of x = [q; qd;
+// points (3P); point velocities (3P)] (blob.hpp); empty when the mode needs the points and J
+// is not the full state 2n + 6P with P ≥ 1.
+std::vector<bool> unread_robot_input_mask(UnreadRobotInputs unread, int n, int J);
 
 // Which of the run's networks its blobs hold.
 enum class NetworkSelection {

@@ -978,11 +978,31 @@ TEST(CnnTrainConfig, UnreadRobotInputsKeysAndARun) {
   expect_config_error_naming(with_cnn_key("  unread_robot_inputs: elbow"), "cnn.unread_robot_inputs");
   EXPECT_EQ(load_cnn_train_config(with_cnn_key("  unread_robot_inputs: joints")).cnn.unread_robot_inputs,
             UnreadRobotInputs::kJoints);
+  // The tiny config reads [q; qd] alone: without points, the points' velocities are no choice.
+  expect_config_error_naming(with_cnn_key("  unread_robot_inputs: joints_and_point_velocities"),
+                             "cnn.unread_robot_inputs");
   const std::string config = with_cnn_key("  unread_robot_inputs: joint_angles");
   ASSERT_EQ(load_cnn_train_config(config).cnn.unread_robot_inputs, UnreadRobotInputs::kJointAngles);
   EXPECT_EQ(train_and_evaluate_cnn_blobs(config, dir + "/run").size(), 2u);
   const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
   EXPECT_EQ(s["architecture"]["unread_robot_inputs"], "joint_angles");
+}
+
+// Which of x = [q; qd; points; point velocities] each mode leaves unread (n = 2 joints, P = 1).
+TEST(CnnTrainConfig, UnreadRobotInputMask) {
+  using U = UnreadRobotInputs;
+  const std::vector<bool> none(10, false);
+  EXPECT_EQ(unread_robot_input_mask(U::kNone, 2, 10), none);
+  EXPECT_EQ(unread_robot_input_mask(U::kJointAngles, 2, 10),
+            (std::vector<bool>{true, true, false, false, false, false, false, false, false, false}));
+  EXPECT_EQ(unread_robot_input_mask(U::kJoints, 2, 10),
+            (std::vector<bool>{true, true, true, true, false, false, false, false, false, false}));
+  EXPECT_EQ(unread_robot_input_mask(U::kJointsAndPointVelocities, 2, 10),
+            (std::vector<bool>{true, true, true, true, false, false, false, true, true, true}));
+  EXPECT_EQ(unread_robot_input_mask(U::kJoints, 2, 4), (std::vector<bool>(4, true)));
+  EXPECT_TRUE(unread_robot_input_mask(U::kJointsAndPointVelocities, 2, 4).empty());  // no points
+  EXPECT_TRUE(unread_robot_input_mask(U::kJointsAndPointVelocities, 2, 13).empty());  // not 6P
+  EXPECT_TRUE(unread_robot_input_mask(U::kJoints, 2, 3).empty());                      // J < 2n
 }
 
 // cnn.pose_regression: off by default, range errors name the key; on, every policy step trains
