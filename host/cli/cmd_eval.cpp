@@ -1,5 +1,5 @@
 // `gpsplace eval --blob FILE --task peg [--config FILE] [--condition I] [--runs N] [--noise]
-//                [--seed S] [--trace FILE.csv] [--json]
+//                [--seed S] [--trace FILE.csv] [--object-trace FILE.csv] [--json]
 //                [--policy lg|cnn] [--quant int8|float] [--target x,y,z]... [--targets FILE]`
 // --policy cnn runs the blob's CNN (train/cnn_evaluate.hpp), at the conditions or at free
 // targets (base frame, m); --quant asserts the blob's CNN format.
@@ -24,12 +24,17 @@
 namespace gpsplace::cli {
 
 namespace {
-int print_report(const host::EvalReport& report, bool json, const std::string& trace_path);
+// The trace files the options name (none when empty), then the report.
+struct TracePaths {
+  std::string setpoints, object_path;
+};
+int print_report(const host::EvalReport& report, bool json, const TracePaths& traces);
 }  // namespace
 
 int run_eval(int argc, char** argv) {
   CLI::App app{"Evaluate a blob's controllers on the simulated arm"};
-  std::string blob_path, task = "peg", config_path, trace_path;
+  std::string blob_path, task = "peg", config_path;
+  TracePaths traces;
   int condition = -1, runs = 1;
   uint64_t seed = 1;
   bool noise = false, json = false;
@@ -40,7 +45,9 @@ int run_eval(int argc, char** argv) {
   app.add_option("--runs", runs, "runs per condition")->check(CLI::Range(1, 100000));
   app.add_option("--seed", seed, "seed of the runs (plant and noise)");
   app.add_flag("--noise", noise, "sample the controllers' exploration noise");
-  app.add_option("--trace", trace_path, "write the commanded joint positions per step (CSV)");
+  app.add_option("--trace", traces.setpoints, "write the commanded joint positions per step (CSV)");
+  app.add_option("--object-trace", traces.object_path,
+                 "write the object's offset from its target (cm) at every state of every run (CSV)");
   app.add_flag("--json", json, "print the report as JSON");
   std::string policy = "lg", quant, targets_path;
   std::vector<std::string> target_texts;
@@ -105,7 +112,7 @@ int run_eval(int argc, char** argv) {
       cnn_options.seed = seed;
       cnn_options.quant = quant;
       const host::EvalReport report = host::evaluate_cnn(blob.view, config.plant, config.task, cnn_options);
-      return print_report(report, json, trace_path);
+      return print_report(report, json, traces);
     }
     host::EvalOptions options;
     if (condition >= 0) options.conditions.push_back(condition);
@@ -113,18 +120,19 @@ int run_eval(int argc, char** argv) {
     options.noise = noise;
     options.seed = seed;
     const host::EvalReport report = host::evaluate_tvlg(blob.view, config.plant, config.task, options);
-    return print_report(report, json, trace_path);
+    return print_report(report, json, traces);
   });
 }
 
 namespace {
 
-int print_report(const host::EvalReport& report, bool json, const std::string& trace_path) {
-  if (!trace_path.empty()) {
+int print_report(const host::EvalReport& report, bool json, const TracePaths& traces) {
+  if (!traces.setpoints.empty()) {
     std::vector<Eigen::MatrixXd> setpoints;
     for (const auto& r : report.runs) setpoints.push_back(r.setpoints);
-    host::write_text_file_atomic(trace_path, host::setpoint_trace_csv(setpoints));
+    host::write_text_file_atomic(traces.setpoints, host::setpoint_trace_csv(setpoints));
   }
+  if (!traces.object_path.empty()) host::write_text_file_atomic(traces.object_path, host::object_path_csv(report));
   if (json) {
     std::printf("%s\n", host::eval_report_json(report).c_str());
   } else {

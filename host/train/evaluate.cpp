@@ -1,5 +1,6 @@
 #include "train/evaluate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -100,6 +101,13 @@ EvalRun eval_run_of(int condition, const Eigen::Vector3d& target, const Rollout&
   run.max_penetration_mm = 1000.0 * m.max_geometric_penetration_m;
   run.corridor_ok = m.corridor_ok;
   run.setpoints = rollout.setpoints;
+  const size_t states = std::min(rollout.offset_m.size(), rollout.distance_m.size());
+  run.object_path_cm.resize(static_cast<Eigen::Index>(states), 4);
+  for (size_t t = 0; t < states; ++t) {
+    const auto row = static_cast<Eigen::Index>(t);
+    run.object_path_cm.block<1, 3>(row, 0) = 100.0 * rollout.offset_m[t].transpose();
+    run.object_path_cm(row, 3) = 100.0 * rollout.distance_m[t];
+  }
   return run;
 }
 
@@ -140,6 +148,21 @@ std::string eval_report_json(const EvalReport& report) {
   out["mean_placement_error_cm"] = report.mean_placement_error_cm;
   out["success_rate"] = report.success_rate;
   return out.dump();
+}
+
+std::string object_path_csv(const EvalReport& report) {
+  std::string out = "run,condition,t,dx_cm,dy_cm,dz_cm,distance_cm\n";
+  char buf[160];
+  for (size_t run = 0; run < report.runs.size(); ++run) {
+    const EvalRun& r = report.runs[run];
+    for (Eigen::Index t = 0; t < r.object_path_cm.rows(); ++t) {
+      const auto p = r.object_path_cm.row(t);
+      std::snprintf(buf, sizeof buf, "%zu,%d,%ld,%.6g,%.6g,%.6g,%.6g\n", run, r.condition, static_cast<long>(t), p(0),
+                    p(1), p(2), p(3));
+      out += buf;
+    }
+  }
+  return out;
 }
 
 std::string setpoint_trace_csv(const std::vector<Eigen::MatrixXd>& setpoints_per_run) {

@@ -30,6 +30,9 @@ struct EvalRun {
   double max_penetration_mm = 0.0;
   bool corridor_ok = false;
   Eigen::MatrixXd setpoints;  // T×n, as commanded
+  // (T+1)×4 over the states x_0 … x_T: the object points' mean offset from their targets
+  // (x, y, z, base frame) and their mean distance, cm (Rollout::offset_m, distance_m)
+  Eigen::MatrixXd object_path_cm;
 };
 
 struct EvalReport {
@@ -71,5 +74,9 @@ std::string eval_report_json(const EvalReport& report);
 
 // One row per control step: "run,t,q1,...,qn" with %.9g (the HIL harness writes the same rows).
 std::string setpoint_trace_csv(const std::vector<Eigen::MatrixXd>& setpoints_per_run);
+
+// One row per state x_0 … x_T of every run, after a header:
+// "run,condition,t,dx_cm,dy_cm,dz_cm,distance_cm" (EvalRun::object_path_cm, %.6g).
+std::string object_path_csv(const EvalReport& report);
 
 }  // namespace gpsplace::host

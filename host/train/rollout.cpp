@@ -44,6 +44,12 @@ double mean_point_distance(const sim::Observation& obs, const std::vector<Eigen:
   return targets.empty() ? 0.0 : sum / static_cast<double>(targets.size());
 }
 
+Eigen::Vector3d mean_point_offset(const sim::Observation& obs, const std::vector<Eigen::Vector3d>& targets) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < targets.size(); ++i) sum += obs.points[i] - targets[i];
+  return targets.empty() ? sum : Eigen::Vector3d(sum / static_cast<double>(targets.size()));
+}
+
 }  // namespace
 
 Rollout run_episode(sim::Plant& plant, const BlobView& blob, const EpisodeStart& start, uint64_t seed,
@@ -66,6 +72,7 @@ Rollout run_episode(sim::Plant& plant, const BlobView& blob, const EpisodeStart&
   r.U.setZero(T + 1, n);
   r.setpoints.setZero(T, n);
   r.distance_m.assign(T + 1, 0.0);
+  r.offset_m.assign(T + 1, Eigen::Vector3d::Zero());
   const std::vector<Eigen::Vector3d> targets = plant.target_points();
 
   std::vector<float> x(dX), increment(n), setpoint(n);
@@ -80,6 +87,7 @@ Rollout run_episode(sim::Plant& plant, const BlobView& blob, const EpisodeStart&
       if (!std::isfinite(x[j])) r.finite = false;
     }
     r.distance_m[t] = mean_point_distance(obs, targets);
+    r.offset_m[t] = mean_point_offset(obs, targets);
     if (t == T) break;
     controller(t, plant, frame, x.data(), increment.data(), setpoint.data());
     for (int j = 0; j < n; ++j) {

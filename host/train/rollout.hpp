@@ -25,6 +25,9 @@ struct Rollout {
   Eigen::MatrixXd U;          // (T+1)×dU, row t = applied increment (rad); row T = 0
   Eigen::MatrixXd setpoints;  // T×n commanded joint positions (rad), exactly as sent (float)
   std::vector<double> distance_m;  // T+1: mean distance of the object points to their targets
+  // T+1: mean of the object points' offsets from their targets (point − target, base frame, m),
+  // from the points the state is built from (where a run goes, not only where it ends)
+  std::vector<Eigen::Vector3d> offset_m;
   sim::Metrics final_metrics;      // after the last step
   bool finite = true;              // false if any state, action or setpoint was NaN/Inf
 };

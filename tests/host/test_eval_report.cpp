@@ -1,6 +1,8 @@
 // The evaluator's per-run entry and report summary (train/evaluate.hpp), shared by the TVLG and
 // the CNN evaluators: what counts as a success, the units, the mean and rate over runs.
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -58,6 +60,29 @@ TEST(EvalReport, RunEntryInCentimetresAndDegrees) {
   EXPECT_NEAR(e["placement_offset_cm"][1].get<double>(), -0.2, 1e-12);
   EXPECT_NEAR(e["placement_offset_cm"][2].get<double>(), 0.35, 1e-12);
   EXPECT_FALSE(eval_run_of(0, target, finished_episode(0.001, true, true)).has_attitude);
+}
+
+// The object's path (Rollout::offset_m, distance_m) in cm per state, and its CSV.
+TEST(EvalReport, ObjectPathInCentimetresPerState) {
+  Rollout r = finished_episode(0.0042, true, true);
+  r.offset_m = {Eigen::Vector3d(0.10, -0.02, 0.30), Eigen::Vector3d(0.01, 0.0, 0.05),
+                Eigen::Vector3d(-0.001, 0.002, 0.0005)};
+  r.distance_m = {0.32, 0.051, 0.0042};
+  EvalReport report;
+  report.runs.push_back(eval_run_of(2, Eigen::Vector3d::Zero(), r));
+  report.runs.push_back(eval_run_of(0, Eigen::Vector3d::Zero(), r));
+  const Eigen::MatrixXd& path = report.runs[0].object_path_cm;
+  ASSERT_EQ(path.rows(), 3);
+  ASSERT_EQ(path.cols(), 4);
+  EXPECT_NEAR(path(0, 0), 10.0, 1e-12);
+  EXPECT_NEAR(path(0, 2), 30.0, 1e-12);
+  EXPECT_NEAR(path(2, 1), 0.2, 1e-12);
+  EXPECT_NEAR(path(2, 3), 0.42, 1e-12);
+  const std::string csv = object_path_csv(report);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "run,condition,t,dx_cm,dy_cm,dz_cm,distance_cm");
+  EXPECT_NE(csv.find("\n0,2,0,10,-2,30,32\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n1,0,2,-0.1,0.2,0.05,0.42\n"), std::string::npos) << csv;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);  // header and 2 runs × 3 states
 }
 
 TEST(EvalReport, AnEpisodeWithNonFiniteValuesIsNoSuccess) {
