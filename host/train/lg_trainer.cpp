@@ -1,5 +1,6 @@
 #include "train/lg_trainer.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -82,6 +83,11 @@ gps::PlacementCostConfig condition_cost_config(const TrainConfig& config, const 
   cost.rho = config.cost.rho;
   cost.action_weight = config.cost.action_weight;
   cost.time_weights = state_time_weights(config.cost, T);
+  if (config.cost.approach_steps > 0) {
+    cost.approach_offset = Eigen::Vector3d(0.0, 0.0, config.cost.approach_height);
+    cost.approach_weights = Eigen::VectorXd::Zero(T + 1);  // state 0 is where the episode starts
+    cost.approach_weights.segment(1, std::min(config.cost.approach_steps, T)).setConstant(config.cost.approach_weight);
+  }
   return cost;
 }
 

@@ -28,6 +28,12 @@ void read_algorithm_sections(YamlSection& root, TrainConfig* c) {
   c->cost.weights = *mode;
   c->cost.final_weight = cost.number("final_weight", c->cost.final_weight, 0.0, 1e6);
   c->cost.action_weight = cost.number("action_weight", c->cost.action_weight, 0.0, 1e9);
+  YamlSection approach = cost.section("approach");
+  c->cost.approach_height = approach.number("height", c->cost.approach_height, -10.0, 10.0);
+  c->cost.approach_steps = approach.integer("steps", c->cost.approach_steps, 0, c->plant.horizon);
+  c->cost.approach_weight = approach.number("weight", c->cost.approach_weight, 0.0, 1e6);
+  if (cost.has("approach") && c->cost.approach_steps == 0) approach.fail("steps", "1 to the horizon T");
+  approach.reject_unknown_keys();
   cost.reject_unknown_keys();
 
   YamlSection init = root.section("init");

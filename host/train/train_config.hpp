@@ -21,6 +21,12 @@ struct CostSettings {
   gps::TimeWeightMode weights = gps::TimeWeightMode::kPaper;  // eq. 8 (or linear, constant)
   double final_weight = 10.0;  // ω̃_T, eq. 9
   double action_weight = 0.0;  // w_u of ½ w_u ‖u‖² (1/rad²); off as in the paper
+  // cost.approach (beyond the paper; off when steps = 0): the states x_1 … x_steps also pay
+  // weight·[α1 d² + α2 log(ρ + d²)] towards the targets raised by `height` along the base z
+  // axis (gps/cost_placement.hpp), so that the object comes over the fixture before it goes in.
+  double approach_height = 0.0;  // m
+  int approach_steps = 0;        // 0 … T
+  double approach_weight = 1.0;
 };
 
 struct InitSettings {

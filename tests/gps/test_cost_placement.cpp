@@ -126,12 +126,63 @@ TEST(PlacementCost, ValueMatchesEquationSeven) {
   EXPECT_NEAR(placement_task_cost(c, X.row(5).transpose()), 10.0 * d2 + 0.1 * std::log(1e-5 + d2), 1e-12);
 }
 
+// The approach waypoint (beyond the paper): derivatives against finite differences with the
+// points near the raised targets (where its log term is sharpest), the value as the sum of the
+// two terms, and nothing added where its weight is zero.
+PlacementCostConfig with_approach(PlacementCostConfig c) {
+  c.approach_offset = Eigen::Vector3d(0.0, 0.0, 0.07);
+  c.approach_weights = Eigen::VectorXd::Zero(kT);
+  c.approach_weights.head(10).setConstant(1.5);
+  return c;
+}
+
+TEST(PlacementCost, ApproachTermDerivativesMatchFiniteDifferences) {
+  std::mt19937_64 rng(24);
+  const PlacementCostConfig c = with_approach(ur10_cost(0.3));
+  PlacementCostConfig raised = c;
+  for (Eigen::Vector3d& p : raised.targets) p += c.approach_offset;
+  Eigen::MatrixXd X, U;
+  trajectory_near_targets(raised, 0.005, rng, &X, &U);
+  check_all_derivatives(c, X, U);
+  trajectory_near_targets(c, 0.2, rng, &X, &U);
+  check_all_derivatives(c, X, U);
+}
+
+TEST(PlacementCost, ApproachTermAddsEquationSevenTowardsTheRaisedTargets) {
+  const PlacementCostConfig plain = ur10_cost(0.0);
+  const PlacementCostConfig c = with_approach(plain);
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(kT, kDX), U = Eigen::MatrixXd::Zero(kT, kDU);
+  for (int t = 0; t < kT; ++t) {
+    for (int i = 0; i < 3; ++i) X.block(t, c.point_offsets[i], 1, 3) = c.targets[i].transpose();
+  }
+  X.col(14).array() += 0.03;  // point 0 3 cm above its target at every step
+  const CostDerivatives a = eval(c, X, U), p = eval(plain, X, U);
+  const double d2 = 0.0009, d2_raised = 0.04 * 0.04 + 2 * 0.07 * 0.07;
+  EXPECT_NEAR(p.l(3), c.time_weights(3) * (10.0 * d2 + 0.1 * std::log(1e-5 + d2)), 1e-12);
+  EXPECT_NEAR(a.l(3) - p.l(3), 1.5 * (10.0 * d2_raised + 0.1 * std::log(1e-5 + d2_raised)), 1e-12);
+  for (int t = 10; t < kT; ++t) {
+    EXPECT_EQ(a.l(t), p.l(t)) << "t=" << t;
+    EXPECT_EQ(a.lx.row(t), p.lx.row(t)) << "t=" << t;
+  }
+  // Going up towards the waypoint lowers the cost at an early step: ∂l/∂z of point 0 < plain's.
+  EXPECT_LT(a.lx(3, 14), p.lx(3, 14));
+  // The task cost of a state (reports) stays eq. 7 towards the true targets.
+  EXPECT_EQ(placement_task_cost(c, X.row(3).transpose()), placement_task_cost(plain, X.row(3).transpose()));
+}
+
 TEST(PlacementCost, RejectsBadConfig) {
   PlacementCostConfig c = ur10_cost(0.0);
   EXPECT_EQ(validate_placement_cost(c, kDX), Status::kOk);
   EXPECT_EQ(validate_placement_cost(c, 20), Status::kInvalidInput);  // offset 18 + 3 > 20
   c.targets.pop_back();
   EXPECT_EQ(validate_placement_cost(c, kDX), Status::kInvalidInput);
+  PlacementCostConfig a = with_approach(ur10_cost(0.0));
+  EXPECT_EQ(validate_placement_cost(a, kDX), Status::kOk);
+  a.approach_weights = Eigen::VectorXd::Ones(kT - 1);  // not one weight per step
+  EXPECT_EQ(validate_placement_cost(a, kDX), Status::kInvalidInput);
+  a = with_approach(ur10_cost(0.0));
+  a.approach_offset.z() = NAN;
+  EXPECT_EQ(validate_placement_cost(a, kDX), Status::kInvalidInput);
   CostDerivatives d;
   EXPECT_EQ(placement_cost_derivatives(ur10_cost(0.0), Eigen::MatrixXd::Zero(kT - 1, kDX),
                                        Eigen::MatrixXd::Zero(kT - 1, kDU), &d),
