@@ -112,9 +112,9 @@ const char* robot_input_name(CnnRobotInput input);  // the config's word: joints
 // them), so it can fit each target's controller without reading where the target is; without
 // q it has to act on the peg's offset from the estimated target and its velocities. Without
 // any velocity it cannot copy the motion it is in: behaviour cloned from smooth trajectories
-// learns u_t ≈ c·(velocity) where the velocity predicts the next action, and that action then
-// dies out with the motion (in a stall the network's command settles by step 8 while the
-// controllers keep moving; tests/badmm/experiments/README.md).
+// can learn u_t ≈ c·(velocity), where the velocity predicts the next action, and that action
+// then dies out with the motion. (Measured without qd: the network's command still dies out
+// where it stalls, so that is not why; tests/badmm/experiments/README.md, "Where the peg goes".)
 enum class UnreadRobotInputs {
   kNone,                      // Table I
   kJointAngles,               // q
