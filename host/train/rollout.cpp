@@ -38,16 +38,19 @@ uint64_t episode_seed(uint64_t run_seed, int iteration, int condition, int sampl
 
 namespace {
 
-double mean_point_distance(const sim::Observation& obs, const std::vector<Eigen::Vector3d>& targets) {
-  double sum = 0.0;
-  for (size_t i = 0; i < targets.size(); ++i) sum += (obs.points[i] - targets[i]).norm();
-  return targets.empty() ? 0.0 : sum / static_cast<double>(targets.size());
-}
-
-Eigen::Vector3d mean_point_offset(const sim::Observation& obs, const std::vector<Eigen::Vector3d>& targets) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < targets.size(); ++i) sum += obs.points[i] - targets[i];
-  return targets.empty() ? sum : Eigen::Vector3d(sum / static_cast<double>(targets.size()));
+// The object points' mean distance from their targets and their mean offset (m), in one pass.
+void mean_point_error(const sim::Observation& obs, const std::vector<Eigen::Vector3d>& targets, double* distance,
+                      Eigen::Vector3d* offset) {
+  *distance = 0.0;
+  offset->setZero();
+  if (targets.empty()) return;
+  for (size_t i = 0; i < targets.size(); ++i) {
+    const Eigen::Vector3d d = obs.points[i] - targets[i];
+    *distance += d.norm();
+    *offset += d;
+  }
+  *distance /= static_cast<double>(targets.size());
+  *offset /= static_cast<double>(targets.size());
 }
 
 }  // namespace
@@ -86,8 +89,7 @@ Rollout run_episode(sim::Plant& plant, const BlobView& blob, const EpisodeStart&
       r.X(t, j) = x[j];
       if (!std::isfinite(x[j])) r.finite = false;
     }
-    r.distance_m[t] = mean_point_distance(obs, targets);
-    r.offset_m[t] = mean_point_offset(obs, targets);
+    mean_point_error(obs, targets, &r.distance_m[t], &r.offset_m[t]);
     if (t == T) break;
     controller(t, plant, frame, x.data(), increment.data(), setpoint.data());
     for (int j = 0; j < n; ++j) {
