@@ -84,10 +84,10 @@ struct ConditionLearner {
 
 struct ConditionOutcome {
   CnnConditionIterationStats stats;
-  // The camera image at the last control step of this round's noiseless controller and CNN
-  // runs (H x W x C bytes): where the network's target estimate is checked (log.csv
-  // estimate_cm_*), whether or not the run was kept.
-  std::vector<uint8_t> controller_last_image, cnn_last_image;
+  // The camera images of this round's noiseless controller and CNN runs (T x H x W x C bytes):
+  // where the network's target estimate is checked at every step (log.csv estimate_cm_*,
+  // estimates.csv), whether or not the run was kept.
+  std::vector<uint8_t> controller_images, cnn_images;
   double seconds_sampling = 0.0, seconds_dynamics = 0.0, seconds_traj_opt = 0.0;
   std::string error;
 };
@@ -288,12 +288,17 @@ void sample_condition(const SamplingRoundContext& round, int m, sim::Plant& plan
   out.stats.controller_distance_cm = 100.0 * ctrl.rollout.final_metrics.placement_error_m;
   out.stats.cnn_distance_cm = 100.0 * cnn_run.rollout.final_metrics.placement_error_m;
   out.stats.cnn_success = cnn_run.rollout.final_metrics.success && cnn_run.rollout.finite;
-  auto last_image = [T](const ObservationLog& o) {
-    const size_t bytes = o.images.size() / static_cast<size_t>(T);
-    return std::vector<uint8_t>(o.images.end() - static_cast<std::ptrdiff_t>(bytes), o.images.end());
+  out.controller_images = ctrl.observations.images;
+  out.cnn_images = cnn_run.observations.images;
+  auto offsets_cm = [T](const Rollout& r) {
+    std::vector<std::array<double, 3>> cm;
+    for (int t = 0; t < T && t < static_cast<int>(r.offset_m.size()); ++t) {
+      cm.push_back({100.0 * r.offset_m[t].x(), 100.0 * r.offset_m[t].y(), 100.0 * r.offset_m[t].z()});
+    }
+    return cm;
   };
-  out.controller_last_image = last_image(ctrl.observations);
-  out.cnn_last_image = last_image(cnn_run.observations);
+  out.stats.controller_offset_cm = offsets_cm(ctrl.rollout);
+  out.stats.cnn_offset_cm = offsets_cm(cnn_run.rollout);
   if (config.sampling.scheme == SamplingScheme::kEpsilonGreedy) {
     const double c_ctrl = trajectory_cost(L.cost, ctrl.rollout);
     const double c_cnn = cnn_run.rollout.finite ? trajectory_cost(L.cost, cnn_run.rollout) : NAN;
@@ -888,17 +893,29 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
                                outcomes);
       seconds_centres = seconds_since(t0);
     }
-    // The sampling network's target estimate where its noiseless runs and the controllers' ended
-    // (cm per axis, RMS): does the estimate hold with the peg over or in the hole?
+    // The sampling network's target estimate along its noiseless runs and the controllers' (cm
+    // per axis, RMS, on each step's image): does the estimate hold with the peg over or in the
+    // hole?
     if (pose_on && !pose_settings.object_offset && error.empty()) {
       for (int m = 0; m < M; ++m) {
         const std::vector<float> label = normalised_target_position(pose_box, plants[m]->condition(m).target);
-        auto estimate_cm = [&](const std::vector<uint8_t>& image) {
-          const cnn::PoseTrainingSet one{1, label.size(), image, label};
-          return pose_cm_per_unit * trainer.pose_rms(one);
+        auto estimates_cm = [&](const std::vector<uint8_t>& images) {
+          std::vector<double> cm;
+          const size_t bytes = images.size() / static_cast<size_t>(T);
+          for (int t = 0; t < T && bytes > 0; ++t) {
+            const auto first = images.begin() + static_cast<std::ptrdiff_t>(bytes * static_cast<size_t>(t));
+            const cnn::PoseTrainingSet one{1, label.size(),
+                                           std::vector<uint8_t>(first, first + static_cast<std::ptrdiff_t>(bytes)),
+                                           label};
+            cm.push_back(pose_cm_per_unit * trainer.pose_rms(one));
+          }
+          return cm;
         };
-        outcomes[m].stats.controller_last_estimate_cm = estimate_cm(outcomes[m].controller_last_image);
-        outcomes[m].stats.cnn_last_estimate_cm = estimate_cm(outcomes[m].cnn_last_image);
+        CnnConditionIterationStats& c = outcomes[m].stats;
+        c.controller_estimate_cm = estimates_cm(outcomes[m].controller_images);
+        c.cnn_estimate_cm = estimates_cm(outcomes[m].cnn_images);
+        if (!c.controller_estimate_cm.empty()) c.controller_last_estimate_cm = c.controller_estimate_cm.back();
+        if (!c.cnn_estimate_cm.empty()) c.cnn_last_estimate_cm = c.cnn_estimate_cm.back();
       }
     }
     double seconds_pose_images = 0.0;  // counted as sampling: rendering, like the perturbed states

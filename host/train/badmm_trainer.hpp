@@ -28,6 +28,7 @@
 // network (and the controllers) of the iteration whose network did best in its noiseless runs
 // at the training conditions, not necessarily the last one; with weight_average the mean of
 // the last policy steps' networks.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -48,6 +49,12 @@ struct CnnConditionIterationStats {
   // With cnn.pose_regression: the sampling network's target estimate on the last control step's
   // image of the noiseless controller / CNN run, RMS error per axis (cm); NaN without the term.
   double controller_last_estimate_cm = NAN, cnn_last_estimate_cm = NAN;
+  // The same on every control step's image, t = 0 … T−1 (the image of state x_t), beside the
+  // object's reference points' mean offset from their targets in that state (x, y, z in the base
+  // frame, cm; Rollout::offset_m): does the estimate hold as the peg comes over the hole? Empty
+  // without the term. The run directory writes them to estimates.csv.
+  std::vector<double> controller_estimate_cm, cnn_estimate_cm;
+  std::vector<std::array<double, 3>> controller_offset_cm, cnn_offset_cm;
   SampleMethod main = SampleMethod::kController;  // ε-greedy main method
   MethodCounts counts;                     // kept trajectories by method
   int label_only = 0;                      // CNN episodes for the policy step only (label_runs)

@@ -1,5 +1,6 @@
 #include "train/cnn_run_directory.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -49,6 +50,34 @@ void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::ve
                 s.seconds_traj_opt, s.seconds_policy, s.wall_seconds);
   log_ << buf;
   log_.flush();
+  record_estimates(s);
+}
+
+void CnnRunDirectory::record_estimates(const CnnIterationStats& s) {
+  bool any = false;
+  for (const auto& c : s.conditions) any = any || !c.controller_estimate_cm.empty() || !c.cnn_estimate_cm.empty();
+  if (!any) return;
+  if (!estimates_.is_open()) {
+    estimates_.open(dir_ + "/estimates.csv", std::ios::trunc);
+    if (!estimates_) throw std::runtime_error(dir_ + "/estimates.csv: cannot write");
+    estimates_ << "iteration,condition,method,t,estimate_cm,dx_cm,dy_cm,dz_cm\n";
+  }
+  char buf[200];
+  auto rows = [&](int condition, const char* method, const std::vector<double>& estimate_cm,
+                  const std::vector<std::array<double, 3>>& offset_cm) {
+    for (size_t t = 0; t < estimate_cm.size(); ++t) {
+      const std::array<double, 3> d = t < offset_cm.size() ? offset_cm[t] : std::array<double, 3>{NAN, NAN, NAN};
+      std::snprintf(buf, sizeof buf, "%d,%d,%s,%zu,%.4f,%.4f,%.4f,%.4f\n", s.iteration, condition, method, t,
+                    estimate_cm[t], d[0], d[1], d[2]);
+      estimates_ << buf;
+    }
+  };
+  for (size_t m = 0; m < s.conditions.size(); ++m) {
+    const CnnConditionIterationStats& c = s.conditions[m];
+    rows(static_cast<int>(m), "controller", c.controller_estimate_cm, c.controller_offset_cm);
+    rows(static_cast<int>(m), "cnn", c.cnn_estimate_cm, c.cnn_offset_cm);
+  }
+  estimates_.flush();
 }
 
 void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult& result, double wall_seconds) {

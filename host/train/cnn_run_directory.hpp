@@ -9,6 +9,10 @@
 //                     of Figs. 3 and 9 against `trajectories_before`), KL, η, step, policy
 //                     weight, KL to the policy, the trust region's centre (policy or
 //                     controller, badmm.trust_region), and the seconds of each stage;
+//   estimates.csv     with cnn.pose_regression, one row per iteration, condition, noiseless run
+//                     (controller or cnn) and control step t: the sampling network's target
+//                     estimate on that step's image (RMS per axis, cm) and the object's mean
+//                     offset from its targets in state x_t (cm, base frame);
 //   summary.json      at the end: Table IV counts and ratio, the final CNN's distances, timing.
 #include <fstream>
 #include <string>
@@ -28,9 +32,12 @@ class CnnRunDirectory {
   std::string int8_blob_path() const { return dir_ + "/policy_int8.blob"; }
 
  private:
+  void record_estimates(const CnnIterationStats& stats);  // estimates.csv, when the stats have them
+
   std::string dir_;
   std::string blob_path_;
   std::ofstream log_;
+  std::ofstream estimates_;  // opened at the first iteration that has estimates
 };
 
 }  // namespace gpsplace::host

@@ -25,6 +25,7 @@
 #include "config/yaml_section.hpp"
 #include "train/badmm_trainer.hpp"
 #include "train/cnn_evaluate.hpp"
+#include "train/cnn_run_directory.hpp"
 #include "train/cnn_train_config.hpp"
 #include "train/policy_step_dump.hpp"
 
@@ -150,6 +151,36 @@ TEST_F(CnnTrainingRun, SummaryCountsTrajectoriesByMethod) {
   EXPECT_TRUE(s["int8_action_error_minmax"].is_null());  // calibration_joint_coverage is 1: no comparison
   const std::string log = read_text(dir_ + "/run/log.csv");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 3);  // header + 2 iterations
+  // Without cnn.pose_regression there is no target estimate to record.
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/run/estimates.csv"));
+}
+
+// estimates.csv: one row per iteration, condition, noiseless run and control step, in that order.
+TEST(CnnRunDirectory, EstimatesPerStepBesideTheObjectsOffset) {
+  const std::string dir = unique_temp("gpsplace_cnn_estimates");
+  std::filesystem::remove_all(dir);
+  CnnRunDirectory run(dir, 2);
+  CnnIterationStats s;
+  s.iteration = 3;
+  s.conditions.resize(2);
+  s.conditions[0].controller_estimate_cm = {0.25, 0.5};
+  s.conditions[0].controller_offset_cm = {std::array<double, 3>{1.0, -2.0, 7.5}, std::array<double, 3>{0.5, 0.0, 5.0}};
+  s.conditions[0].cnn_estimate_cm = {0.25, 1.5};
+  s.conditions[0].cnn_offset_cm = {std::array<double, 3>{1.0, -2.0, 7.5}, std::array<double, 3>{2.0, 0.25, 4.75}};
+  s.conditions[1].cnn_estimate_cm = {3.0};
+  s.conditions[1].cnn_offset_cm = {std::array<double, 3>{0.0, 0.0, 0.0}};
+  run.record_iteration(s, std::vector<uint8_t>{});
+  s.iteration = 4;
+  s.conditions.assign(2, CnnConditionIterationStats{});  // an iteration without estimates adds no row
+  run.record_iteration(s, std::vector<uint8_t>{});
+  EXPECT_EQ(read_text(dir + "/estimates.csv"),
+            "iteration,condition,method,t,estimate_cm,dx_cm,dy_cm,dz_cm\n"
+            "3,0,controller,0,0.2500,1.0000,-2.0000,7.5000\n"
+            "3,0,controller,1,0.5000,0.5000,0.0000,5.0000\n"
+            "3,0,cnn,0,0.2500,1.0000,-2.0000,7.5000\n"
+            "3,0,cnn,1,1.5000,2.0000,0.2500,4.7500\n"
+            "3,1,cnn,0,3.0000,0.0000,0.0000,0.0000\n");
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(CnnTrainingRun, EvalPolicyCnnReportsJson) {
@@ -1050,6 +1081,22 @@ TEST(CnnTrainConfig, PoseRegressionKeysAndARun) {
       EXPECT_LT(c.controller_last_estimate_cm, 100.0);
       EXPECT_GT(c.cnn_last_estimate_cm, 0.0);
       EXPECT_LT(c.cnn_last_estimate_cm, 100.0);
+      // And on every step's image, T = 20, beside the object's offset in that state. Both
+      // noiseless runs start from the same x_0: the same first image, the same estimate, the same
+      // offset; the last step's is the log's last-image column.
+      const int T = config.base.plant.horizon;
+      ASSERT_EQ(c.controller_estimate_cm.size(), static_cast<size_t>(T));
+      ASSERT_EQ(c.cnn_estimate_cm.size(), static_cast<size_t>(T));
+      ASSERT_EQ(c.controller_offset_cm.size(), static_cast<size_t>(T));
+      ASSERT_EQ(c.cnn_offset_cm.size(), static_cast<size_t>(T));
+      EXPECT_EQ(c.controller_estimate_cm.back(), c.controller_last_estimate_cm);
+      EXPECT_EQ(c.cnn_estimate_cm.back(), c.cnn_last_estimate_cm);
+      EXPECT_EQ(c.controller_estimate_cm.front(), c.cnn_estimate_cm.front());
+      EXPECT_EQ(c.controller_offset_cm.front(), c.cnn_offset_cm.front());
+      // The peg starts above and beside the hole: centimetres away, not at the target.
+      const std::array<double, 3>& d0 = c.cnn_offset_cm.front();
+      EXPECT_GT(std::sqrt(d0[0] * d0[0] + d0[1] * d0[1] + d0[2] * d0[2]), 1.0);
+      EXPECT_NE(c.controller_offset_cm.back(), c.controller_offset_cm.front());  // the arm moved
     }
   }
   // The second round samples the network the first trained: its estimate is better than the
