@@ -1068,6 +1068,7 @@ TEST(CnnTrainConfig, PoseRegressionKeysAndARun) {
   ASSERT_EQ(result.history.size(), 2u);
   EXPECT_EQ(result.history[0].pose_pool_size, 30);
   EXPECT_EQ(result.history[1].pose_pool_size, 50);  // 60 rendered, the newest 50 kept
+  auto norm = [](const std::array<double, 3>& d) { return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]); };
   for (const CnnIterationStats& s : result.history) {
     // Errors in cm of target position: finite, and below the 10 cm half side of the square
     // times 2 (a head that learnt nothing would still be within the box's range of labels).
@@ -1094,10 +1095,13 @@ TEST(CnnTrainConfig, PoseRegressionKeysAndARun) {
       EXPECT_EQ(c.controller_estimate_cm.front(), c.cnn_estimate_cm.front());
       EXPECT_EQ(c.controller_offset_cm.front(), c.cnn_offset_cm.front());
       // The peg starts above and beside the hole: centimetres away, not at the target.
-      const std::array<double, 3>& d0 = c.cnn_offset_cm.front();
-      EXPECT_GT(std::sqrt(d0[0] * d0[0] + d0[1] * d0[1] + d0[2] * d0[2]), 1.0);
-      EXPECT_NE(c.controller_offset_cm.back(), c.controller_offset_cm.front());  // the arm moved
+      EXPECT_GT(norm(c.cnn_offset_cm.front()), 1.0);
     }
+  }
+  // After one trajectory step the noiseless controllers bring the peg closer to the hole (the
+  // first round's have zero mean and hold the arm).
+  for (const CnnConditionIterationStats& c : result.history[1].conditions) {
+    EXPECT_LT(norm(c.controller_offset_cm.back()), norm(c.controller_offset_cm.front()) - 1.0);
   }
   // The second round samples the network the first trained: its estimate is better than the
   // untrained one's on the controllers' last images.
