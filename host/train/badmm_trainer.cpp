@@ -413,26 +413,31 @@ void trajectory_step_of_condition(const TrainConfig& base, TrustRegion trust_reg
 }
 
 // One iteration's target-position images (cnn.pose_regression): the arm where the kept samples
-// went, the fixture anywhere in the box, `settings.images_per_iteration` of them appended to
-// `pool`, which then keeps its newest `settings.pool`.
-void add_pose_images(const std::vector<ConditionLearner>& learners, int T, int J, size_t image_bytes,
-                     const PoseRegressionSettings& settings, double attitude_rad, uint64_t seed,
-                     const TargetPositionBox& box, sim::Plant& pose_plant, cnn::PoseTrainingSet* pool) {
+// went (condition m's at targets[m], for settings.arm_follows_target), the fixture anywhere in
+// the box, `settings.images_per_iteration` of them appended to `pool`, which then keeps its
+// newest `settings.pool`.
+void add_pose_images(const std::vector<ConditionLearner>& learners, const std::vector<Eigen::Vector3d>& targets,
+                     int T, int J, size_t image_bytes, const PoseRegressionSettings& settings, double attitude_rad,
+                     uint64_t seed, const TargetPositionBox& box, sim::Plant& pose_plant,
+                     cnn::PoseTrainingSet* pool) {
   const int n = pose_plant.dofs();
   std::vector<Eigen::VectorXd> arm_poses;
-  for (const ConditionLearner& L : learners) {
-    for (const KeptSample& k : L.samples) {
+  ArmFollowing following;
+  following.fraction = settings.arm_follows_target;
+  for (size_t m = 0; m < learners.size(); ++m) {
+    for (const KeptSample& k : learners[m].samples) {
       for (int t = 0; t < T; ++t) {
         const float* info = k.observations.joint_info.data() + static_cast<size_t>(t) * J;
         Eigen::VectorXd q(n);
         for (int j = 0; j < n; ++j) q[j] = info[j];
         arm_poses.push_back(q);
+        following.pose_targets.push_back(targets[m]);
       }
     }
   }
   render_target_position_images(pose_plant, box, attitude_rad, arm_poses,
                                 static_cast<size_t>(settings.images_per_iteration), seed, settings.object_offset,
-                                pool);
+                                pool, following);
   const size_t keep = static_cast<size_t>(settings.pool);
   if (pool->count > keep) {
     const size_t drop = pool->count - keep;
@@ -921,7 +926,9 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     double seconds_pose_images = 0.0;  // counted as sampling: rendering, like the perturbed states
     if (pose_on && error.empty()) {
       const auto t0 = Clock::now();
-      add_pose_images(learners, T, J, image_bytes, pose_settings, plants[0]->condition(0).attitude_rad,
+      std::vector<Eigen::Vector3d> targets;
+      for (int m = 0; m < M; ++m) targets.push_back(plants[m]->condition(m).target);
+      add_pose_images(learners, targets, T, J, image_bytes, pose_settings, plants[0]->condition(0).attitude_rad,
                       episode_seed(base.seed, itr, M, 1 << 19), pose_box, *pose_plant, &pose_pool);
       seconds_pose_images = seconds_since(t0);
     }

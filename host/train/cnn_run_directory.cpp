@@ -98,7 +98,8 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["pose_regression"] = pose.images_per_iteration > 0
                              ? nlohmann::json{{"images_per_iteration", pose.images_per_iteration},
                                               {"weight", pose.weight}, {"margin", pose.margin}, {"pool", pose.pool},
-                                              {"holdout", pose.holdout}, {"object_offset", pose.object_offset}}
+                                              {"holdout", pose.holdout}, {"object_offset", pose.object_offset},
+                                              {"arm_follows_target", pose.arm_follows_target}}
                              : nlohmann::json(nullptr);
   j["iterations_completed"] = result.history.size();
   j["stopped_early"] = result.stopped_early;

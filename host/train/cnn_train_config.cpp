@@ -193,6 +193,7 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   pr.pool = pose.integer("pool", pr.pool, 1, 1000000);
   pr.holdout = pose.integer("holdout", pr.holdout, 0, 100000);
   pr.object_offset = pose.boolean("object_offset", pr.object_offset);
+  pr.arm_follows_target = pose.number("arm_follows_target", pr.arm_follows_target, 0.0, 1.0);
   pose.reject_unknown_keys();
   const std::string selection = cnn.text("network_selection", "last_iteration");
   bool selection_known = false;

@@ -34,7 +34,8 @@
 //            phase_input (true | false; see below),
 //            network_selection (last_iteration | best_training_runs | weight_average,
 //            NetworkSelection), weight_average_networks (K >= 2 with weight_average only),
-//            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset}
+//            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset,
+//            arm_follows_target}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
 // badmm:     trust_region (controller | policy, TrustRegion), policy_centre_max_gap_cm,
 //            policy_centre_from_iteration,
@@ -87,6 +88,11 @@ struct PoseRegressionSettings {
   // true: the labels also hold the held object's offset from its targets
   // (target_position_images.hpp), so that the features place the object against the hole too.
   bool object_offset = false;
+  // The part of the images (0 … 1) with the arm carried along with the target: a visited pose
+  // moved by inverse kinematics so that the object stands against the drawn target as it stood
+  // against its run's (ArmFollowing, target_position_images.hpp). The estimate then also learns
+  // the views with the peg over the hole. 0: the arm at the visited pose as it was.
+  double arm_follows_target = 0.0;
 };
 
 // What the network reads of the robot besides the image: the first J entries of the state x

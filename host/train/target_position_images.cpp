@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "sim/image.hpp"
+#include "sim/point_ik.hpp"
 
 namespace gpsplace::host {
 
@@ -41,9 +42,16 @@ size_t target_position_outputs(const TargetPositionBox& box, bool object_offset,
 
 void render_target_position_images(sim::Plant& plant, const TargetPositionBox& box, double attitude_rad,
                                    const std::vector<Eigen::VectorXd>& arm_poses, size_t count, uint64_t seed,
-                                   bool object_offset, cnn::PoseTrainingSet* out) {
+                                   bool object_offset, cnn::PoseTrainingSet* out, const ArmFollowing& following) {
   if (arm_poses.empty()) throw std::invalid_argument("target position images: no arm poses");
   if (box.axes.empty()) throw std::invalid_argument("target position images: the training targets do not differ");
+  if (!(following.fraction >= 0.0 && following.fraction <= 1.0)) {
+    throw std::invalid_argument("target position images: the arm-following fraction must be in [0, 1]");
+  }
+  const bool follow = following.fraction > 0.0;
+  if (follow && following.pose_targets.size() != arm_poses.size()) {
+    throw std::invalid_argument("target position images: arm following needs one target per arm pose");
+  }
   const size_t points = plant.object_points_in_flange().size();
   const size_t outputs = target_position_outputs(box, object_offset, points);
   if (out->count > 0 && out->outputs != outputs) {
@@ -54,11 +62,25 @@ void render_target_position_images(sim::Plant& plant, const TargetPositionBox& b
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::uniform_int_distribution<size_t> pick(0, arm_poses.size() - 1);
+  // Its own stream, so that the targets and poses drawn are the same with following or without.
+  std::mt19937_64 follow_rng(seed ^ 0x9e3779b97f4a7c15ULL);
+  std::uniform_real_distribution<double> chance(0.0, 1.0);
+  const sim::ChainModel& model = plant.model();
+  const int tip = follow ? sim::find_link(model, model.tip_link) : -1;
+  constexpr double kFollowResidualM = 1e-3;
   sim::Image image;
   for (size_t i = 0; i < count; ++i) {
     Eigen::Vector3d target = box.centre;
     for (int a : box.axes) target[a] += (box.half_range[a] + box.margin) * unit(rng);
-    const Eigen::VectorXd& q = arm_poses[pick(rng)];
+    const size_t index = pick(rng);
+    Eigen::VectorXd q = arm_poses[index];
+    if (follow && chance(follow_rng) < following.fraction) {
+      const Eigen::Vector3d shift = target - following.pose_targets[index];
+      std::vector<Eigen::Vector3d> goal = plant.observe_at(q, Eigen::VectorXd::Zero(q.size())).points;
+      for (Eigen::Vector3d& g : goal) g += shift;
+      const sim::PointIkResult moved = sim::solve_point_ik(model, tip, q, plant.object_points_in_flange(), goal);
+      if (moved.mean_residual_m < kFollowResidualM) q = moved.q;
+    }
     plant.reset_to_target(target, attitude_rad, seed + i);
     plant.render_at(q, image);
     out->images.insert(out->images.end(), image.rgb.begin(), image.rgb.end());

@@ -46,13 +46,27 @@ std::vector<float> normalised_target_position(const TargetPositionBox& box, cons
 // Label components: box.outputs(), plus 3 P with the object's offset.
 size_t target_position_outputs(const TargetPositionBox& box, bool object_offset, size_t object_points);
 
+// The arm carried along with the fixture (cnn.pose_regression.arm_follows_target). An arm pose
+// drawn at random stands anywhere against a fixture drawn at random: the peg is seldom over the
+// hole, where the arm hides the block and the policy needs the estimate most. With `fraction`
+// of the images, a pose q visited at target a is moved with the target to b: joint angles q'
+// that put the object's points at x_k(q) + (b − a) (sim::solve_point_ik from q), so the object
+// stands against the hole as it did in the run. Where no q' comes within 1 mm the image keeps q.
+struct ArmFollowing {
+  std::vector<Eigen::Vector3d> pose_targets;  // a per arm pose: the target its run had (base frame, m)
+  double fraction = 0.0;                      // of the images, drawn per image; 0: off
+};
+
 // Appends `count` images to *out (its outputs set to target_position_outputs): per image a target drawn
 // uniformly over the widened box (the other axes at the centre), the fixture there at
 // `attitude_rad`, the arm at one of `arm_poses` drawn uniformly (rad, n each), rendered by
-// `plant`. `plant` is reset to each target (its physics state is lost). Deterministic in `seed`.
-// Throws std::invalid_argument for no arm poses, an empty box or a set of other outputs.
+// `plant`, with `following` carried along with the target. `plant` is reset to each target
+// (its physics state is lost). Deterministic in `seed`; the targets and poses drawn do not
+// depend on `following`. Throws std::invalid_argument for no arm poses, an empty box, a set of
+// other outputs, or following with a fraction outside [0, 1] or not one target per pose.
 void render_target_position_images(sim::Plant& plant, const TargetPositionBox& box, double attitude_rad,
                                    const std::vector<Eigen::VectorXd>& arm_poses, size_t count, uint64_t seed,
-                                   bool object_offset, cnn::PoseTrainingSet* out);
+                                   bool object_offset, cnn::PoseTrainingSet* out,
+                                   const ArmFollowing& following = {});
 
 }  // namespace gpsplace::host

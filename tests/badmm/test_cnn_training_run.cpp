@@ -1115,6 +1115,12 @@ TEST(CnnTrainConfig, PoseRegressionKeysAndARun) {
   // With the object's offset in the labels (a non-boolean names the key) the run trains too.
   expect_config_error_naming(with_cnn_key("  pose_regression: {object_offset: 2}"),
                              "pose_regression.object_offset");
+  expect_config_error_naming(with_cnn_key("  pose_regression: {arm_follows_target: 1.5}"),
+                             "pose_regression.arm_follows_target");
+  EXPECT_EQ(pr.arm_follows_target, 0.0);
+  EXPECT_EQ(load_cnn_train_config(with_cnn_key("  pose_regression: {images_per_iteration: 30, arm_follows_target: 0.5}"))
+                .cnn.pose_regression.arm_follows_target,
+            0.5);
   EXPECT_FALSE(pr.object_offset);
   config.cnn.pose_regression.object_offset = true;
   config.base.iterations = 1;

@@ -153,5 +153,69 @@ TEST(TargetPositionImages, TheObjectOffsetIsWhereTheArmHoldsTheObjectAgainstTheT
   }
 }
 
+// cnn.pose_regression.arm_follows_target: a pose visited at one target, carried to the drawn
+// one, holds the object against the new target as it held it against its own — the object
+// offset labels say so — while without following the offset changes with the target. The
+// targets' labels and the draws of the targets are those without following.
+TEST(TargetPositionImages, AFollowingArmHoldsTheObjectAgainstTheDrawnTargetAsInItsRun) {
+  sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
+  plant.reset(0, 1);
+  const Eigen::Vector3d c = plant.condition(0).target;
+  const TargetPositionBox box = target_position_box(square_around(c), 0.0);
+  const size_t P = plant.object_points_in_flange().size();
+  Eigen::VectorXd over = plant.start_pose();
+  over[1] += 0.05;
+  // Where `over` holds the object against the fixture at c (m, base frame).
+  const std::vector<Eigen::Vector3d> at_c = plant.observe_at(over, Eigen::VectorXd::Zero(over.size())).points;
+  const std::vector<Eigen::Vector3d> goal_c = plant.target_points();
+  cnn::PoseTrainingSet followed, still;
+  ArmFollowing following{{c}, 1.0};
+  render_target_position_images(plant, box, 0.0, {over}, 6, 5, true, &followed, following);
+  render_target_position_images(plant, box, 0.0, {over}, 6, 5, true, &still);
+  ASSERT_EQ(followed.count, 6u);
+  const size_t L = followed.outputs;
+  ASSERT_EQ(L, 2 + 3 * P);
+  double still_change_m = 0.0;
+  for (size_t i = 0; i < followed.count; ++i) {
+    EXPECT_EQ(followed.position[i * L], still.position[i * L]);
+    EXPECT_EQ(followed.position[i * L + 1], still.position[i * L + 1]);
+    for (size_t k = 0; k < P; ++k) {
+      for (int a = 0; a < 3; ++a) {
+        const double in_run = (at_c[k][a] - goal_c[k][a]) / 0.1;
+        EXPECT_NEAR(followed.position[i * L + 2 + 3 * k + a], in_run, 1e-2) << i << " " << k;  // 1 mm
+        still_change_m += 0.1 * std::abs(still.position[i * L + 2 + 3 * k + a] - in_run);
+      }
+    }
+  }
+  EXPECT_GT(still_change_m / static_cast<double>(followed.count * P), 0.02);  // targets 0-14 cm from c
+  EXPECT_NE(followed.images, still.images);
+  // With a fraction of 0.5 each image is one or the other, about half of each.
+  cnn::PoseTrainingSet half, all, none_follow;
+  const size_t n = 40;
+  render_target_position_images(plant, box, 0.0, {over}, n, 6, true, &half, ArmFollowing{{c}, 0.5});
+  render_target_position_images(plant, box, 0.0, {over}, n, 6, true, &all, ArmFollowing{{c}, 1.0});
+  render_target_position_images(plant, box, 0.0, {over}, n, 6, true, &none_follow);
+  const size_t bytes = half.images.size() / n;
+  int followed_images = 0;
+  for (size_t i = 0; i < n; ++i) {
+    auto image = [&](const cnn::PoseTrainingSet& set) {
+      return std::vector<uint8_t>(set.images.begin() + static_cast<std::ptrdiff_t>(i * bytes),
+                                  set.images.begin() + static_cast<std::ptrdiff_t>((i + 1) * bytes));
+    };
+    const bool is_followed = image(half) == image(all);
+    EXPECT_TRUE(is_followed || image(half) == image(none_follow)) << i;
+    followed_images += is_followed ? 1 : 0;
+  }
+  EXPECT_GE(followed_images, 10);
+  EXPECT_LE(followed_images, 30);
+  // Refused: no target per pose, a fraction outside [0, 1].
+  cnn::PoseTrainingSet none;
+  EXPECT_THROW(render_target_position_images(plant, box, 0.0, {over}, 1, 5, true, &none, ArmFollowing{{}, 0.5}),
+               std::invalid_argument);
+  EXPECT_THROW(render_target_position_images(plant, box, 0.0, {over}, 1, 5, true, &none, ArmFollowing{{c}, 1.5}),
+               std::invalid_argument);
+  EXPECT_EQ(none.count, 0u);
+}
+
 }  // namespace
 }  // namespace gpsplace::host
