@@ -67,7 +67,7 @@ void render_target_position_images(sim::Plant& plant, const TargetPositionBox& b
   std::uniform_real_distribution<double> chance(0.0, 1.0);
   const sim::ChainModel& model = plant.model();
   const int tip = follow ? sim::find_link(model, model.tip_link) : -1;
-  constexpr double kFollowResidualM = 1e-3;
+  constexpr double kFollowResidualM = 1e-3;  // m: the moved pose must hold the object where asked
   sim::Image image;
   for (size_t i = 0; i < count; ++i) {
     Eigen::Vector3d target = box.centre;
