@@ -51,8 +51,9 @@ struct CnnConditionIterationStats {
   double controller_last_estimate_cm = NAN, cnn_last_estimate_cm = NAN;
   // The same on every control step's image, t = 0 … T−1 (the image of state x_t), beside the
   // object's reference points' mean offset from their targets in that state (x, y, z in the base
-  // frame, cm; Rollout::offset_m): does the estimate hold as the peg comes over the hole? Empty
-  // without the term. The run directory writes them to estimates.csv.
+  // frame, cm; Rollout::offset_m): does the estimate hold as the peg comes over the hole? The
+  // estimates are empty without the term, the offsets are always there. The run directory
+  // writes them to estimates.csv where there are estimates.
   std::vector<double> controller_estimate_cm, cnn_estimate_cm;
   std::vector<std::array<double, 3>> controller_offset_cm, cnn_offset_cm;
   SampleMethod main = SampleMethod::kController;  // ε-greedy main method
