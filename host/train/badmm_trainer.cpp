@@ -906,12 +906,10 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         const std::vector<float> label = normalised_target_position(pose_box, plants[m]->condition(m).target);
         auto estimates_cm = [&](const std::vector<uint8_t>& images) {
           std::vector<double> cm;
-          const size_t bytes = images.size() / static_cast<size_t>(T);
-          for (int t = 0; t < T && bytes > 0; ++t) {
-            const auto first = images.begin() + static_cast<std::ptrdiff_t>(bytes * static_cast<size_t>(t));
-            const cnn::PoseTrainingSet one{1, label.size(),
-                                           std::vector<uint8_t>(first, first + static_cast<std::ptrdiff_t>(bytes)),
-                                           label};
+          for (size_t at = 0; at + image_bytes <= images.size(); at += image_bytes) {
+            const auto first = images.begin() + static_cast<std::ptrdiff_t>(at);
+            const cnn::PoseTrainingSet one{
+                1, label.size(), std::vector<uint8_t>(first, first + static_cast<std::ptrdiff_t>(image_bytes)), label};
             cm.push_back(pose_cm_per_unit * trainer.pose_rms(one));
           }
           return cm;

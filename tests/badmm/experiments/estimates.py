@@ -44,8 +44,9 @@ def main():
         est = [float(r["estimate_cm"]) for r in steps]
         lateral = [math.hypot(float(r["dx_cm"]), float(r["dy_cm"])) for r in steps]
         height = [float(r["dz_cm"]) for r in steps]
-        over = [e for e, la, h in zip(est, lateral, height) if la < OVER_HOLE_LATERAL_CM and h < OVER_HOLE_HEIGHT_CM]
-        other = [e for e, la, h in zip(est, lateral, height) if not (la < OVER_HOLE_LATERAL_CM and h < OVER_HOLE_HEIGHT_CM)]
+        is_over = [la < OVER_HOLE_LATERAL_CM and h < OVER_HOLE_HEIGHT_CM for la, h in zip(lateral, height)]
+        over = [e for e, o in zip(est, is_over) if o]
+        other = [e for e, o in zip(est, is_over) if not o]
         worst = max(range(len(est)), key=lambda t: est[t])
 
         def mean(values):
