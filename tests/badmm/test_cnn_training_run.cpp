@@ -1234,7 +1234,7 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   for (const char* name : {"peg_cnn", "peg_cnn_fast", "peg_cnn_iva3", "peg_cnn_nofc1", "peg_cnn_fast_onpolicy",
                            "peg_cnn_fast_perturbed", "peg_cnn_fast_enlarged", "peg_cnn_fast_softargmax",
                            "peg_cnn_fast_target_relative", "peg_cnn_fast_target_relative_features",
-                           "peg_cnn_fast_mirror"}) {
+                           "peg_cnn_fast_mirror", "peg_cnn_fast_approach_phase_label_runs"}) {
     const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
     ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
   }
@@ -1311,6 +1311,28 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(mirror.cnn.robot_input, CnnRobotInput::kTargetRelative);
   EXPECT_EQ(mirror.cnn.pose_regression.images_per_iteration, relative.cnn.pose_regression.images_per_iteration);
   EXPECT_EQ(relative.badmm.trust_region, TrustRegion::kController);
+  // The features config with the waypoint, q unread, the phase input and label runs; nothing else differs.
+  const CnnTrainConfig approach =
+      load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_approach_phase_label_runs.yaml");
+  EXPECT_EQ(approach.base.cost.approach_height, 0.07);
+  EXPECT_EQ(approach.base.cost.approach_steps, 10);
+  EXPECT_EQ(approach.base.cost.approach_weight, 1.0);
+  EXPECT_EQ(approach.cnn.unread_robot_inputs, UnreadRobotInputs::kJointAngles);
+  EXPECT_TRUE(approach.cnn.phase_input);
+  EXPECT_EQ(approach.sampling.label_runs, 4);
+  EXPECT_EQ(features.base.cost.approach_steps, 0);
+  EXPECT_EQ(features.cnn.unread_robot_inputs, UnreadRobotInputs::kNone);
+  EXPECT_FALSE(features.cnn.phase_input);
+  EXPECT_EQ(features.sampling.label_runs, 0);
+  EXPECT_EQ(approach.cnn.robot_input, features.cnn.robot_input);
+  EXPECT_EQ(approach.cnn.architecture.image_to_fc2, features.cnn.architecture.image_to_fc2);
+  EXPECT_EQ(approach.cnn.train_steps, features.cnn.train_steps);
+  EXPECT_EQ(approach.cnn.pose_regression.weight, features.cnn.pose_regression.weight);
+  EXPECT_EQ(approach.cnn.perturbed_states.per_step, features.cnn.perturbed_states.per_step);
+  EXPECT_EQ(approach.cnn.int8_head_bits, 8);
+  EXPECT_EQ(approach.badmm.dual.max_weight, features.badmm.dual.max_weight);
+  EXPECT_EQ(approach.sampling.epsilon, features.sampling.epsilon);
+  EXPECT_EQ(approach.base.iterations, features.base.iterations);
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
