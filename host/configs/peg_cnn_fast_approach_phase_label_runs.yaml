@@ -11,12 +11,13 @@
 #                            then descend, one state with two labels for a network without time;
 #   sampling.label_runs      four more CNN episodes per condition and round, labelled by the
 #                            controllers for the policy step only (DAgger).
-# Table VII over seeds 1-7 on an AMD EPYC (2 cores): float 85/140 train and 40/175 test runs,
-# int8 70/140 and 40/175 (the features config on the same machine, seeds 1 and 3: float 20/40
-# and 0/50). The most vertices of any config, not more test points: seed 3 places all four
+# Table VII over seeds 1-9 on an AMD EPYC (2 cores): float 110/180 train and 65/225 test runs,
+# int8 95/180 and 80/225 (the features config on the same machine, seeds 1 and 3: float 20/40
+# and 0/50). The most vertices and int8 test runs of any config: seed 3 places all four
 # vertices (20/20), seed 1 all five test points (25/25; in int8 too with cnn.int8_head_bits: 16),
-# no seed both, and five of the seven place at most one test point ("The phase with the
-# waypoint"). About 29 minutes a run with two on two cores.
+# seed 8 15/20 and 20/25 in float and int8; no seed both halves, and seven of the nine place at
+# most one test point ("The phase with the waypoint"). About 29 minutes a run with two on two
+# cores.
 #   gpsplace train --config host/configs/peg_cnn_fast_approach_phase_label_runs.yaml --seed S --out DIR
 #   tests/badmm/experiments/run_table7.sh build/host/bin host/configs/peg_cnn_fast_approach_phase_label_runs.yaml DIR OUT
 policy: cnn
