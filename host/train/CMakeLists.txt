@@ -21,6 +21,7 @@ add_library(gpsplace_train STATIC
   iteration_dump.cpp
   perturbed_states.cpp
   policy_step_dump.cpp
+  shifted_states.cpp
   lg_trainer.cpp
   rollout.cpp
   target_position_images.cpp

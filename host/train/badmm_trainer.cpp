@@ -32,6 +32,7 @@
 #include "train/controller_export.hpp"
 #include "train/lg_trainer.hpp"
 #include "train/policy_jacobian_linearisation.hpp"
+#include "train/shifted_states.hpp"
 #include "train/target_position_images.hpp"
 
 namespace gpsplace::host {
@@ -51,6 +52,7 @@ struct KeptSample {
   ObservationLog observations;
   SampleMethod method = SampleMethod::kController;
   PerturbedStates perturbed;
+  ShiftedStates shifted;  // cnn.shifted_states: the episode carried to other targets
 };
 
 // One sampling round of a condition: the kept trajectories (dynamics, cost, dual step, policy
@@ -253,6 +255,7 @@ struct SamplingRoundContext {
   int iteration = 0;
   int horizon = 0;                       // T control steps
   TrustRegion trust_region = TrustRegion::kController;
+  const TargetPositionBox* shift_box = nullptr;  // where cnn.shifted_states draws targets (null: off)
 };
 
 // Steps 1–2 of condition m's round: section II.C's sampling (ε-greedy or the controller's N
@@ -352,6 +355,20 @@ void sample_condition(const SamplingRoundContext& round, int m, sim::Plant& plan
     };
     perturb_all(L.samples, 1 << 17);
     perturb_all(label_only, (1 << 17) + (1 << 12));
+  }
+  if (round.shift_box != nullptr && config.cnn.shifted_states.per_episode > 0) {
+    const sim::Condition here = plant.condition(m);
+    auto shift_all = [&](std::vector<KeptSample>& samples, int seed_offset) {
+      for (size_t s = 0; s < samples.size(); ++s) {
+        samples[s].shifted = shift_visited_states(plant, view.layout, samples[s].observations,
+                                                  samples[s].rollout.X.topRows(T), T, *round.shift_box, here.target,
+                                                  here.attitude_rad, config.cnn.shifted_states.per_episode,
+                                                  seed_of(seed_offset + static_cast<int>(s)));
+      }
+    };
+    shift_all(L.samples, 1 << 19);
+    shift_all(label_only, (1 << 19) + (1 << 12));
+    plant.reset(m, seed_of(1 << 19));  // the fixture back at condition m (cross_condition_states renders there)
   }
   out.seconds_sampling = seconds_since(t0);
 
@@ -525,8 +542,9 @@ std::string build_policy_step_set(const CnnTrainConfig& config, const std::vecto
   record.iteration = itr;
   record.image_shape = {arch.image_height, arch.image_width, arch.image_channels};
   // One state of condition m's sample s at time step t, labelled by the new controller.
+  // `action_map` (shifted states): the label is A times the target at x, clamped again.
   auto add_state = [&](int m, int s, int t, int round, bool perturbed, const Eigen::VectorXd& x,
-                       const uint8_t* image, const float* joint_info) {
+                       const uint8_t* image, const float* joint_info, const Eigen::MatrixXd* action_map = nullptr) {
     const ConditionLearner& L = learners[m];
     record.condition.push_back(m);
     record.sample.push_back(s);
@@ -534,8 +552,9 @@ std::string build_policy_step_set(const CnnTrainConfig& config, const std::vecto
     record.round.push_back(round);
     record.perturbed.push_back(perturbed ? 1 : 0);
     const Eigen::VectorXd mu = L.policy.K[t] * x + L.policy.k[t];
-    const Eigen::VectorXd target = executable_policy_target(mu, L.precision[t], L.terms.lambda_mean[t],
-                                                            L.terms.policy_weight(t), max_increment);
+    Eigen::VectorXd target = executable_policy_target(mu, L.precision[t], L.terms.lambda_mean[t],
+                                                      L.terms.policy_weight(t), max_increment);
+    if (action_map != nullptr) target = ((*action_map) * target).cwiseMax(-max_increment).cwiseMin(max_increment);
     set.images.insert(set.images.end(), image, image + image_bytes);
     set.joint_info.insert(set.joint_info.end(), joint_info, joint_info + J);
     for (int i = 0; i < dU; ++i) set.target_action.push_back(static_cast<float>(target(i)));
@@ -567,6 +586,16 @@ std::string build_policy_step_set(const CnnTrainConfig& config, const std::vecto
       }
     }
   };
+  auto add_shifted = [&](int m, int round, const std::vector<KeptSample>& samples, size_t first_index) {
+    for (size_t s = 0; s < samples.size(); ++s) {
+      const ShiftedStates& sh = samples[s].shifted;
+      for (size_t i = 0; i < sh.count(); ++i) {
+        add_state(m, static_cast<int>(first_index + s), sh.time_step[i], round, true,
+                  sh.source_X.row(static_cast<Eigen::Index>(i)).transpose(), sh.observations.images.data() + i * image_bytes,
+                  sh.observations.joint_info.data() + i * J, &sh.action_map[i]);
+      }
+    }
+  };
   auto round_age = [](const ConditionLearner& L, size_t r) { return static_cast<int>(L.replay.size() - 1 - r); };
   for (int m = 0; m < M; ++m) add_samples(m, 0, learners[m].samples, 0);
   out->fresh_count = set.count;
@@ -587,6 +616,14 @@ std::string build_policy_step_set(const CnnTrainConfig& config, const std::vecto
     for (size_t r = 0; r < L.replay.size(); ++r) {
       add_perturbed(m, round_age(L, r), L.replay[r].kept, 0);
       add_perturbed(m, round_age(L, r), L.replay[r].label_only, L.replay[r].kept.size());
+    }
+  }
+  // The visited states carried to other targets (cnn.shifted_states).
+  for (int m = 0; m < M; ++m) {
+    const ConditionLearner& L = learners[m];
+    for (size_t r = 0; r < L.replay.size(); ++r) {
+      add_shifted(m, round_age(L, r), L.replay[r].kept, 0);
+      add_shifted(m, round_age(L, r), L.replay[r].label_only, L.replay[r].kept.size());
     }
   }
   // Cross-condition states (CnnTrainingSettings::cross_condition_states): condition a's
@@ -769,6 +806,17 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
                                     base.seed * 1000003u + 17u, pose_settings.object_offset, &pose_holdout);
     }
   }
+  // Where cnn.shifted_states carries the episodes: the training targets' box, widened.
+  const bool shift_on = config.cnn.shifted_states.per_episode > 0;
+  TargetPositionBox shift_box;
+  if (shift_on) {
+    std::vector<Eigen::Vector3d> targets;
+    for (int m = 0; m < M; ++m) targets.push_back(plants[0]->condition(m).target);
+    shift_box = target_position_box(targets, config.cnn.shifted_states.margin);
+    if (shift_box.outputs() == 0) {
+      throw ConfigError(base.source_file + ": key 'cnn.shifted_states': the training targets do not differ");
+    }
+  }
   const bool target_relative = config.cnn.robot_input == CnnRobotInput::kTargetRelative;
   if (target_relative) arch.target_outputs = static_cast<uint32_t>(pose_box.outputs());
   cnn::CnnPolicyNet net(arch, config.cnn.seed);
@@ -847,7 +895,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
 
     // ---- 1–2: sampling, dynamics, cost, step size, per condition in parallel.
     std::vector<ConditionOutcome> outcomes(M);
-    const SamplingRoundContext sampling_round{config, view, noise_chol, itr, T, trust_region};
+    const SamplingRoundContext sampling_round{config, view, noise_chol, itr, T, trust_region,
+                                              shift_on ? &shift_box : nullptr};
     auto run_condition = [&](int m) { sample_condition(sampling_round, m, *plants[m], learners[m], outcomes[m]); };
     auto parallel = [&](const std::function<void(int)>& body) {
       std::vector<std::thread> pool;

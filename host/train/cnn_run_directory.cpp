@@ -93,6 +93,8 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["epsilon"] = config.sampling.epsilon;
   j["label_runs"] = config.sampling.label_runs;
   j["cross_condition_states"] = config.cnn.cross_condition_states;
+  j["shifted_states"] = {{"per_episode", config.cnn.shifted_states.per_episode},
+                         {"margin_m", config.cnn.shifted_states.margin}};
   j["late_step_weight"] = config.cnn.late_step_weight;
   const PoseRegressionSettings& pose = config.cnn.pose_regression;
   j["pose_regression"] = pose.images_per_iteration > 0

@@ -184,6 +184,11 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   ps.velocity_sigma = perturbed.number("velocity_sigma", ps.velocity_sigma, 0.0, 100.0);
   perturbed.reject_unknown_keys();
   c.cnn.cross_condition_states = cnn.integer("cross_condition_states", c.cnn.cross_condition_states, 0, 100);
+  YamlSection shifted = cnn.section("shifted_states");
+  ShiftedStateConfig& ss = c.cnn.shifted_states;
+  ss.per_episode = shifted.integer("per_episode", ss.per_episode, 0, 100);
+  ss.margin = shifted.number("margin", ss.margin, 0.0, 0.5);
+  shifted.reject_unknown_keys();
   c.cnn.late_step_weight = cnn.number("late_step_weight", c.cnn.late_step_weight, 1.0, 1000.0);
   YamlSection pose = cnn.section("pose_regression");
   PoseRegressionSettings& pr = c.cnn.pose_regression;

@@ -30,6 +30,7 @@
 //            refit_joint_normalisation (true | false), perturbed_states {per_step,
 //            joint_sigma, velocity_sigma} (perturbed_states.hpp; per_step 0 = off, the paper),
 //            cross_condition_states (per visited state, 0 = off, the paper; see below),
+//            shifted_states {per_episode, margin} (shifted_states.hpp; 0 = off, the paper),
 //            late_step_weight (>= 1, 1 = off, the paper; see below),
 //            phase_input (true | false; see below),
 //            network_selection (last_iteration | best_training_runs | weight_average,
@@ -57,6 +58,7 @@
 #include "train/badmm_policy_linearisation.hpp"
 #include "train/badmm_sampling.hpp"
 #include "train/perturbed_states.hpp"
+#include "train/shifted_states.hpp"
 #include "train/train_config.hpp"
 
 namespace gpsplace::host {
@@ -211,6 +213,12 @@ struct CnnTrainingSettings {
   // its targets from the joints alone (held-out error with blank images 0.0238 rad against
   // 0.0224 with them). 0 = off: the paper labels each state by its own condition only.
   int cross_condition_states = 0;
+  // Every kept and label-only episode also carried rigidly to `per_episode` targets drawn over
+  // the training targets' box (widened by `margin`), its states labelled by the vertex
+  // controller's action mapped through the object's point Jacobians (shifted_states.hpp). Needs
+  // targets that differ (the CNN square). Off by default: the paper's network learns actions at
+  // the training targets only.
+  ShiftedStateConfig shifted_states;
   // The network also reads the control step's phase t / (T - 1) as its last robot input
   // (cnn_section.hpp's phase_input; beyond Table I). A time-invariant network cannot follow
   // the time-varying controllers it imitates where the state alone does not tell the step

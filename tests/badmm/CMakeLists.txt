@@ -6,6 +6,7 @@ add_executable(test_badmm
   test_badmm_terms.cpp
   test_cnn_training_run.cpp
   test_perturbed_states.cpp
+  test_shifted_states.cpp
   test_policy_jacobian_linearisation.cpp
   test_target_position_images.cpp
 )

@@ -28,6 +28,7 @@
 #include "train/cnn_run_directory.hpp"
 #include "train/cnn_train_config.hpp"
 #include "train/policy_step_dump.hpp"
+#include "sim/plant.hpp"
 
 namespace gpsplace::host {
 namespace {
@@ -631,6 +632,71 @@ TEST(CnnTraining, PerturbedStatesJoinThePolicyStepAfterTheVisitedOnes) {
   ASSERT_EQ(result.history.size(), 2u);
   EXPECT_EQ(result.history[0].policy_set_size, 480);
   EXPECT_EQ(result.history[1].policy_set_size, 960);
+}
+
+// cnn.shifted_states: every kept episode, carried to a drawn target between the vertices, joins
+// the policy step after the visited states, with its source's condition, sample and time step,
+// the arm elsewhere, and a label that moves the object's points as the source's label moves them
+// at the source (the label is the controller's action mapped through the point Jacobians).
+TEST(CnnTraining, ShiftedStatesJoinThePolicyStepWithTheirLabelsMapped) {
+  CnnTrainConfig config = two_round_replay_config("gpsplace_cnn_shifted", 1);
+  config.cnn.shifted_states = ShiftedStateConfig{1, 0.0};
+  const sim::Plant plant(config.base.plant, config.base.task);
+  const int n = plant.dofs();
+  const size_t J = 12, dU = 6, visited = 160;  // 4 conditions × 2 kept samples × T = 20
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  auto vec = [](const float* p, int size) {
+    Eigen::VectorXd v(size);
+    for (int i = 0; i < size; ++i) v[i] = p[i];
+    return v;
+  };
+  int steps = 0;
+  CnnTrainCallbacks callbacks;
+  callbacks.on_policy_step = [&](const PolicyStepRecord& r) {
+    ++steps;
+    ASSERT_NE(r.set, nullptr);
+    ASSERT_GE(r.set->count, visited + visited * 9 / 10);  // a few states may be out of reach
+    ASSERT_LE(r.set->count, 2 * visited);
+    size_t moved_alike = 0;
+    for (size_t i = visited; i < r.set->count; ++i) {
+      ASSERT_EQ(r.perturbed[i], 1) << i;
+      const size_t v = static_cast<size_t>(r.condition[i] * 40 + r.sample[i] * 20 + r.time_step[i]);
+      ASSERT_EQ(r.condition[v], r.condition[i]);
+      ASSERT_EQ(r.sample[v], r.sample[i]);
+      ASSERT_EQ(r.time_step[v], r.time_step[i]);
+      const Eigen::VectorXd q_v = vec(&r.set->joint_info[v * J], n), q_i = vec(&r.set->joint_info[i * J], n);
+      const Eigen::VectorXd u_v = vec(&r.set->target_action[v * dU], n), u_i = vec(&r.set->target_action[i * dU], n);
+      EXPECT_GT((q_i - q_v).cwiseAbs().maxCoeff(), 1e-3) << i;
+      const std::vector<Eigen::Vector3d> a0 = plant.observe_at(q_v, zero).points,
+                                         a1 = plant.observe_at(q_v + u_v, zero).points,
+                                         b0 = plant.observe_at(q_i, zero).points,
+                                         b1 = plant.observe_at(q_i + u_i, zero).points;
+      bool alike = true;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d visited_move = a1[k] - a0[k], shifted_move = b1[k] - b0[k];
+        alike = alike && (shifted_move - visited_move).norm() < 1e-4 + 0.05 * visited_move.norm();
+      }
+      moved_alike += alike;
+    }
+    // Every label, but where the clamp to max_increment cut the mapped one.
+    EXPECT_GE(moved_alike, (r.set->count - visited) * 95 / 100);
+  };
+  const CnnTrainResult result = train_cnn_badmm(config, callbacks);
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  EXPECT_EQ(steps, 1);
+  // The keys: off by default, read from the config, an unknown key and a range error named.
+  EXPECT_EQ(load_cnn_train_config(tiny_config(unique_temp("gpsplace_cnn_shifted"), 16)).cnn.shifted_states.per_episode,
+            0);
+  const CnnTrainConfig read = load_cnn_train_config(tiny_config_with_cnn_key(
+      unique_temp("gpsplace_cnn_shifted"), "c.yaml", "  shifted_states: {per_episode: 3, margin: 0.01}"));
+  EXPECT_EQ(read.cnn.shifted_states.per_episode, 3);
+  EXPECT_EQ(read.cnn.shifted_states.margin, 0.01);
+  expect_config_error_naming(tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_shifted"), "c.yaml",
+                                                      "  shifted_states: {per_episode: -1}"),
+                             "cnn.shifted_states.per_episode");
+  expect_config_error_naming(tiny_config_with_cnn_key(unique_temp("gpsplace_cnn_shifted"), "c.yaml",
+                                                      "  shifted_states: {copies: 1}"),
+                             "cnn.shifted_states.copies");
 }
 
 // cnn.cross_condition_states: this round's visited states of each condition a, seen in every
