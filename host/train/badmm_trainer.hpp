@@ -132,7 +132,8 @@ struct CnnTrainResult {
 // What the policy step trained on, for dumps and offline studies: per sample of `set`, its
 // condition, its sample index within its round, its time step and its round (0 = this
 // iteration's samples, r = r rounds earlier, with cnn.replay_iterations > 1) and whether it is
-// a visited state (0) or one the simulator placed near it (1, cnn.perturbed_states). A round's
+// a visited state (0) or one the simulator made from it (1: cnn.perturbed_states,
+// cnn.shifted_states, cnn.cross_condition_states). A round's
 // label-only CNN episodes (sampling.label_runs) have the sample indices after its kept ones.
 struct PolicyStepRecord {
   int iteration = 0;

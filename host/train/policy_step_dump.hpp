@@ -8,7 +8,9 @@
 //   precision.npy     count × dU × dU     the weight of eq. 11 (after cnn.precision_weighting)
 //   condition.npy, sample.npy, time_step.npy, round.npy, perturbed.npy
 //                     count each (integers as float64; perturbed: 1 = a state the simulator
-//                     placed near sample `sample`'s visited state, cnn.perturbed_states; a
+//                     placed near sample `sample`'s visited state, cnn.perturbed_states, or
+//                     carried to another target, cnn.shifted_states, or rendered in another
+//                     condition's scene, cnn.cross_condition_states; a
 //                     round's label-only CNN episodes, sampling.label_runs, are numbered after
 //                     its kept samples)
 // The reader loads such a directory back for offline studies (tests/badmm/experiments).
