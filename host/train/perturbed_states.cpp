@@ -11,6 +11,17 @@
 
 namespace gpsplace::host {
 
+bool observation_log_fits(const sim::Plant& plant, const StateLayoutView& layout, const ObservationLog& log, int T) {
+  const int n = plant.dofs();
+  const sim::CameraConfig& cam = plant.plant_config().camera;
+  const size_t image_bytes = static_cast<size_t>(cam.width) * cam.height * 3;
+  const int dX = static_cast<int>(layout.state_dim);
+  const int J = log.joint_dim;
+  const int J_x = J - (log.phase_input ? 1 : 0);
+  return (J_x == 2 * n || J_x == dX) && log.joint_info.size() == static_cast<size_t>(T) * J && log.width == cam.width &&
+         log.height == cam.height && log.channels == 3 && log.images.size() == static_cast<size_t>(T) * image_bytes;
+}
+
 PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayoutView& layout,
                                        const ObservationLog& visited, int T, const PerturbedStateConfig& config,
                                        uint64_t seed) {
@@ -22,9 +33,7 @@ PerturbedStates perturb_visited_states(const sim::Plant& plant, const StateLayou
   // phase input (J_x + 1 values).
   const int J = visited.joint_dim;
   const int J_x = J - (visited.phase_input ? 1 : 0);
-  if ((J_x != 2 * n && J_x != dX) || visited.joint_info.size() != static_cast<size_t>(T) * J ||
-      visited.width != cam.width || visited.height != cam.height || visited.channels != 3 ||
-      visited.images.size() != static_cast<size_t>(T) * image_bytes) {
+  if (!observation_log_fits(plant, layout, visited, T)) {
     throw std::invalid_argument("perturbed states: the observation log (" + std::to_string(visited.width) + "x" +
                                 std::to_string(visited.height) + " images, " + std::to_string(visited.joint_dim) +
                                 " state values) does not match the plant's camera and arm or T = " +

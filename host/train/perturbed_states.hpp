@@ -35,6 +35,10 @@ struct PerturbedStates {
   size_t count() const { return time_step.size(); }
 };
 
+// Whether `log` holds T steps of what the CNN reads on `plant` under `layout`: J = 2n or dX
+// values a step (+ 1 with the phase input), images of the plant's camera size, 3 channels.
+bool observation_log_fits(const sim::Plant& plant, const StateLayoutView& layout, const ObservationLog& log, int T);
+
 // `visited` is the episode's observation log (J = 2n or dX; its joint info starts with q and qd
 // of each step);
 // `plant` must still hold that episode's condition. Deterministic in `seed`. Throws

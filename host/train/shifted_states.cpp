@@ -10,6 +10,7 @@
 #include "gpsplace/state.hpp"
 #include "sim/image.hpp"
 #include "sim/point_ik.hpp"
+#include "train/perturbed_states.hpp"
 #include "train/rollout.hpp"
 
 namespace gpsplace::host {
@@ -34,14 +35,10 @@ ShiftedStates shift_visited_states(sim::Plant& plant, const StateLayoutView& lay
                                    uint64_t seed) {
   const int n = plant.dofs();
   const sim::CameraConfig& cam = plant.plant_config().camera;
-  const size_t image_bytes = static_cast<size_t>(cam.width) * cam.height * 3;
   const int dX = static_cast<int>(layout.state_dim);
   const int J = visited.joint_dim;
   const int J_x = J - (visited.phase_input ? 1 : 0);
-  if ((J_x != 2 * n && J_x != dX) || visited.joint_info.size() != static_cast<size_t>(T) * J ||
-      visited.width != cam.width || visited.height != cam.height || visited.channels != 3 ||
-      visited.images.size() != static_cast<size_t>(T) * image_bytes || visited_X.rows() != T ||
-      visited_X.cols() != dX) {
+  if (!observation_log_fits(plant, layout, visited, T) || visited_X.rows() != T || visited_X.cols() != dX) {
     throw std::invalid_argument("shifted states: the episode (" + std::to_string(visited.width) + "x" +
                                 std::to_string(visited.height) + " images, " + std::to_string(visited.joint_dim) +
                                 " state values, " + std::to_string(visited_X.rows()) + " x " +
