@@ -11,50 +11,17 @@
 #include "sim/plant.hpp"
 #include "train/rollout.hpp"
 #include "train/shifted_states.hpp"
+#include "visited_test_episode.hpp"
 
 namespace gpsplace::host {
 namespace {
 
 constexpr int kShiftSteps = 4;
 
-struct ShiftSourceEpisode {
-  std::vector<float> offsets;  // P x 3, the layout's point offsets
-  StateLayoutView layout{};
-  ObservationLog log;
-  Eigen::MatrixXd X;           // kShiftSteps x dX, as build_state made them
-  Eigen::Vector3d target;      // the episode's fixture, base frame, m
-};
+using ShiftSourceEpisode = test::VisitedEpisode;
 
 // kShiftSteps observed steps of the arm moving away from its start pose, at condition 1.
-ShiftSourceEpisode visit_condition_one(sim::Plant& plant) {
-  ShiftSourceEpisode e;
-  for (const Eigen::Vector3d& p : plant.object_points_in_flange())
-    for (int r = 0; r < 3; ++r) e.offsets.push_back(static_cast<float>(p[r]));
-  const int n = plant.dofs();
-  e.layout = StateLayoutView{static_cast<uint32_t>(n), 3u, static_cast<uint32_t>(2 * n + 18), e.offsets.data()};
-  e.log.width = e.log.height = 32;
-  e.log.joint_dim = 2 * n;
-  e.X.setZero(kShiftSteps, e.layout.state_dim);
-  plant.reset(1, 4);
-  e.target = plant.condition(1).target;
-  Eigen::VectorXd cmd = plant.start_pose();
-  SensorFrame frame;
-  std::vector<float> x(e.layout.state_dim);
-  sim::Image image;
-  for (int t = 0; t < kShiftSteps; ++t) {
-    cmd[0] += 0.03;
-    cmd[2] -= 0.02;
-    plant.step(cmd);
-    fill_sensor_frame(plant.observe(), &frame);
-    build_state(e.layout, frame, x.data());
-    for (size_t i = 0; i < x.size(); ++i) e.X(t, static_cast<Eigen::Index>(i)) = x[i];
-    for (int j = 0; j < n; ++j) e.log.joint_info.push_back(frame.q[j]);
-    for (int j = 0; j < n; ++j) e.log.joint_info.push_back(frame.qd[j]);
-    plant.render(image);
-    e.log.images.insert(e.log.images.end(), image.rgb.begin(), image.rgb.end());
-  }
-  return e;
-}
+ShiftSourceEpisode visit_condition_one(sim::Plant& plant) { return test::visit_condition_one(plant, kShiftSteps); }
 
 // The 20 cm square around the episode's target, as Table VII's training targets span it.
 TargetPositionBox shift_square_around(const Eigen::Vector3d& c, double half) {
