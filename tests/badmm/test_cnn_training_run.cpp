@@ -1300,7 +1300,8 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   for (const char* name : {"peg_cnn", "peg_cnn_fast", "peg_cnn_iva3", "peg_cnn_nofc1", "peg_cnn_fast_onpolicy",
                            "peg_cnn_fast_perturbed", "peg_cnn_fast_enlarged", "peg_cnn_fast_softargmax",
                            "peg_cnn_fast_target_relative", "peg_cnn_fast_target_relative_features",
-                           "peg_cnn_fast_mirror", "peg_cnn_fast_approach_phase_label_runs"}) {
+                           "peg_cnn_fast_mirror", "peg_cnn_fast_approach_phase_label_runs",
+                           "peg_cnn_fast_shifted"}) {
     const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
     ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
   }
@@ -1399,6 +1400,24 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(approach.badmm.dual.max_weight, features.badmm.dual.max_weight);
   EXPECT_EQ(approach.sampling.epsilon, features.sampling.epsilon);
   EXPECT_EQ(approach.base.iterations, features.base.iterations);
+  // The label-runs config with the shifted states and FC2 of 64 units; nothing else differs.
+  const CnnTrainConfig shifted = load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_shifted.yaml");
+  EXPECT_EQ(shifted.cnn.shifted_states.per_episode, 2);
+  EXPECT_EQ(shifted.cnn.shifted_states.margin, 0.0);
+  EXPECT_EQ(shifted.cnn.architecture.fc2_outputs, 64u);
+  EXPECT_EQ(approach.cnn.shifted_states.per_episode, 0);
+  EXPECT_EQ(approach.cnn.architecture.fc2_outputs, 20u);
+  EXPECT_EQ(shifted.cnn.architecture.fc1_outputs, approach.cnn.architecture.fc1_outputs);
+  EXPECT_EQ(shifted.cnn.architecture.soft_argmax, approach.cnn.architecture.soft_argmax);
+  EXPECT_EQ(shifted.cnn.phase_input, approach.cnn.phase_input);
+  EXPECT_EQ(shifted.cnn.unread_robot_inputs, approach.cnn.unread_robot_inputs);
+  EXPECT_EQ(shifted.sampling.label_runs, approach.sampling.label_runs);
+  EXPECT_EQ(shifted.base.cost.approach_steps, approach.base.cost.approach_steps);
+  EXPECT_EQ(shifted.cnn.train_steps, approach.cnn.train_steps);
+  EXPECT_EQ(shifted.cnn.perturbed_states.per_step, approach.cnn.perturbed_states.per_step);
+  EXPECT_EQ(shifted.cnn.int8_head_bits, 8);
+  EXPECT_EQ(shifted.sampling.epsilon, approach.sampling.epsilon);
+  EXPECT_EQ(shifted.base.iterations, approach.base.iterations);
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
