@@ -8,11 +8,11 @@
 #                       vertices, which Table VII's protocol does not give it (no test point is used);
 #   cnn.fc2_outputs     64 instead of Table I's 20: the larger set does not fit in 20 units
 #                       (shifted states with 20 units, seeds 1-2: float 5/40 train, 20/50 test).
-# Table VII over seeds 1-5 on an AMD EPYC (2 cores): float 65/100 train and 100/125 test runs,
-# int8 55/100 and 70/125, test points 0.95 cm off on average (the label-runs config on the same
-# seeds: float 55/100 and 35/125, int8 40/100 and 35/125). Seed 2 places float 20/20 and 20/25,
-# int8 15/20 and 25/25; no seed meets both halves of Table VII's goal in float and int8. About
-# 29 minutes a run with two on two cores.
+# Table VII over seeds 1-8 on an AMD EPYC (2 cores): float 100/160 train and 160/200 test runs,
+# int8 95/160 and 125/200, test points 0.86 cm off on average (the label-runs config, seeds 1-5:
+# float 55/100 and 35/125, int8 40/100 and 35/125). Seed 8 meets Table VII's goal in float and
+# int8 (20/20 and 25/25 both); seeds 1-7 place two to four vertices and two to five test points.
+# About 29 minutes a run with two on two cores.
 #   gpsplace train --config host/configs/peg_cnn_fast_shifted.yaml --seed S --out DIR
 #   tests/badmm/experiments/run_table7.sh build/host/bin host/configs/peg_cnn_fast_shifted.yaml DIR OUT
 policy: cnn
