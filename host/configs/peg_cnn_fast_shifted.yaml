@@ -11,7 +11,7 @@
 # Table VII over seeds 1-8 on an AMD EPYC (2 cores): float 100/160 train and 160/200 test runs,
 # int8 95/160 and 125/200, test points 0.86 cm off on average (the label-runs config, seeds 1-5:
 # float 55/100 and 35/125, int8 40/100 and 35/125). Seed 8 meets Table VII's goal in float and
-# int8 (20/20 and 25/25 both); seeds 1-7 place two to four vertices and two to five test points.
+# int8 (20/20 and 25/25 both); seeds 1-7 place one to four vertices and two to five test points.
 # About 29 minutes a run with two on two cores.
 #   gpsplace train --config host/configs/peg_cnn_fast_shifted.yaml --seed S --out DIR
 #   tests/badmm/experiments/run_table7.sh build/host/bin host/configs/peg_cnn_fast_shifted.yaml DIR OUT
