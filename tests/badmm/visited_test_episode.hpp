@@ -24,34 +24,33 @@ struct VisitedEpisode {
 // Joint 0 turns by 0.03 rad and joint 2 by -0.02 rad a step: the points move a few cm, away from
 // the fixture, inside the joint limits.
 inline VisitedEpisode visit_condition_one(sim::Plant& plant, int steps) {
-  VisitedEpisode episode;
-  VisitedEpisode* e = &episode;
+  VisitedEpisode e;
   for (const Eigen::Vector3d& p : plant.object_points_in_flange())
-    for (int r = 0; r < 3; ++r) e->offsets.push_back(static_cast<float>(p[r]));
+    for (int r = 0; r < 3; ++r) e.offsets.push_back(static_cast<float>(p[r]));
   const int n = plant.dofs();
-  e->layout = StateLayoutView{static_cast<uint32_t>(n), 3u, static_cast<uint32_t>(2 * n + 18), e->offsets.data()};
-  e->log.width = e->log.height = 32;
-  e->log.joint_dim = 2 * n;
-  e->X.setZero(steps, e->layout.state_dim);
+  e.layout = StateLayoutView{static_cast<uint32_t>(n), 3u, static_cast<uint32_t>(2 * n + 18), e.offsets.data()};
+  e.log.width = e.log.height = 32;
+  e.log.joint_dim = 2 * n;
+  e.X.setZero(steps, e.layout.state_dim);
   plant.reset(1, 4);
-  e->target = plant.condition(1).target;
+  e.target = plant.condition(1).target;
   Eigen::VectorXd cmd = plant.start_pose();
   SensorFrame frame;
-  std::vector<float> x(e->layout.state_dim);
+  std::vector<float> x(e.layout.state_dim);
   sim::Image image;
   for (int t = 0; t < steps; ++t) {
     cmd[0] += 0.03;
     cmd[2] -= 0.02;
     plant.step(cmd);
     fill_sensor_frame(plant.observe(), &frame);
-    build_state(e->layout, frame, x.data());
-    for (size_t i = 0; i < x.size(); ++i) e->X(t, static_cast<Eigen::Index>(i)) = x[i];
-    for (int j = 0; j < n; ++j) e->log.joint_info.push_back(frame.q[j]);
-    for (int j = 0; j < n; ++j) e->log.joint_info.push_back(frame.qd[j]);
+    build_state(e.layout, frame, x.data());
+    for (size_t i = 0; i < x.size(); ++i) e.X(t, static_cast<Eigen::Index>(i)) = x[i];
+    for (int j = 0; j < n; ++j) e.log.joint_info.push_back(frame.q[j]);
+    for (int j = 0; j < n; ++j) e.log.joint_info.push_back(frame.qd[j]);
     plant.render(image);
-    e->log.images.insert(e->log.images.end(), image.rgb.begin(), image.rgb.end());
+    e.log.images.insert(e.log.images.end(), image.rgb.begin(), image.rgb.end());
   }
-  return episode;
+  return e;
 }
 
 }  // namespace gpsplace::host::test
