@@ -1301,7 +1301,7 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
                            "peg_cnn_fast_perturbed", "peg_cnn_fast_enlarged", "peg_cnn_fast_softargmax",
                            "peg_cnn_fast_target_relative", "peg_cnn_fast_target_relative_features",
                            "peg_cnn_fast_mirror", "peg_cnn_fast_approach_phase_label_runs",
-                           "peg_cnn_fast_shifted"}) {
+                           "peg_cnn_fast_shifted", "peg_cnn_fast_shifted_selected"}) {
     const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
     ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
   }
@@ -1418,6 +1418,24 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(shifted.cnn.int8_head_bits, 8);
   EXPECT_EQ(shifted.sampling.epsilon, approach.sampling.epsilon);
   EXPECT_EQ(shifted.base.iterations, approach.base.iterations);
+  // The shifted config with the best vertex runs' network deployed and the 16-bit int8 head; the
+  // training is the same.
+  const CnnTrainConfig selected =
+      load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_shifted_selected.yaml");
+  EXPECT_EQ(selected.cnn.network_selection, NetworkSelection::kBestTrainingRuns);
+  EXPECT_EQ(selected.cnn.int8_head_bits, 16);
+  EXPECT_EQ(shifted.cnn.network_selection, NetworkSelection::kLastIteration);
+  EXPECT_EQ(selected.cnn.shifted_states.per_episode, shifted.cnn.shifted_states.per_episode);
+  EXPECT_EQ(selected.cnn.shifted_states.margin, shifted.cnn.shifted_states.margin);
+  EXPECT_EQ(selected.cnn.architecture.fc2_outputs, shifted.cnn.architecture.fc2_outputs);
+  EXPECT_EQ(selected.cnn.phase_input, shifted.cnn.phase_input);
+  EXPECT_EQ(selected.cnn.unread_robot_inputs, shifted.cnn.unread_robot_inputs);
+  EXPECT_EQ(selected.cnn.train_steps, shifted.cnn.train_steps);
+  EXPECT_EQ(selected.cnn.calibration_samples, shifted.cnn.calibration_samples);
+  EXPECT_EQ(selected.sampling.label_runs, shifted.sampling.label_runs);
+  EXPECT_EQ(selected.sampling.epsilon, shifted.sampling.epsilon);
+  EXPECT_EQ(selected.base.cost.approach_steps, shifted.base.cost.approach_steps);
+  EXPECT_EQ(selected.base.iterations, shifted.base.iterations);
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
