@@ -13,8 +13,8 @@
 # Table VII over seeds 1-8 on an AMD EPYC (2 cores): float 145/160 train and 175/200 test runs
 # (the last network, peg_cnn_fast_shifted.yaml: 100/160 and 160/200), test points 0.90 cm off on
 # average; seeds 1, 5, 7 and 8 meet the goal in float (20/20, 25/25), seeds 5 and 8 in int8 too.
-# Int8 with this head over seeds 2-5, 7, 8: 95/120 and 140/150. About 21-28 minutes a run with
-# two on two cores.
+# Int8 with this head: 125/160 and 175/200 (the 8-bit head's last network 95/160 and 125/200).
+# About 21-28 minutes a run with two on two cores.
 #   gpsplace train --config host/configs/peg_cnn_fast_shifted_selected.yaml --seed S --out DIR
 #   tests/badmm/experiments/run_table7.sh build/host/bin host/configs/peg_cnn_fast_shifted_selected.yaml DIR OUT
 policy: cnn
