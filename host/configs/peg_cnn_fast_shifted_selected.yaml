@@ -6,8 +6,9 @@
 #                          no episode; no test point is used). The last network swings by
 #                          centimetres at a vertex from one policy step to the next;
 #   cnn.int8_head_bits     16: an int16 concat and FC2 output (the blob's numeric format 3; the
-#                          image path and every weight stay int8), which halves the int8 action's
-#                          error, most of it the soft-argmax points' rounding.
+#                          image path and every weight stay int8): one int8 scale for the whole
+#                          concat coarsens the feature points; here the int8 action's error is
+#                          7-11 % of the float RMS with it, 35-40 % without (seeds 1 and 6).
 # Training is the same to the bit as peg_cnn_fast_shifted.yaml's on one machine: only the exported
 # network differs.
 # Table VII over seeds 1-8 on an AMD EPYC (2 cores): float 145/160 train and 175/200 test runs
