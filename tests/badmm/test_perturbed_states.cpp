@@ -27,7 +27,7 @@ TEST(PerturbedStates, ZeroSigmaGivesTheVisitedStates) {
   sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   const VisitedEpisode e = visit(plant);
   const PerturbedStates p =
-      perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{2, 0.0, 0.0}, 7);
+      perturb_visited_states(plant, e.layout(), e.log, kSteps, PerturbedStateConfig{2, 0.0, 0.0}, 7);
   ASSERT_EQ(p.count(), 2u * kSteps);
   ASSERT_EQ(p.X.rows(), 2 * kSteps);
   ASSERT_EQ(p.observations.images.size(), e.log.images.size() * 2);
@@ -54,14 +54,14 @@ TEST(PerturbedStates, AStateLogGivesTheWholeStateOfEachPerturbedState) {
   sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   VisitedEpisode e = visit(plant);
   const int n = plant.dofs();
-  const size_t dX = e.layout.state_dim;
+  const size_t dX = e.layout().state_dim;
   std::vector<float> state_info;
   for (int t = 0; t < kSteps; ++t)
     for (size_t i = 0; i < dX; ++i) state_info.push_back(static_cast<float>(e.X(t, static_cast<Eigen::Index>(i))));
   e.log.joint_info = state_info;
   e.log.joint_dim = static_cast<int>(dX);
   const PerturbedStates p =
-      perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{2, 0.01, 0.05}, 5);
+      perturb_visited_states(plant, e.layout(), e.log, kSteps, PerturbedStateConfig{2, 0.01, 0.05}, 5);
   ASSERT_EQ(p.observations.joint_dim, static_cast<int>(dX));
   ASSERT_EQ(p.observations.joint_info.size(), p.count() * dX);
   double moved = 0.0;
@@ -75,7 +75,7 @@ TEST(PerturbedStates, AStateLogGivesTheWholeStateOfEachPerturbedState) {
   // A log whose J is neither 2n nor dX is refused.
   e.log.joint_dim = static_cast<int>(dX) - 1;
   e.log.joint_info.resize(static_cast<size_t>(kSteps) * (dX - 1));
-  EXPECT_THROW(perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{1, 0.01, 0.05}, 1),
+  EXPECT_THROW(perturb_visited_states(plant, e.layout(), e.log, kSteps, PerturbedStateConfig{1, 0.01, 0.05}, 1),
                std::invalid_argument);
 }
 
@@ -94,7 +94,7 @@ TEST(PerturbedStates, APhaseLogKeepsTheVisitedStepsPhase) {
   e.log.joint_dim = static_cast<int>(J);
   e.log.phase_input = true;
   const PerturbedStates p =
-      perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{2, 0.01, 0.05}, 9);
+      perturb_visited_states(plant, e.layout(), e.log, kSteps, PerturbedStateConfig{2, 0.01, 0.05}, 9);
   ASSERT_EQ(p.observations.joint_dim, static_cast<int>(J));
   EXPECT_TRUE(p.observations.phase_input);
   ASSERT_EQ(p.observations.joint_info.size(), p.count() * J);
@@ -104,7 +104,7 @@ TEST(PerturbedStates, APhaseLogKeepsTheVisitedStepsPhase) {
   }
   // Without the flag the same J (2n + 1) is neither 2n nor dX: refused.
   e.log.phase_input = false;
-  EXPECT_THROW(perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{1, 0.01, 0.05}, 1),
+  EXPECT_THROW(perturb_visited_states(plant, e.layout(), e.log, kSteps, PerturbedStateConfig{1, 0.01, 0.05}, 1),
                std::invalid_argument);
 }
 
@@ -112,7 +112,7 @@ TEST(PerturbedStates, JointsSpreadBySigmaAndTheSeedFixesThem) {
   sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   const VisitedEpisode e = visit(plant);
   const PerturbedStateConfig config{100, 0.02, 0.1};
-  const PerturbedStates p = perturb_visited_states(plant, e.layout, e.log, kSteps, config, 11);
+  const PerturbedStates p = perturb_visited_states(plant, e.layout(), e.log, kSteps, config, 11);
   const int n = 6;
   double sq = 0.0, sqd = 0.0;
   for (size_t i = 0; i < p.count(); ++i) {
@@ -129,20 +129,20 @@ TEST(PerturbedStates, JointsSpreadBySigmaAndTheSeedFixesThem) {
   const double draws = static_cast<double>(p.count()) * n;  // 1800
   EXPECT_NEAR(std::sqrt(sq / draws), 0.02, 0.002);
   EXPECT_NEAR(std::sqrt(sqd / draws), 0.1, 0.01);
-  const PerturbedStates again = perturb_visited_states(plant, e.layout, e.log, kSteps, config, 11);
+  const PerturbedStates again = perturb_visited_states(plant, e.layout(), e.log, kSteps, config, 11);
   EXPECT_EQ(again.observations.joint_info, p.observations.joint_info);
   EXPECT_EQ(again.observations.images, p.observations.images);
-  const PerturbedStates other = perturb_visited_states(plant, e.layout, e.log, kSteps, config, 12);
+  const PerturbedStates other = perturb_visited_states(plant, e.layout(), e.log, kSteps, config, 12);
   EXPECT_NE(other.observations.joint_info, p.observations.joint_info);
 }
 
 TEST(PerturbedStates, ALogThatDoesNotFitThePlantIsRefused) {
   sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   VisitedEpisode e = visit(plant);
-  EXPECT_THROW(perturb_visited_states(plant, e.layout, e.log, kSteps + 1, PerturbedStateConfig{1, 0.01, 0.05}, 1),
+  EXPECT_THROW(perturb_visited_states(plant, e.layout(), e.log, kSteps + 1, PerturbedStateConfig{1, 0.01, 0.05}, 1),
                std::invalid_argument);
   e.log.width = 16;
-  EXPECT_THROW(perturb_visited_states(plant, e.layout, e.log, kSteps, PerturbedStateConfig{1, 0.01, 0.05}, 1),
+  EXPECT_THROW(perturb_visited_states(plant, e.layout(), e.log, kSteps, PerturbedStateConfig{1, 0.01, 0.05}, 1),
                std::invalid_argument);
 }
 

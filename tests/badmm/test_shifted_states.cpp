@@ -40,7 +40,7 @@ TEST(ShiftedStates, TheObjectStandsAndMovesAsItDidShiftedByTheTarget) {
   const ShiftSourceEpisode e = visit_condition_one(plant);
   const int n = plant.dofs();
   const ShiftedStates s =
-      shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps, shift_square_around(e.target, 0.1), e.target, 0.0, 3, 21);
+      shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps, shift_square_around(e.target, 0.1), e.target, 0.0, 3, 21);
   ASSERT_EQ(s.targets.size(), 3u);
   ASSERT_EQ(s.count(), 3u * kShiftSteps);  // the start pose's neighbourhood is reachable everywhere
   ASSERT_EQ(s.action_map.size(), s.count());
@@ -84,7 +84,7 @@ TEST(ShiftedStates, TheActionMapMovesThePointsAsTheVisitedIncrementDid) {
   const ShiftSourceEpisode e = visit_condition_one(plant);
   const int n = plant.dofs();
   const ShiftedStates s =
-      shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps, shift_square_around(e.target, 0.1), e.target, 0.0, 2, 5);
+      shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps, shift_square_around(e.target, 0.1), e.target, 0.0, 2, 5);
   ASSERT_GT(s.count(), 0u);
   Eigen::VectorXd u(n);
   u << 0.02, -0.015, 0.01, 0.02, -0.01, 0.005;
@@ -109,7 +109,7 @@ TEST(ShiftedStates, ABoxOfOnePointGivesTheVisitedStatesBack) {
   const ShiftSourceEpisode e = visit_condition_one(plant);
   const int n = plant.dofs();
   const ShiftedStates s =
-      shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps, shift_square_around(e.target, 1e-5), e.target, 0.0, 1, 3);
+      shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps, shift_square_around(e.target, 1e-5), e.target, 0.0, 1, 3);
   ASSERT_EQ(s.count(), static_cast<size_t>(kShiftSteps));
   for (size_t i = 0; i < s.count(); ++i) {
     EXPECT_LT((s.X.row(static_cast<Eigen::Index>(i)) - e.X.row(static_cast<Eigen::Index>(i))).cwiseAbs().maxCoeff(),
@@ -123,24 +123,24 @@ TEST(ShiftedStates, TheSeedFixesTheTargetsAndBadInputIsRefused) {
   sim::Plant plant(test::small_camera_plant_config(), sim::make_default_task_config(sim::TaskKind::kPeg));
   ShiftSourceEpisode e = visit_condition_one(plant);
   const TargetPositionBox box = shift_square_around(e.target, 0.1);
-  const ShiftedStates a = shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps, box, e.target, 0.0, 2, 8);
-  const ShiftedStates b = shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps, box, e.target, 0.0, 2, 8);
-  const ShiftedStates c = shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps, box, e.target, 0.0, 2, 9);
+  const ShiftedStates a = shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps, box, e.target, 0.0, 2, 8);
+  const ShiftedStates b = shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps, box, e.target, 0.0, 2, 8);
+  const ShiftedStates c = shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps, box, e.target, 0.0, 2, 9);
   EXPECT_EQ(a.targets, b.targets);
   EXPECT_EQ(a.observations.images, b.observations.images);
   EXPECT_EQ(a.observations.joint_info, b.observations.joint_info);
   EXPECT_NE(a.targets, c.targets);
-  EXPECT_EQ(shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps, box, e.target, 0.0, 0, 8).count(), 0u);
-  EXPECT_THROW(shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps, box, e.target, 0.0, -1, 8),
+  EXPECT_EQ(shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps, box, e.target, 0.0, 0, 8).count(), 0u);
+  EXPECT_THROW(shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps, box, e.target, 0.0, -1, 8),
                std::invalid_argument);
-  EXPECT_THROW(shift_visited_states(plant, e.layout, e.log, e.X.topRows(kShiftSteps - 1), kShiftSteps, box, e.target, 0.0, 1, 8),
+  EXPECT_THROW(shift_visited_states(plant, e.layout(), e.log, e.X.topRows(kShiftSteps - 1), kShiftSteps, box, e.target, 0.0, 1, 8),
                std::invalid_argument);
-  EXPECT_THROW(shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps + 1, box, e.target, 0.0, 1, 8),
+  EXPECT_THROW(shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps + 1, box, e.target, 0.0, 1, 8),
                std::invalid_argument);
-  EXPECT_THROW(shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps, TargetPositionBox{}, e.target, 0.0, 1, 8),
+  EXPECT_THROW(shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps, TargetPositionBox{}, e.target, 0.0, 1, 8),
                std::invalid_argument);
   e.log.width = 16;
-  EXPECT_THROW(shift_visited_states(plant, e.layout, e.log, e.X, kShiftSteps, box, e.target, 0.0, 1, 8),
+  EXPECT_THROW(shift_visited_states(plant, e.layout(), e.log, e.X, kShiftSteps, box, e.target, 0.0, 1, 8),
                std::invalid_argument);
 }
 
