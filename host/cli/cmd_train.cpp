@@ -96,6 +96,11 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
     std::printf(", %d of %zu training conditions placed, distance (cm):", result.selected_cnn_successes,
                 result.selected_cnn_distance_cm.size());
     for (double d : result.selected_cnn_distance_cm) std::printf(" %.3f", d);
+    if (config.cnn.network_selection == host::NetworkSelection::kBestFloatAndInt8Runs) {
+      std::printf("; in int8 %d of %zu placed, distance (cm):", result.selected_cnn_int8_successes,
+                  result.selected_cnn_int8_distance_cm.size());
+      for (double d : result.selected_cnn_int8_distance_cm) std::printf(" %.3f", d);
+    }
     std::printf("\n");
   }
   std::printf("trajectories: controller %d, cnn %d", result.counts.controller, result.counts.cnn);

@@ -196,11 +196,22 @@ std::vector<Eigen::MatrixXd> network_means(const cnn::CnnPolicyNet& net, const C
   return out;
 }
 
-// One network's noiseless runs at the training conditions (cnn.network_selection).
+// One network's noiseless runs at the training conditions (cnn.network_selection): the float
+// network's, and with NetworkSelection::kBestFloatAndInt8Runs its int8 quantisation's too.
 struct TrainingRunsRecord {
-  int successes = 0;                 // runs that placed the object (the task's constraint)
-  double mean_distance_cm = INFINITY;
-  std::vector<double> distance_cm;   // per condition
+  int successes = 0;                 // runs that placed the object (the task's constraint), both kinds
+  double mean_distance_cm = INFINITY;  // over every run of both kinds
+  std::vector<double> distance_cm;   // float, per condition
+  int float_successes = 0;
+  std::vector<double> int8_distance_cm;  // int8, per condition (empty: not run)
+  int int8_successes = 0;
+};
+
+// A network's noiseless episodes, one per training condition.
+struct NoiselessRuns {
+  std::vector<double> distance_cm;  // final placement error per condition
+  std::vector<bool> placed;         // the task's constraint met, per condition
+  int successes = 0;
 };
 
 // More objects placed, then nearer on average. A non-finite mean is never better.
@@ -209,13 +220,19 @@ bool better_training_runs(const TrainingRunsRecord& a, const TrainingRunsRecord&
   return a.mean_distance_cm < b.mean_distance_cm;
 }
 
-TrainingRunsRecord training_runs_record(const std::vector<double>& distance_cm, int successes) {
+TrainingRunsRecord training_runs_record(const std::vector<double>& distance_cm, int successes,
+                                        const std::vector<double>& int8_distance_cm = {}, int int8_successes = 0) {
   TrainingRunsRecord r;
-  r.successes = successes;
   r.distance_cm = distance_cm;
+  r.float_successes = successes;
+  r.int8_distance_cm = int8_distance_cm;
+  r.int8_successes = int8_successes;
+  r.successes = successes + int8_successes;
   double sum = 0.0;
   for (double d : distance_cm) sum += d;
-  r.mean_distance_cm = distance_cm.empty() || !std::isfinite(sum) ? INFINITY : sum / distance_cm.size();
+  for (double d : int8_distance_cm) sum += d;
+  const size_t runs = distance_cm.size() + int8_distance_cm.size();
+  r.mean_distance_cm = distance_cm.empty() || !std::isfinite(sum) ? INFINITY : sum / runs;
   return r;
 }
 
@@ -665,66 +682,90 @@ std::string build_policy_step_set(const CnnTrainConfig& config, const std::vecto
   return "";
 }
 
-// The int8 blob (result->blob_int8): post-training quantisation of the deployed network,
-// calibrated on a spread of cnn.calibration_samples observations of the policy step that trained
-// it, with its controllers; and the int8 network's action error on that whole set. Fills
-// result->int8_error instead where it cannot, and skips quantisation after a training error.
+// One network quantised to int8 after training (post-training quantisation): calibrated on a
+// spread of cnn.calibration_samples observations of `set`, the policy step that trained it, with
+// the config's quantisation options; `blob` holds it with `controllers`, or is empty and `error`
+// says why. The exported int8 blob and NetworkSelection::kBestFloatAndInt8Runs's candidates are
+// both made here, so a candidate's int8 runs are those of the blob it would export.
+struct Int8Quantisation {
+  std::vector<uint8_t> blob;
+  cnn::CnnFloatWeights deployable;  // the float weights with the normalisation folded in
+  cnn::CnnInt8Model model;
+  cnn::QuantisationOptions options;
+  std::vector<uint8_t> calibration_images;
+  std::vector<float> calibration_joints;
+  size_t calibration_count = 0;
+  std::string error;
+};
+
+Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFloatWeights& weights,
+                                  const cnn::ObservationNormalisation& normalisation, const cnn::PolicyTrainingSet& set,
+                                  const std::vector<gps::LinearGaussianPolicy>& controllers,
+                                  const cnn::CnnArchitecture& arch, int T, const DeploymentInfo& info) {
+  Int8Quantisation q;
+  if (set.count == 0) {
+    q.error = "no samples to calibrate the int8 model on";
+    return q;
+  }
+  const size_t image_bytes = arch.image_bytes();
+  const size_t J = arch.joint_dim;
+  const size_t want = std::min<size_t>(set.count, static_cast<size_t>(config.cnn.calibration_samples));
+  q.calibration_count = want;
+  for (size_t i = 0; i < want; ++i) {
+    const size_t s = i * set.count / want;
+    q.calibration_images.insert(q.calibration_images.end(), set.images.begin() + s * image_bytes,
+                                set.images.begin() + (s + 1) * image_bytes);
+    q.calibration_joints.insert(q.calibration_joints.end(), set.joint_info.begin() + s * J,
+                                set.joint_info.begin() + (s + 1) * J);
+  }
+  q.deployable = cnn::deployable_weights(weights, normalisation);
+  q.options.joint_range_coverage = config.cnn.calibration_joint_coverage;
+  q.options.fc2_channel_scales = config.cnn.calibration_fc2_channel_scales;
+  q.options.head_bits = static_cast<uint32_t>(config.cnn.int8_head_bits);
+  if (!cnn::quantise_cnn(q.deployable, normalisation, q.calibration_images.data(), q.calibration_joints.data(), want,
+                         &q.model, &q.error, q.options)) {
+    return q;
+  }
+  const std::vector<uint8_t> section = cnn::export_cnn_section_int8(q.model, &q.error);
+  if (section.empty()) return q;
+  try {
+    q.blob = cnn_policy_blob(export_controller_blob(controllers, T, info), section,
+                             cnn::export_observation_normalisation_section(normalisation));
+  } catch (const std::exception& e) {
+    q.error = e.what();
+  }
+  return q;
+}
+
+// The int8 blob (result->blob_int8) of the deployed network (quantise_network) and the int8
+// network's action error on the whole set that trained it. Fills result->int8_error instead
+// where it cannot, and skips quantisation after a training error.
 void export_int8_blob(const CnnTrainConfig& config, const cnn::CnnFloatWeights& deployed_weights,
                       const cnn::ObservationNormalisation& deployed_normalisation,
                       const cnn::PolicyTrainingSet& deployed_set,
                       const std::vector<gps::LinearGaussianPolicy>& deployed_controllers,
                       const cnn::CnnArchitecture& arch, int T, const DeploymentInfo& info, CnnTrainResult* result) {
-  const size_t image_bytes = arch.image_bytes();
-  const size_t J = arch.joint_dim;
   if (!result->error.empty()) {
     result->int8_error = "not quantised: training stopped with an error";
-  } else if (deployed_set.count > 0) {
-    const size_t want = std::min<size_t>(deployed_set.count, static_cast<size_t>(config.cnn.calibration_samples));
-    std::vector<uint8_t> images;
-    std::vector<float> joints;
-    for (size_t i = 0; i < want; ++i) {
-      const size_t s = i * deployed_set.count / want;
-      images.insert(images.end(), deployed_set.images.begin() + s * image_bytes,
-                    deployed_set.images.begin() + (s + 1) * image_bytes);
-      joints.insert(joints.end(), deployed_set.joint_info.begin() + s * J, deployed_set.joint_info.begin() + (s + 1) * J);
-    }
-    cnn::CnnInt8Model model;
-    std::string qerr;
-    const cnn::CnnFloatWeights deployable = cnn::deployable_weights(deployed_weights, deployed_normalisation);
-    cnn::QuantisationOptions quantisation;
-    quantisation.joint_range_coverage = config.cnn.calibration_joint_coverage;
-    quantisation.fc2_channel_scales = config.cnn.calibration_fc2_channel_scales;
-    quantisation.head_bits = static_cast<uint32_t>(config.cnn.int8_head_bits);
-    if (cnn::quantise_cnn(deployable, deployed_normalisation, images.data(), joints.data(), want, &model, &qerr,
-                          quantisation)) {
-      const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, &qerr);
-      if (!section.empty()) {
-        try {
-          result->blob_int8 = cnn_policy_blob(export_controller_blob(deployed_controllers, T, info), section,
-                                             cnn::export_observation_normalisation_section(deployed_normalisation));
-        } catch (const std::exception& e) {
-          qerr = e.what();
-        }
-      }
-      if (!result->blob_int8.empty()) {
-        result->int8_action_error = cnn::int8_action_error(deployable, model, deployed_normalisation,
-                                                          deployed_set.images.data(), deployed_set.joint_info.data(),
-                                                          deployed_set.count);
-        cnn::CnnInt8Model minmax;
-        std::string minmax_error;
-        if ((quantisation.joint_range_coverage < 1.0 || quantisation.fc2_channel_scales ||
-             quantisation.head_bits != 8) &&
-            cnn::quantise_cnn(deployable, deployed_normalisation, images.data(), joints.data(), want, &minmax,
-                              &minmax_error)) {
-          result->int8_action_error_minmax =
-              cnn::int8_action_error(deployable, minmax, deployed_normalisation, deployed_set.images.data(),
-                                     deployed_set.joint_info.data(), deployed_set.count);
-        }
-      }
-    }
-    result->int8_error = qerr;
-  } else {
-    result->int8_error = "no samples to calibrate the int8 model on";
+    return;
+  }
+  const Int8Quantisation q =
+      quantise_network(config, deployed_weights, deployed_normalisation, deployed_set, deployed_controllers, arch, T, info);
+  result->blob_int8 = q.blob;
+  result->int8_error = q.error;
+  if (q.blob.empty()) return;
+  result->int8_action_error = cnn::int8_action_error(q.deployable, q.model, deployed_normalisation,
+                                                    deployed_set.images.data(), deployed_set.joint_info.data(),
+                                                    deployed_set.count);
+  const cnn::QuantisationOptions& o = q.options;
+  cnn::CnnInt8Model minmax;
+  std::string minmax_error;
+  if ((o.joint_range_coverage < 1.0 || o.fc2_channel_scales || o.head_bits != 8) &&
+      cnn::quantise_cnn(q.deployable, deployed_normalisation, q.calibration_images.data(), q.calibration_joints.data(),
+                        q.calibration_count, &minmax, &minmax_error)) {
+    result->int8_action_error_minmax =
+        cnn::int8_action_error(q.deployable, minmax, deployed_normalisation, deployed_set.images.data(),
+                               deployed_set.joint_info.data(), deployed_set.count);
   }
 }
 
@@ -870,10 +911,42 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   result.blob = cnn_blob_of(controllers(), T, info, net);
   int trajectories = 0;
   cnn::PolicyTrainingSet last_set;  // for the int8 calibration
-  const bool select_best = config.cnn.network_selection == NetworkSelection::kBestTrainingRuns;
+  const bool select_best = config.cnn.network_selection == NetworkSelection::kBestTrainingRuns ||
+                           config.cnn.network_selection == NetworkSelection::kBestFloatAndInt8Runs;
   NetworkCandidate best;            // select_best: the best earlier network so far
   // NetworkSelection::kWeightAverage: the raw weights after the last policy steps, oldest first.
   std::vector<cnn::CnnFloatWeights> recent_networks;
+
+  // A blob's CNN, noiseless, on every training condition, as the sampling rounds run it (episode
+  // seeds of `seed_iteration`, though noiseless runs draw none): distance (cm) per condition and
+  // the runs that placed the object. A blob that does not load runs nowhere.
+  auto noiseless_runs = [&](const std::vector<uint8_t>& blob, int seed_iteration) {
+    NoiselessRuns runs;
+    ValidatedBlob loaded;
+    load_blob_bytes(blob, &loaded);
+    if (loaded.status == Status::kOk) {
+      const CnnPolicyRuntime runtime(loaded.view);
+      for (int m = 0; m < M; ++m) {
+        EpisodeStart start;
+        start.condition = m;
+        const Rollout r = run_cnn_episode(*plants[m], loaded.view, runtime, start, {},
+                                          episode_seed(base.seed, seed_iteration, m, 0), nullptr);
+        runs.distance_cm.push_back(100.0 * r.final_metrics.placement_error_m);
+        runs.placed.push_back(r.final_metrics.success && r.finite);
+        runs.successes += runs.placed.back() ? 1 : 0;
+      }
+    }
+    return runs;
+  };
+  const bool select_with_int8 = config.cnn.network_selection == NetworkSelection::kBestFloatAndInt8Runs;
+  // select_with_int8: the int8 quantisation of the network `net` holds (trained on `set`, sampled
+  // with `controllers`), noiseless at every condition; nothing is run where it cannot be quantised
+  // (its record then has fewer placements than any network that could).
+  auto int8_noiseless_runs = [&](const cnn::PolicyTrainingSet& set, const std::vector<gps::LinearGaussianPolicy>& c,
+                                 int seed_iteration) {
+    const Int8Quantisation q = quantise_network(config, net.weights(), net.normalisation(), set, c, arch, T, info);
+    return q.blob.empty() ? NoiselessRuns{} : noiseless_runs(q.blob, seed_iteration);
+  };
 
   for (int itr = 0; itr < base.iterations; ++itr) {
     if (callbacks.should_stop && callbacks.should_stop()) {
@@ -929,7 +1002,18 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         distance_cm.push_back(o.stats.cnn_distance_cm);
         successes += o.stats.cnn_success ? 1 : 0;
       }
-      TrainingRunsRecord record = training_runs_record(distance_cm, successes);
+      NoiselessRuns int8_runs;
+      if (select_with_int8) {
+        const auto t0 = Clock::now();
+        int8_runs = int8_noiseless_runs(last_set, controllers(), itr);
+        for (size_t m = 0; m < int8_runs.distance_cm.size(); ++m) {
+          outcomes[m].stats.cnn_int8_distance_cm = int8_runs.distance_cm[m];
+          outcomes[m].stats.cnn_int8_success = int8_runs.placed[m];
+        }
+        outcomes[0].seconds_sampling += seconds_since(t0);
+      }
+      TrainingRunsRecord record =
+          training_runs_record(distance_cm, successes, int8_runs.distance_cm, int8_runs.successes);
       if (best.iteration < 0 || better_training_runs(record, best.record)) {
         best.iteration = itr - 1;
         best.record = std::move(record);
@@ -1111,43 +1195,35 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     if (callbacks.on_iteration) callbacks.on_iteration(stats, result.blob);
   }
 
-  // A blob's CNN, noiseless, on every training condition, as the sampling rounds run it.
-  auto noiseless_training_runs = [&](const std::vector<uint8_t>& blob) {
-    std::vector<double> distance_cm;
-    int successes = 0;
-    ValidatedBlob loaded;
-    load_blob_bytes(blob, &loaded);
-    if (loaded.status == Status::kOk) {
-      const CnnPolicyRuntime runtime(loaded.view);
-      for (int m = 0; m < M; ++m) {
-        EpisodeStart start;
-        start.condition = m;
-        const Rollout r = run_cnn_episode(*plants[m], loaded.view, runtime, start, {},
-                                          episode_seed(base.seed, base.iterations, m, 0), nullptr);
-        distance_cm.push_back(100.0 * r.final_metrics.placement_error_m);
-        successes += r.final_metrics.success && r.finite ? 1 : 0;
-      }
-    }
-    return training_runs_record(distance_cm, successes);
-  };
   // The final CNN (the learning curve's last point).
-  const TrainingRunsRecord final_runs = noiseless_training_runs(result.blob);
+  const NoiselessRuns final_float = noiseless_runs(result.blob, base.iterations);
+  const NoiselessRuns final_int8 = select_with_int8 && result.error.empty()
+                                       ? int8_noiseless_runs(last_set, controllers(), base.iterations)
+                                       : NoiselessRuns{};
+  const TrainingRunsRecord final_runs = training_runs_record(final_float.distance_cm, final_float.successes,
+                                                             final_int8.distance_cm, final_int8.successes);
   result.final_cnn_distance_cm = final_runs.distance_cm;
-  result.final_cnn_successes = final_runs.successes;
+  result.final_cnn_successes = final_runs.float_successes;
+  result.final_cnn_int8_distance_cm = final_runs.int8_distance_cm;
+  result.final_cnn_int8_successes = final_runs.int8_successes;
 
   // The network to deploy: the last, unless an earlier one did better at the training
   // conditions (cnn.network_selection; a tie goes to the last). After an error the last good
   // blob stands.
   result.selected_iteration = static_cast<int>(result.history.size()) - 1;
   result.selected_cnn_distance_cm = final_runs.distance_cm;
-  result.selected_cnn_successes = final_runs.successes;
+  result.selected_cnn_successes = final_runs.float_successes;
+  result.selected_cnn_int8_distance_cm = final_runs.int8_distance_cm;
+  result.selected_cnn_int8_successes = final_runs.int8_successes;
   const bool deploy_earlier = select_best && result.error.empty() && best.iteration >= 0 &&
                               better_training_runs(best.record, final_runs);
   if (deploy_earlier) {
     result.blob = best.blob;
     result.selected_iteration = best.iteration;
     result.selected_cnn_distance_cm = best.record.distance_cm;
-    result.selected_cnn_successes = best.record.successes;
+    result.selected_cnn_successes = best.record.float_successes;
+    result.selected_cnn_int8_distance_cm = best.record.int8_distance_cm;
+    result.selected_cnn_int8_successes = best.record.int8_successes;
   }
   if (config.cnn.network_selection == NetworkSelection::kWeightAverage && result.error.empty() &&
       !recent_networks.empty()) {
@@ -1161,7 +1237,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     } else {
       result.blob = cnn_blob_of(controllers(), T, info, net);
       result.averaged_networks = static_cast<int>(recent_networks.size());
-      const TrainingRunsRecord mean_runs = noiseless_training_runs(result.blob);
+      const NoiselessRuns mean_runs = noiseless_runs(result.blob, base.iterations);
       result.selected_cnn_distance_cm = mean_runs.distance_cm;
       result.selected_cnn_successes = mean_runs.successes;
     }

@@ -26,8 +26,9 @@
 // After training the CNN is also quantised to int8, calibrated on the observations of the policy
 // step that trained it. With cnn.network_selection: best_training_runs the blobs hold the
 // network (and the controllers) of the iteration whose network did best in its noiseless runs
-// at the training conditions, not necessarily the last one; with weight_average the mean of
-// the last policy steps' networks.
+// at the training conditions, not necessarily the last one (best_float_and_int8_runs: in its
+// float and its int8 runs together); with weight_average the mean of the last policy steps'
+// networks.
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -46,6 +47,10 @@ struct CnnConditionIterationStats {
   double controller_distance_cm = 0.0;     // noiseless controller, final placement error
   double cnn_distance_cm = 0.0;            // noiseless CNN (the one this iteration sampled)
   bool cnn_success = false;
+  // cnn.network_selection: best_float_and_int8_runs — the same network quantised to int8 as the
+  // export would, noiseless (NaN otherwise, and in the first iteration: its network is untrained).
+  double cnn_int8_distance_cm = NAN;
+  bool cnn_int8_success = false;
   // With cnn.pose_regression: the sampling network's target estimate on the last control step's
   // image of the noiseless controller / CNN run, RMS error per axis (cm); NaN without the term.
   double controller_last_estimate_cm = NAN, cnn_last_estimate_cm = NAN;
@@ -115,6 +120,10 @@ struct CnnTrainResult {
   int label_only = 0;              // label-only CNN episodes of the run (sampling.label_runs)
   std::vector<double> final_cnn_distance_cm;  // the final float CNN, noiseless, per condition
   int final_cnn_successes = 0;                // of those runs, the ones that placed the object
+  // cnn.network_selection: best_float_and_int8_runs — the same for its int8 quantisation (empty
+  // and 0 otherwise); selected_cnn_int8_* below are the deployed network's.
+  std::vector<double> final_cnn_int8_distance_cm;
+  int final_cnn_int8_successes = 0;
   // The network the blobs hold (cnn.network_selection): the iteration whose policy step trained
   // it (-1: none, the untrained network of a run that stopped in its first iteration), and its
   // noiseless runs at the training conditions — the final ones for the last network, the next
@@ -122,6 +131,8 @@ struct CnnTrainResult {
   int selected_iteration = -1;
   std::vector<double> selected_cnn_distance_cm;
   int selected_cnn_successes = 0;
+  std::vector<double> selected_cnn_int8_distance_cm;
+  int selected_cnn_int8_successes = 0;
   // NetworkSelection::kWeightAverage: how many policy steps' networks the deployed mean is of
   // (0 otherwise); selected_iteration is then the last iteration, whose controllers it carries.
   int averaged_networks = 0;

@@ -25,7 +25,7 @@ CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::mo
   for (int m = 0; m < conditions; ++m) {
     log_ << ",main_" << m << ",controller_dist_cm_" << m << ",cnn_dist_cm_" << m << ",kl_" << m << ",eta_" << m
          << ",step_mult_" << m << ",policy_weight_" << m << ",policy_kl_" << m << ",centre_" << m
-         << ",estimate_cm_controller_last_" << m << ",estimate_cm_cnn_last_" << m;
+         << ",estimate_cm_controller_last_" << m << ",estimate_cm_cnn_last_" << m << ",cnn_int8_dist_cm_" << m;
   }
   log_ << ",seconds_sampling,seconds_dynamics,seconds_traj_opt,seconds_policy,wall_seconds\n";
   log_.flush();
@@ -40,10 +40,10 @@ void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::ve
                 s.policy_fresh_rms, s.pose_pool_size, s.pose_pool_cm, s.pose_holdout_cm);
   log_ << buf;
   for (const auto& c : s.conditions) {
-    std::snprintf(buf, sizeof buf, ",%s,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%s,%.4f,%.4f", sample_method_name(c.main),
+    std::snprintf(buf, sizeof buf, ",%s,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%s,%.4f,%.4f,%.6f", sample_method_name(c.main),
                   c.controller_distance_cm, c.cnn_distance_cm, c.kl, c.eta, c.step_mult, c.mean_policy_weight,
                   c.policy_kl, c.step_held ? "held" : (c.centred_on_policy ? "policy" : "controller"),
-                  c.controller_last_estimate_cm, c.cnn_last_estimate_cm);
+                  c.controller_last_estimate_cm, c.cnn_last_estimate_cm, c.cnn_int8_distance_cm);
     log_ << buf;
   }
   std::snprintf(buf, sizeof buf, ",%.4f,%.4f,%.4f,%.4f,%.4f\n", s.seconds_sampling, s.seconds_dynamics,
@@ -135,6 +135,12 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["selected_iteration"] = result.selected_iteration;
   j["selected_cnn_distance_cm"] = result.selected_cnn_distance_cm;
   j["selected_cnn_successes"] = result.selected_cnn_successes;
+  if (config.cnn.network_selection == NetworkSelection::kBestFloatAndInt8Runs) {
+    j["final_cnn_int8_distance_cm"] = result.final_cnn_int8_distance_cm;
+    j["final_cnn_int8_successes"] = result.final_cnn_int8_successes;
+    j["selected_cnn_int8_distance_cm"] = result.selected_cnn_int8_distance_cm;
+    j["selected_cnn_int8_successes"] = result.selected_cnn_int8_successes;
+  }
   j["averaged_networks"] = result.averaged_networks;
   const auto& a = config.cnn.architecture;
   j["architecture"] = {{"image", {a.image_height, a.image_width, a.image_channels}},

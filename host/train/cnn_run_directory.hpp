@@ -8,7 +8,9 @@
 //                     noiseless controller's and CNN's final distances (cm: the learning curve
 //                     of Figs. 3 and 9 against `trajectories_before`), KL, η, step, policy
 //                     weight, KL to the policy, the trust region's centre (policy or
-//                     controller, badmm.trust_region), and the seconds of each stage;
+//                     controller, badmm.trust_region), the noiseless int8 CNN's final distance
+//                     (cm; cnn.network_selection: best_float_and_int8_runs, NaN otherwise) and
+//                     the seconds of each stage;
 //   estimates.csv     with cnn.pose_regression, one row per iteration, condition, noiseless run
 //                     (controller or cnn) and control step t: the sampling network's target
 //                     estimate on that step's image (RMS per axis, cm) and the object's mean

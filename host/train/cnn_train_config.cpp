@@ -50,6 +50,7 @@ const char* network_selection_name(NetworkSelection selection) {
   switch (selection) {
     case NetworkSelection::kLastIteration: return "last_iteration";
     case NetworkSelection::kBestTrainingRuns: return "best_training_runs";
+    case NetworkSelection::kBestFloatAndInt8Runs: return "best_float_and_int8_runs";
     case NetworkSelection::kWeightAverage: return "weight_average";
   }
   return "unknown";
@@ -203,14 +204,15 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   const std::string selection = cnn.text("network_selection", "last_iteration");
   bool selection_known = false;
   for (NetworkSelection s : {NetworkSelection::kLastIteration, NetworkSelection::kBestTrainingRuns,
-                             NetworkSelection::kWeightAverage}) {
+                             NetworkSelection::kBestFloatAndInt8Runs, NetworkSelection::kWeightAverage}) {
     if (selection == network_selection_name(s)) {
       c.cnn.network_selection = s;
       selection_known = true;
     }
   }
   if (!selection_known) {
-    cnn.fail("network_selection", "last_iteration, best_training_runs or weight_average, got '" + selection + "'");
+    cnn.fail("network_selection", "last_iteration, best_training_runs, best_float_and_int8_runs or weight_average, got '" +
+                                      selection + "'");
   }
   if (cnn.has("weight_average_networks")) {
     if (c.cnn.network_selection != NetworkSelection::kWeightAverage) {
@@ -221,7 +223,8 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   if (c.cnn.network_selection == NetworkSelection::kWeightAverage && c.cnn.refit_joint_normalisation) {
     // Each refit rescales the first layer's joint weights: networks of different steps then
     // read differently normalised inputs, and their mean is not a network of either.
-    cnn.fail("network_selection", "last_iteration or best_training_runs with refit_joint_normalisation: true");
+    cnn.fail("network_selection",
+             "last_iteration, best_training_runs or best_float_and_int8_runs with refit_joint_normalisation: true");
   }
   cnn.reject_unknown_keys();
   if (c.cnn.robot_input == CnnRobotInput::kTargetRelative) {

@@ -33,7 +33,8 @@
 //            shifted_states {per_episode, margin} (shifted_states.hpp; 0 = off, the paper),
 //            late_step_weight (>= 1, 1 = off, the paper; see below),
 //            phase_input (true | false; see below),
-//            network_selection (last_iteration | best_training_runs | weight_average,
+//            network_selection (last_iteration | best_training_runs | best_float_and_int8_runs |
+//            weight_average,
 //            NetworkSelection), weight_average_networks (K >= 2 with weight_average only),
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset,
 //            arm_follows_target}
@@ -148,6 +149,14 @@ enum class NetworkSelection {
   // (tests/badmm/experiments/README.md), and the last network is often not the best one the
   // run had. Model selection on the training conditions, beyond the paper.
   kBestTrainingRuns,
+  // kBestTrainingRuns counting the int8 network's noiseless runs at the training conditions
+  // beside the float network's: each candidate is quantised as the export quantises the
+  // deployed one (calibrated on the policy step's set that trained it, the int8_head_bits and
+  // calibration options) and run once per condition, M more episodes an iteration that nothing
+  // trains on. Why: a float network that places every peg can lose one or two in int8 (the
+  // int8 action moves by 7-11 % of the float RMS), and the selection on float runs alone does
+  // not see it. More placements over both, then nearer over both.
+  kBestFloatAndInt8Runs,
   // The element-wise mean of the weights of the last weight_average_networks policy steps'
   // networks (cnn/cnn_weight_average.hpp: stochastic weight averaging along the run). Each
   // policy step fine-tunes the last network on a new round's samples only, and its noiseless
@@ -156,7 +165,7 @@ enum class NetworkSelection {
   // false). The blobs hold the last iteration's controllers.
   kWeightAverage,
 };
-// last_iteration, best_training_runs, weight_average
+// last_iteration, best_training_runs, best_float_and_int8_runs, weight_average
 const char* network_selection_name(NetworkSelection selection);
 
 struct CnnTrainingSettings {

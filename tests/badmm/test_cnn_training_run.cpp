@@ -419,6 +419,101 @@ TEST(CnnTraining, BestTrainingRunsDeploysTheNetworkWhoseNoiselessRunsDidBest) {
   EXPECT_GT(result.int8_action_error.samples, 0u);
 }
 
+// cnn.network_selection: best_float_and_int8_runs — best_training_runs with each network's int8
+// quantisation run beside it: the record counts the placements of both and their mean distance.
+// The int8 runs change nothing the run learns from (the history is best_training_runs's to the
+// bit), the first iteration's untrained network has none, and the exported int8 blob repeats
+// the deployed network's int8 runs in `gpsplace eval` (they are of the blob it exports).
+TEST(CnnTraining, BestFloatAndInt8RunsCountsTheInt8NetworksRunsToo) {
+  const std::string dir = unique_temp("gpsplace_cnn_select_int8");
+  auto tiny_with = [&](const char* selection) {
+    CnnTrainConfig c = load_cnn_train_config(
+        tiny_config_with_cnn_key(dir, std::string(selection) + ".yaml", std::string("  network_selection: ") + selection));
+    c.base.iterations = 4;
+    c.base.seed = 2;
+    return c;
+  };
+  const CnnTrainConfig config = tiny_with("best_float_and_int8_runs");
+  ASSERT_EQ(config.cnn.network_selection, NetworkSelection::kBestFloatAndInt8Runs);
+  const CnnTrainResult result = train_cnn_badmm(config, {});
+  const CnnTrainResult float_only = train_cnn_badmm(tiny_with("best_training_runs"), {});
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  ASSERT_TRUE(float_only.error.empty()) << float_only.error;
+  ASSERT_EQ(result.history.size(), 4u);
+  ASSERT_EQ(float_only.history.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) {
+    const CnnIterationStats& a = result.history[k];
+    const CnnIterationStats& b = float_only.history[k];
+    EXPECT_EQ(a.policy_loss_last, b.policy_loss_last) << "iteration " << k;
+    EXPECT_EQ(a.policy_action_rms, b.policy_action_rms) << "iteration " << k;
+    ASSERT_EQ(a.conditions.size(), 4u);
+    for (size_t m = 0; m < 4; ++m) {
+      EXPECT_EQ(a.conditions[m].cnn_distance_cm, b.conditions[m].cnn_distance_cm) << k << " " << m;
+      EXPECT_EQ(a.conditions[m].controller_distance_cm, b.conditions[m].controller_distance_cm) << k << " " << m;
+      EXPECT_TRUE(std::isnan(b.conditions[m].cnn_int8_distance_cm));
+      EXPECT_EQ(std::isnan(a.conditions[m].cnn_int8_distance_cm), k == 0) << k << " " << m;
+    }
+  }
+  EXPECT_EQ(result.final_cnn_distance_cm, float_only.final_cnn_distance_cm);
+  ASSERT_EQ(result.final_cnn_int8_distance_cm.size(), 4u);
+  EXPECT_TRUE(float_only.final_cnn_int8_distance_cm.empty());
+
+  // Each network's record over its float and int8 runs, from outside the trainer.
+  struct Record {
+    int successes = 0;
+    double mean_cm = 0.0;
+  };
+  std::vector<Record> records(4);
+  bool int8_differs = false;
+  for (int k = 0; k < 4; ++k) {
+    std::vector<double> all_cm;
+    if (k < 3) {
+      for (const CnnConditionIterationStats& c : result.history[k + 1].conditions) {
+        all_cm.push_back(c.cnn_distance_cm);
+        all_cm.push_back(c.cnn_int8_distance_cm);
+        records[k].successes += (c.cnn_success ? 1 : 0) + (c.cnn_int8_success ? 1 : 0);
+        int8_differs = int8_differs || c.cnn_int8_distance_cm != c.cnn_distance_cm;
+      }
+    } else {
+      all_cm = result.final_cnn_distance_cm;
+      all_cm.insert(all_cm.end(), result.final_cnn_int8_distance_cm.begin(), result.final_cnn_int8_distance_cm.end());
+      records[k].successes = result.final_cnn_successes + result.final_cnn_int8_successes;
+    }
+    ASSERT_EQ(all_cm.size(), 8u);
+    for (double d : all_cm) records[k].mean_cm += d / 8.0;
+  }
+  EXPECT_TRUE(int8_differs) << "the int8 runs are the float runs";
+  auto better = [](const Record& a, const Record& b) {
+    return a.successes != b.successes ? a.successes > b.successes : a.mean_cm < b.mean_cm;
+  };
+  int expected = 0;
+  for (int k = 1; k < 3; ++k)
+    if (better(records[k], records[expected])) expected = k;
+  if (!better(records[expected], records[3])) expected = 3;
+  EXPECT_EQ(result.selected_iteration, expected);
+  std::vector<double> expected_int8_cm = result.final_cnn_int8_distance_cm;
+  if (expected < 3) {
+    for (size_t m = 0; m < 4; ++m) expected_int8_cm[m] = result.history[expected + 1].conditions[m].cnn_int8_distance_cm;
+  }
+  EXPECT_EQ(result.selected_cnn_int8_distance_cm, expected_int8_cm);
+
+  // The exported int8 blob is the one the selection ran: `gpsplace eval` at the conditions.
+  ValidatedBlob int8_blob;
+  load_blob_bytes(result.blob_int8, &int8_blob);
+  ASSERT_EQ(int8_blob.status, Status::kOk) << describe_blob_error(int8_blob.error);
+  CnnEvalOptions options;
+  options.conditions = {0, 1, 2, 3};
+  options.quant = "int8";
+  const EvalReport report = evaluate_cnn(int8_blob.view, config.base.plant, config.base.task, options);
+  ASSERT_EQ(report.runs.size(), 4u);
+  int placed = 0;
+  for (size_t m = 0; m < 4; ++m) {
+    EXPECT_NEAR(report.runs[m].placement_error_cm, result.selected_cnn_int8_distance_cm[m], 1e-9) << "condition " << m;
+    placed += report.runs[m].success ? 1 : 0;
+  }
+  EXPECT_EQ(placed, result.selected_cnn_int8_successes);
+}
+
 // cnn.network_selection: weight_average — the blobs hold the mean of the last K policy steps'
 // networks: every float weight and bias of the float blob is the mean of the last K
 // iterations' blobs' (the tiny config folds nothing into the weights, and the section's layouts
