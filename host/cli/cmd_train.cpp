@@ -1,4 +1,4 @@
-// `gpsplace train --config FILE --out DIR [--seed S] [--iterations N] [--dump DIR2]`
+// `gpsplace train --config FILE --out DIR [--seed S] [--iterations N] [--dump DIR2] [--keep-networks]`
 // The config's `policy:` selects the trainer: lg (controller.blob) or cnn (policy.blob and
 // policy_int8.blob).
 #include <unistd.h>
@@ -44,7 +44,7 @@ void print_progress(int done, int total, double last_distance_cm) {
 // `policy: cnn`: the CNN policy by BADMM (train/badmm_trainer.hpp) into policy.blob and
 // policy_int8.blob.
 int run_cnn_train(const std::string& config_path, const std::string& out_dir, const uint64_t* seed,
-                  const int* iterations, const std::string& dump_dir) {
+                  const int* iterations, const std::string& dump_dir, bool keep_networks) {
   host::CnnTrainConfig config;
   try {
     config = host::load_cnn_train_config(config_path);
@@ -67,6 +67,11 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
     for (const auto& c : s.conditions) mean_cnn += c.cnn_distance_cm / s.conditions.size();
     if (tty) print_progress(s.iteration + 1, config.base.iterations, mean_cnn);
   };
+  if (keep_networks) {
+    callbacks.on_network = [&](int itr, const std::vector<uint8_t>& float_blob, const std::vector<uint8_t>& int8_blob) {
+      run.record_network(itr, float_blob, int8_blob);
+    };
+  }
   if (!dump_dir.empty()) {
     callbacks.on_policy_step = [&](const host::PolicyStepRecord& r) { host::write_policy_step_dump(dump_dir, r); };
   }
@@ -141,6 +146,7 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
 int run_train(int argc, char** argv) {
   CLI::App app{"Train linear-Gaussian controllers by guided policy search"};
   std::string config_path, out_dir, dump_dir;
+  bool keep_networks = false;
   uint64_t seed = 0;
   int iterations = 0;
   app.add_option("--config", config_path, "training config (YAML), e.g. host/configs/peg.yaml")->required();
@@ -149,6 +155,8 @@ int run_train(int argc, char** argv) {
   auto* itr_opt = app.add_option("--iterations", iterations, "override the number of iterations")
                       ->check(CLI::Range(1, 10000));
   app.add_option("--dump", dump_dir, "write per-iteration .npy dumps under this directory (lg: samples, dynamics, cost, controllers; cnn: the policy step's training set)");
+  app.add_flag("--keep-networks", keep_networks,
+               "policy: cnn: write every iteration's network to OUT/networks/ (iteration_<ii>.blob, iteration_<ii>_int8.blob)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -168,7 +176,12 @@ int run_train(int argc, char** argv) {
   return run_reporting_errors("train", 1, [&]() -> int {
     if (config.policy == "cnn") {
       return run_cnn_train(config_path, out_dir, *seed_opt ? &seed : nullptr, *itr_opt ? &iterations : nullptr,
-                           dump_dir);
+                           dump_dir, keep_networks);
+    }
+    if (keep_networks) {
+      std::fprintf(stderr, "gpsplace train: --keep-networks is for policy: cnn configs (%s has policy: %s)\n",
+                   config_path.c_str(), config.policy.c_str());
+      return 2;
     }
     const auto start = std::chrono::steady_clock::now();
     const host::DeploymentInfo info = host::deployment_info(config);

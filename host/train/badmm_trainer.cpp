@@ -1193,6 +1193,11 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     stats.wall_seconds = seconds_since(wall_start);
     result.history.push_back(stats);
     if (callbacks.on_iteration) callbacks.on_iteration(stats, result.blob);
+    if (callbacks.on_network) {
+      const Int8Quantisation q =
+          quantise_network(config, net.weights(), net.normalisation(), last_set, controllers(), arch, T, info);
+      callbacks.on_network(itr, result.blob, q.blob);
+    }
   }
 
   // The final CNN (the learning curve's last point).

@@ -158,6 +158,13 @@ struct CnnTrainCallbacks {
   // After the policy step's set is built and before the network trains on it.
   std::function<void(const PolicyStepRecord&)> on_policy_step;
   std::function<bool()> should_stop;
+  // When set, after every good iteration: that iteration's network with its controllers as the
+  // float blob (on_iteration's) and quantised to int8 as the export would quantise it, calibrated
+  // on the policy step's set that trained it (empty where it cannot be quantised). A
+  // quantisation more per iteration; for studying every network of a run offline, which model
+  // selection (cnn.network_selection) would deploy.
+  std::function<void(int iteration, const std::vector<uint8_t>& float_blob, const std::vector<uint8_t>& int8_blob)>
+      on_network;
 };
 
 // Throws ConfigError / sim errors for a bad config; a failing iteration stops training with

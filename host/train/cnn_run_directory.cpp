@@ -53,6 +53,18 @@ void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::ve
   record_estimates(s);
 }
 
+void CnnRunDirectory::record_network(int iteration, const std::vector<uint8_t>& float_blob,
+                                     const std::vector<uint8_t>& int8_blob) {
+  const std::string networks = dir_ + "/networks";
+  std::error_code ec;
+  std::filesystem::create_directories(networks, ec);
+  if (ec) throw std::runtime_error(networks + ": cannot create: " + ec.message());
+  char name[64];
+  std::snprintf(name, sizeof name, "/iteration_%02d", iteration);
+  write_blob_file_atomic(networks + name + ".blob", float_blob);
+  if (!int8_blob.empty()) write_blob_file_atomic(networks + name + "_int8.blob", int8_blob);
+}
+
 void CnnRunDirectory::record_estimates(const CnnIterationStats& s) {
   bool any = false;
   for (const auto& c : s.conditions) any = any || !c.controller_estimate_cm.empty() || !c.cnn_estimate_cm.empty();

@@ -15,6 +15,10 @@
 //                     (controller or cnn) and control step t: the sampling network's target
 //                     estimate on that step's image (RMS per axis, cm) and the object's mean
 //                     offset from its targets in state x_t (cm, base frame);
+//   networks/         with `gpsplace train --keep-networks`: iteration_<ii>.blob and
+//                     iteration_<ii>_int8.blob, every iteration's network (CnnTrainCallbacks::
+//                     on_network), for evaluating each of them (tests/badmm/experiments/
+//                     run_table7.sh takes a blob pair);
 //   summary.json      at the end: Table IV counts and ratio, the final CNN's distances, timing.
 #include <fstream>
 #include <string>
@@ -28,6 +32,8 @@ class CnnRunDirectory {
  public:
   CnnRunDirectory(std::string dir, int conditions);
   void record_iteration(const CnnIterationStats& stats, const std::vector<uint8_t>& blob);
+  // networks/iteration_<ii>.blob and, when not empty, networks/iteration_<ii>_int8.blob.
+  void record_network(int iteration, const std::vector<uint8_t>& float_blob, const std::vector<uint8_t>& int8_blob);
   // Writes policy_int8.blob (if any) and summary.json.
   void finish(const CnnTrainConfig& config, const CnnTrainResult& result, double wall_seconds);
   const std::string& blob_path() const { return blob_path_; }

@@ -99,7 +99,7 @@ class CnnTrainingRun : public ::testing::Test {
     std::filesystem::remove_all(dir_);
     config_ = tiny_config(dir_, 16);
     train_ = run(std::string(GPSPLACE_CLI) + " train --config " + config_ + " --out " + dir_ + "/run --dump " + dir_ +
-                 "/dump");
+                 "/dump --keep-networks");
   }
   static std::string dir_, config_;
   static CommandResult train_;
@@ -120,6 +120,32 @@ TEST_F(CnnTrainingRun, WritesFloatAndInt8BlobsWithTheCnnSections) {
     EXPECT_EQ(blob.view.tvlg.conditions, 4u);  // the TVLG controllers are in the blob too
     EXPECT_STREQ(cnn_format_name(blob.view), std::string(name) == "policy.blob" ? "float" : "int8");
   }
+}
+
+// --keep-networks: every iteration's network as a float and an int8 blob. The last pair is the
+// deployed one byte for byte (network_selection: last_iteration; the export quantises as the
+// callback does), the first is another network. An LG config refuses the flag.
+TEST_F(CnnTrainingRun, KeepNetworksWritesEveryIterationsFloatAndInt8Blob) {
+  ASSERT_EQ(train_.exit_code, 0) << train_.out;
+  const std::string networks = dir_ + "/run/networks/";
+  for (const char* name : {"iteration_00.blob", "iteration_00_int8.blob", "iteration_01.blob", "iteration_01_int8.blob"}) {
+    ValidatedBlob blob;
+    std::string message;
+    ASSERT_TRUE(read_blob_file(networks + name, &blob, &message)) << message;
+    ASSERT_EQ(blob.status, Status::kOk) << name << ": " << describe_blob_error(blob.error);
+    EXPECT_STREQ(cnn_format_name(blob.view), std::string(name).find("int8") != std::string::npos ? "int8" : "float");
+  }
+  EXPECT_FALSE(std::filesystem::exists(networks + "iteration_02.blob"));
+  EXPECT_EQ(read_text(networks + "iteration_01.blob"), read_text(dir_ + "/run/policy.blob"));
+  EXPECT_EQ(read_text(networks + "iteration_01_int8.blob"), read_text(dir_ + "/run/policy_int8.blob"));
+  EXPECT_NE(read_text(networks + "iteration_00.blob"), read_text(dir_ + "/run/policy.blob"));
+  EXPECT_NE(read_text(networks + "iteration_00_int8.blob"), read_text(dir_ + "/run/policy_int8.blob"));
+
+  const CommandResult lg = run(std::string(GPSPLACE_CLI) + " train --config " GPSPLACE_SOURCE_DIR
+                               "/host/configs/peg.yaml --out " + dir_ + "/lg --keep-networks");
+  EXPECT_EQ(lg.exit_code, 2) << lg.out;
+  EXPECT_NE(lg.out.find("--keep-networks is for policy: cnn"), std::string::npos) << lg.out;
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/lg/controller.blob"));
 }
 
 TEST_F(CnnTrainingRun, SummaryCountsTrajectoriesByMethod) {

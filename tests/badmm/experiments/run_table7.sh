@@ -2,9 +2,12 @@
 # Table VII protocol on one trained run: the CNN (float and int8) noise-free at the 4 training
 # vertices of the 20 cm square and at 5 seeded interior test points, 5 runs each; and the
 # blob's controllers at the vertices (rows "controllers").
-# Usage: run_table7.sh BUILD_BIN_DIR CONFIG RUN_DIR OUT_DIR
+# Usage: run_table7.sh BUILD_BIN_DIR CONFIG RUN_DIR OUT_DIR [FLOAT_BLOB INT8_BLOB]
+# (the blobs default to RUN_DIR/policy.blob and RUN_DIR/policy_int8.blob; `gpsplace train
+# --keep-networks` leaves every iteration's pair in RUN_DIR/networks/)
 set -euo pipefail
 bin=$1 config=$2 run=$3 out=$4
+float_blob=${5:-$run/policy.blob} int8_blob=${6:-$run/policy_int8.blob}
 mkdir -p "$out"
 python3 - "$out/test_points.txt" <<'PY'
 import random, sys
@@ -16,8 +19,8 @@ with open(sys.argv[1], "w") as f:
 PY
 echo "quant,set,point,runs,successes,mean_error_cm" > "$out/table7.csv"
 for quant in float int8; do
-  blob=$run/policy.blob
-  [ "$quant" = int8 ] && blob=$run/policy_int8.blob
+  blob=$float_blob
+  [ "$quant" = int8 ] && blob=$int8_blob
   "$bin/gpsplace" eval --blob "$blob" --config "$config" --policy cnn --quant "$quant" --runs 5 --json > "$out/train_$quant.json"
   "$bin/gpsplace" eval --blob "$blob" --config "$config" --policy cnn --quant "$quant" --runs 5 \
       --targets "$out/test_points.txt" --json > "$out/test_$quant.json"
@@ -34,7 +37,7 @@ PY
 done
 # The blob's own controllers (the last trajectory step's, which no round sampled) at the same
 # vertices: whether a vertex the CNN misses is one its controller misses too.
-"$bin/gpsplace" eval --blob "$run/policy.blob" --config "$config" --policy lg --runs 5 --json \
+"$bin/gpsplace" eval --blob "$float_blob" --config "$config" --policy lg --runs 5 --json \
     > "$out/train_controllers.json"
 python3 - "$out" >> "$out/table7.csv" <<'PY'
 import json, sys
