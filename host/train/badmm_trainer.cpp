@@ -196,23 +196,27 @@ std::vector<Eigen::MatrixXd> network_means(const cnn::CnnPolicyNet& net, const C
   return out;
 }
 
-// One network's noiseless runs at the training conditions (cnn.network_selection): the float
-// network's, and with NetworkSelection::kBestFloatAndInt8Runs its int8 quantisation's too.
-struct TrainingRunsRecord {
-  int successes = 0;                 // runs that placed the object (the task's constraint), both kinds
-  double mean_distance_cm = INFINITY;  // over every run of both kinds
-  std::vector<double> distance_cm;   // float, per condition
-  int float_successes = 0;
-  std::vector<double> int8_distance_cm;  // int8, per condition (empty: not run)
-  int int8_successes = 0;
-};
-
-// A network's noiseless episodes, one per training condition.
+// A network's noiseless episodes, one per training condition or selection target.
 struct NoiselessRuns {
-  std::vector<double> distance_cm;  // final placement error per condition
-  std::vector<bool> placed;         // the task's constraint met, per condition
+  std::vector<double> distance_cm;  // final placement error per episode
+  std::vector<bool> placed;         // the task's constraint met, per episode
   int successes = 0;
 };
+
+// One network's noiseless runs that cnn.network_selection judges it by: the float network's at
+// the training conditions, its int8 form's there with best_float_and_int8_runs, and both at the
+// cnn.selection_targets (empty where not run).
+struct TrainingRunsRecord {
+  NoiselessRuns float_vertices, int8_vertices, float_targets, int8_targets;
+  int successes = 0;                   // over every run of the record
+  double mean_distance_cm = INFINITY;  // over every run of the record
+};
+
+double mean_of(const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double d : v) sum += d;
+  return v.empty() ? NAN : sum / static_cast<double>(v.size());
+}
 
 // More objects placed, then nearer on average. A non-finite mean is never better.
 bool better_training_runs(const TrainingRunsRecord& a, const TrainingRunsRecord& b) {
@@ -220,19 +224,21 @@ bool better_training_runs(const TrainingRunsRecord& a, const TrainingRunsRecord&
   return a.mean_distance_cm < b.mean_distance_cm;
 }
 
-TrainingRunsRecord training_runs_record(const std::vector<double>& distance_cm, int successes,
-                                        const std::vector<double>& int8_distance_cm = {}, int int8_successes = 0) {
+TrainingRunsRecord training_runs_record(NoiselessRuns float_vertices, NoiselessRuns int8_vertices,
+                                        NoiselessRuns float_targets, NoiselessRuns int8_targets) {
   TrainingRunsRecord r;
-  r.distance_cm = distance_cm;
-  r.float_successes = successes;
-  r.int8_distance_cm = int8_distance_cm;
-  r.int8_successes = int8_successes;
-  r.successes = successes + int8_successes;
+  r.float_vertices = std::move(float_vertices);
+  r.int8_vertices = std::move(int8_vertices);
+  r.float_targets = std::move(float_targets);
+  r.int8_targets = std::move(int8_targets);
   double sum = 0.0;
-  for (double d : distance_cm) sum += d;
-  for (double d : int8_distance_cm) sum += d;
-  const size_t runs = distance_cm.size() + int8_distance_cm.size();
-  r.mean_distance_cm = distance_cm.empty() || !std::isfinite(sum) ? INFINITY : sum / runs;
+  size_t runs = 0;
+  for (const NoiselessRuns* g : {&r.float_vertices, &r.int8_vertices, &r.float_targets, &r.int8_targets}) {
+    r.successes += g->successes;
+    for (double d : g->distance_cm) sum += d;
+    runs += g->distance_cm.size();
+  }
+  r.mean_distance_cm = r.float_vertices.distance_cm.empty() || !std::isfinite(sum) ? INFINITY : sum / runs;
   return r;
 }
 
@@ -918,34 +924,72 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   std::vector<cnn::CnnFloatWeights> recent_networks;
 
   // A blob's CNN, noiseless, on every training condition, as the sampling rounds run it (episode
-  // seeds of `seed_iteration`, though noiseless runs draw none): distance (cm) per condition and
-  // the runs that placed the object. A blob that does not load runs nowhere.
-  auto noiseless_runs = [&](const std::vector<uint8_t>& blob, int seed_iteration) {
+  // seeds of `seed_iteration`, though noiseless runs draw none), or at `targets` on their own
+  // plant: distance (cm) per episode and the runs that placed the object. A blob that does not
+  // load runs nowhere.
+  std::vector<Eigen::Vector3d> selection_targets;  // cnn.selection_targets (select_best only)
+  std::unique_ptr<sim::Plant> selection_plant;
+  auto noiseless_runs = [&](const std::vector<uint8_t>& blob, int seed_iteration,
+                            const std::vector<Eigen::Vector3d>* targets) {
     NoiselessRuns runs;
     ValidatedBlob loaded;
     load_blob_bytes(blob, &loaded);
-    if (loaded.status == Status::kOk) {
-      const CnnPolicyRuntime runtime(loaded.view);
-      for (int m = 0; m < M; ++m) {
-        EpisodeStart start;
-        start.condition = m;
-        const Rollout r = run_cnn_episode(*plants[m], loaded.view, runtime, start, {},
-                                          episode_seed(base.seed, seed_iteration, m, 0), nullptr);
-        runs.distance_cm.push_back(100.0 * r.final_metrics.placement_error_m);
-        runs.placed.push_back(r.final_metrics.success && r.finite);
-        runs.successes += runs.placed.back() ? 1 : 0;
+    if (loaded.status != Status::kOk) return runs;
+    const CnnPolicyRuntime runtime(loaded.view);
+    const int episodes = targets != nullptr ? static_cast<int>(targets->size()) : M;
+    for (int e = 0; e < episodes; ++e) {
+      EpisodeStart start;
+      start.condition = targets != nullptr ? -1 : e;
+      if (targets != nullptr) {
+        start.has_target = true;
+        start.target = (*targets)[static_cast<size_t>(e)];
+        start.attitude_rad = plants[0]->condition(0).attitude_rad;
       }
+      sim::Plant& plant = targets != nullptr ? *selection_plant : *plants[static_cast<size_t>(e)];
+      const Rollout r = run_cnn_episode(plant, loaded.view, runtime, start, {},
+                                        episode_seed(base.seed, seed_iteration, e, 0), nullptr);
+      runs.distance_cm.push_back(100.0 * r.final_metrics.placement_error_m);
+      runs.placed.push_back(r.final_metrics.success && r.finite);
+      runs.successes += runs.placed.back() ? 1 : 0;
     }
     return runs;
   };
   const bool select_with_int8 = config.cnn.network_selection == NetworkSelection::kBestFloatAndInt8Runs;
-  // select_with_int8: the int8 quantisation of the network `net` holds (trained on `set`, sampled
-  // with `controllers`), noiseless at every condition; nothing is run where it cannot be quantised
-  // (its record then has fewer placements than any network that could).
-  auto int8_noiseless_runs = [&](const cnn::PolicyTrainingSet& set, const std::vector<gps::LinearGaussianPolicy>& c,
-                                 int seed_iteration) {
-    const Int8Quantisation q = quantise_network(config, net.weights(), net.normalisation(), set, c, arch, T, info);
-    return q.blob.empty() ? NoiselessRuns{} : noiseless_runs(q.blob, seed_iteration);
+  if (select_best && config.cnn.selection_targets > 0) {
+    std::vector<Eigen::Vector3d> targets;
+    for (int m = 0; m < M; ++m) targets.push_back(plants[0]->condition(m).target);
+    const TargetPositionBox box = target_position_box(targets, 0.0);
+    if (box.outputs() == 0) {
+      throw ConfigError(base.source_file + ": key 'cnn.selection_targets': the training targets do not differ");
+    }
+    std::mt19937_64 draw(base.seed * 1000003u + 29u);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (int k = 0; k < config.cnn.selection_targets; ++k) {
+      Eigen::Vector3d t = box.centre;
+      for (int axis : box.axes) t[axis] += box.half_range[axis] * unit(draw);
+      selection_targets.push_back(t);
+    }
+    selection_plant = std::make_unique<sim::Plant>(base.plant, base.task);
+  }
+  // The record of the network `net` holds (trained on `set`, its blob `float_blob` with
+  // controllers `c`), given its float runs at the vertices: its int8 form quantised and run
+  // (select_with_int8; nothing runs where it cannot be quantised, and the record then has fewer
+  // placements than any network that could), and both at the selection targets.
+  auto candidate_record = [&](const std::vector<uint8_t>& float_blob, NoiselessRuns float_vertices,
+                              const cnn::PolicyTrainingSet& set, const std::vector<gps::LinearGaussianPolicy>& c,
+                              int seed_iteration) {
+    NoiselessRuns int8_vertices, float_targets, int8_targets;
+    const bool targets_on = !selection_targets.empty();
+    if (select_with_int8) {
+      const Int8Quantisation q = quantise_network(config, net.weights(), net.normalisation(), set, c, arch, T, info);
+      if (!q.blob.empty()) {
+        int8_vertices = noiseless_runs(q.blob, seed_iteration, nullptr);
+        if (targets_on) int8_targets = noiseless_runs(q.blob, seed_iteration, &selection_targets);
+      }
+    }
+    if (targets_on) float_targets = noiseless_runs(float_blob, seed_iteration, &selection_targets);
+    return training_runs_record(std::move(float_vertices), std::move(int8_vertices), std::move(float_targets),
+                                std::move(int8_targets));
   };
 
   for (int itr = 0; itr < base.iterations; ++itr) {
@@ -993,27 +1037,24 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     };
     parallel(run_condition);
     std::string error = first_error();
+    TrainingRunsRecord round_record;  // select_best: this round's sampling network's
     if (select_best && itr > 0 && error.empty()) {
       // This round's noiseless CNN runs are those of the network in blob_bytes, which the
       // previous iteration's policy step trained on last_set.
-      std::vector<double> distance_cm;
-      int successes = 0;
+      NoiselessRuns float_vertices;
       for (const ConditionOutcome& o : outcomes) {
-        distance_cm.push_back(o.stats.cnn_distance_cm);
-        successes += o.stats.cnn_success ? 1 : 0;
+        float_vertices.distance_cm.push_back(o.stats.cnn_distance_cm);
+        float_vertices.placed.push_back(o.stats.cnn_success);
+        float_vertices.successes += o.stats.cnn_success ? 1 : 0;
       }
-      NoiselessRuns int8_runs;
-      if (select_with_int8) {
-        const auto t0 = Clock::now();
-        int8_runs = int8_noiseless_runs(last_set, controllers(), itr);
-        for (size_t m = 0; m < int8_runs.distance_cm.size(); ++m) {
-          outcomes[m].stats.cnn_int8_distance_cm = int8_runs.distance_cm[m];
-          outcomes[m].stats.cnn_int8_success = int8_runs.placed[m];
-        }
-        outcomes[0].seconds_sampling += seconds_since(t0);
+      const auto t0 = Clock::now();
+      TrainingRunsRecord record = candidate_record(blob_bytes, std::move(float_vertices), last_set, controllers(), itr);
+      outcomes[0].seconds_sampling += seconds_since(t0);
+      for (size_t m = 0; m < record.int8_vertices.distance_cm.size(); ++m) {
+        outcomes[m].stats.cnn_int8_distance_cm = record.int8_vertices.distance_cm[m];
+        outcomes[m].stats.cnn_int8_success = record.int8_vertices.placed[m];
       }
-      TrainingRunsRecord record =
-          training_runs_record(distance_cm, successes, int8_runs.distance_cm, int8_runs.successes);
+      round_record = record;
       if (best.iteration < 0 || better_training_runs(record, best.record)) {
         best.iteration = itr - 1;
         best.record = std::move(record);
@@ -1066,6 +1107,18 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
 
     CnnIterationStats stats;
     stats.iteration = itr;
+    if (!round_record.float_vertices.distance_cm.empty()) {
+      stats.selection_record_placed = round_record.successes;
+      stats.selection_record_cm = round_record.mean_distance_cm;
+    }
+    if (!round_record.float_targets.distance_cm.empty()) {
+      stats.selection_targets_placed = round_record.float_targets.successes;
+      stats.selection_targets_cm = mean_of(round_record.float_targets.distance_cm);
+    }
+    if (!round_record.int8_targets.distance_cm.empty()) {
+      stats.selection_targets_int8_placed = round_record.int8_targets.successes;
+      stats.selection_targets_int8_cm = mean_of(round_record.int8_targets.distance_cm);
+    }
     stats.trajectories_before = trajectories;
     for (int inner = 0; inner < config.badmm.inner_iterations && error.empty(); ++inner) {
       // ---- (a) trajectory step.
@@ -1201,35 +1254,40 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   }
 
   // The final CNN (the learning curve's last point).
-  const NoiselessRuns final_float = noiseless_runs(result.blob, base.iterations);
-  const NoiselessRuns final_int8 = select_with_int8 && result.error.empty()
-                                       ? int8_noiseless_runs(last_set, controllers(), base.iterations)
-                                       : NoiselessRuns{};
-  const TrainingRunsRecord final_runs = training_runs_record(final_float.distance_cm, final_float.successes,
-                                                             final_int8.distance_cm, final_int8.successes);
-  result.final_cnn_distance_cm = final_runs.distance_cm;
-  result.final_cnn_successes = final_runs.float_successes;
-  result.final_cnn_int8_distance_cm = final_runs.int8_distance_cm;
-  result.final_cnn_int8_successes = final_runs.int8_successes;
+  NoiselessRuns final_vertices = noiseless_runs(result.blob, base.iterations, nullptr);
+  const TrainingRunsRecord final_runs =
+      select_best && result.error.empty()
+          ? candidate_record(result.blob, std::move(final_vertices), last_set, controllers(), base.iterations)
+          : training_runs_record(std::move(final_vertices), {}, {}, {});
+  result.final_cnn_distance_cm = final_runs.float_vertices.distance_cm;
+  result.final_cnn_successes = final_runs.float_vertices.successes;
+  result.final_cnn_int8_distance_cm = final_runs.int8_vertices.distance_cm;
+  result.final_cnn_int8_successes = final_runs.int8_vertices.successes;
+  for (const Eigen::Vector3d& t : selection_targets) result.selection_targets.push_back({t.x(), t.y(), t.z()});
+  if (select_best && result.error.empty()) {
+    result.final_selection_record_placed = final_runs.successes;
+    result.final_selection_record_cm = final_runs.mean_distance_cm;
+  }
 
   // The network to deploy: the last, unless an earlier one did better at the training
-  // conditions (cnn.network_selection; a tie goes to the last). After an error the last good
-  // blob stands.
+  // conditions (and selection targets; cnn.network_selection; a tie goes to the last). After an
+  // error the last good blob stands.
   result.selected_iteration = static_cast<int>(result.history.size()) - 1;
-  result.selected_cnn_distance_cm = final_runs.distance_cm;
-  result.selected_cnn_successes = final_runs.float_successes;
-  result.selected_cnn_int8_distance_cm = final_runs.int8_distance_cm;
-  result.selected_cnn_int8_successes = final_runs.int8_successes;
   const bool deploy_earlier = select_best && result.error.empty() && best.iteration >= 0 &&
                               better_training_runs(best.record, final_runs);
+  const TrainingRunsRecord& deployed_record = deploy_earlier ? best.record : final_runs;
   if (deploy_earlier) {
     result.blob = best.blob;
     result.selected_iteration = best.iteration;
-    result.selected_cnn_distance_cm = best.record.distance_cm;
-    result.selected_cnn_successes = best.record.float_successes;
-    result.selected_cnn_int8_distance_cm = best.record.int8_distance_cm;
-    result.selected_cnn_int8_successes = best.record.int8_successes;
   }
+  result.selected_cnn_distance_cm = deployed_record.float_vertices.distance_cm;
+  result.selected_cnn_successes = deployed_record.float_vertices.successes;
+  result.selected_cnn_int8_distance_cm = deployed_record.int8_vertices.distance_cm;
+  result.selected_cnn_int8_successes = deployed_record.int8_vertices.successes;
+  result.selected_target_distance_cm = deployed_record.float_targets.distance_cm;
+  result.selected_target_successes = deployed_record.float_targets.successes;
+  result.selected_target_int8_distance_cm = deployed_record.int8_targets.distance_cm;
+  result.selected_target_int8_successes = deployed_record.int8_targets.successes;
   if (config.cnn.network_selection == NetworkSelection::kWeightAverage && result.error.empty() &&
       !recent_networks.empty()) {
     // The mean network replaces the last in `net` (training is over) and in the blobs.
@@ -1242,7 +1300,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     } else {
       result.blob = cnn_blob_of(controllers(), T, info, net);
       result.averaged_networks = static_cast<int>(recent_networks.size());
-      const NoiselessRuns mean_runs = noiseless_runs(result.blob, base.iterations);
+      const NoiselessRuns mean_runs = noiseless_runs(result.blob, base.iterations, nullptr);
       result.selected_cnn_distance_cm = mean_runs.distance_cm;
       result.selected_cnn_successes = mean_runs.successes;
     }

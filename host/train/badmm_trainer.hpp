@@ -97,6 +97,16 @@ struct CnnIterationStats {
   // axis (the normalised error times the box's half range; equal on the square's two axes).
   int pose_pool_size = 0;
   double pose_pool_cm = 0.0, pose_holdout_cm = 0.0;
+  // cnn.selection_targets: the sampling network's noiseless runs at the selection targets, float
+  // and (best_float_and_int8_runs) int8: the runs that placed the object and their mean distance
+  // (cm); -1 and NaN where not run (the option off, or the first iteration's untrained network).
+  int selection_targets_placed = -1, selection_targets_int8_placed = -1;
+  double selection_targets_cm = NAN, selection_targets_int8_cm = NAN;
+  // best_training_runs / best_float_and_int8_runs: the record the selection compared for the
+  // sampling network, over all its runs above (placements, mean distance in cm); -1 and NaN in
+  // the first iteration or without a best_* selection.
+  int selection_record_placed = -1;
+  double selection_record_cm = NAN;
   double seconds_sampling = 0.0, seconds_dynamics = 0.0, seconds_traj_opt = 0.0, seconds_policy = 0.0;
   double wall_seconds = 0.0;
   std::vector<CnnConditionIterationStats> conditions;
@@ -133,6 +143,14 @@ struct CnnTrainResult {
   int selected_cnn_successes = 0;
   std::vector<double> selected_cnn_int8_distance_cm;
   int selected_cnn_int8_successes = 0;
+  // cnn.selection_targets: the targets (base frame, m) and the deployed network's noiseless runs
+  // there, float and (best_float_and_int8_runs) int8, per target (empty where not run).
+  std::vector<std::array<double, 3>> selection_targets;
+  // The final network's record as the selection compared it (-1 and NaN without a best_* selection).
+  int final_selection_record_placed = -1;
+  double final_selection_record_cm = NAN;
+  std::vector<double> selected_target_distance_cm, selected_target_int8_distance_cm;
+  int selected_target_successes = 0, selected_target_int8_successes = 0;
   // NetworkSelection::kWeightAverage: how many policy steps' networks the deployed mean is of
   // (0 otherwise); selected_iteration is then the last iteration, whose controllers it carries.
   int averaged_networks = 0;

@@ -21,7 +21,8 @@ CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::mo
   if (!log_) throw std::runtime_error(dir_ + "/log.csv: cannot write");
   log_ << "iteration,trajectories_before,trajectories_after,controller_trajectories,cnn_trajectories,"
           "label_only_trajectories,policy_loss_first,policy_loss_last,policy_action_rms,policy_target_rms,policy_set_size,"
-          "policy_fresh_rms,pose_pool_size,pose_pool_cm,pose_holdout_cm";
+          "policy_fresh_rms,pose_pool_size,pose_pool_cm,pose_holdout_cm,selection_targets_placed,selection_targets_cm,"
+          "selection_targets_int8_placed,selection_targets_int8_cm";
   for (int m = 0; m < conditions; ++m) {
     log_ << ",main_" << m << ",controller_dist_cm_" << m << ",cnn_dist_cm_" << m << ",kl_" << m << ",eta_" << m
          << ",step_mult_" << m << ",policy_weight_" << m << ",policy_kl_" << m << ",centre_" << m
@@ -34,10 +35,11 @@ CnnRunDirectory::CnnRunDirectory(std::string dir, int conditions) : dir_(std::mo
 void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::vector<uint8_t>& blob) {
   write_blob_file_atomic(blob_path_, blob);
   char buf[320];
-  std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%d,%.9g,%.9g,%.6g,%.6g,%d,%.6g,%d,%.4f,%.4f", s.iteration,
+  std::snprintf(buf, sizeof buf, "%d,%d,%d,%d,%d,%d,%.9g,%.9g,%.6g,%.6g,%d,%.6g,%d,%.4f,%.4f,%d,%.4f,%d,%.4f", s.iteration,
                 s.trajectories_before, s.trajectories_after, s.counts.controller, s.counts.cnn, s.label_only,
                 s.policy_loss_first, s.policy_loss_last, s.policy_action_rms, s.policy_target_rms, s.policy_set_size,
-                s.policy_fresh_rms, s.pose_pool_size, s.pose_pool_cm, s.pose_holdout_cm);
+                s.policy_fresh_rms, s.pose_pool_size, s.pose_pool_cm, s.pose_holdout_cm, s.selection_targets_placed,
+                s.selection_targets_cm, s.selection_targets_int8_placed, s.selection_targets_int8_cm);
   log_ << buf;
   for (const auto& c : s.conditions) {
     std::snprintf(buf, sizeof buf, ",%s,%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%s,%.4f,%.4f,%.6f", sample_method_name(c.main),
@@ -147,6 +149,15 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["selected_iteration"] = result.selected_iteration;
   j["selected_cnn_distance_cm"] = result.selected_cnn_distance_cm;
   j["selected_cnn_successes"] = result.selected_cnn_successes;
+  if (config.cnn.selection_targets > 0) {
+    j["selection_targets"] = result.selection_targets;
+    j["selected_target_distance_cm"] = result.selected_target_distance_cm;
+    j["selected_target_successes"] = result.selected_target_successes;
+    if (config.cnn.network_selection == NetworkSelection::kBestFloatAndInt8Runs) {
+      j["selected_target_int8_distance_cm"] = result.selected_target_int8_distance_cm;
+      j["selected_target_int8_successes"] = result.selected_target_int8_successes;
+    }
+  }
   if (config.cnn.network_selection == NetworkSelection::kBestFloatAndInt8Runs) {
     j["final_cnn_int8_distance_cm"] = result.final_cnn_int8_distance_cm;
     j["final_cnn_int8_successes"] = result.final_cnn_int8_successes;

@@ -4,8 +4,9 @@
 //                     iteration (a crash or SIGINT never leaves a partial blob);
 //   policy_int8.blob  the same with the post-training-quantised int8 CNN (at the end);
 //   log.csv           one row per iteration: trajectories so far, kept trajectories by method
-//                     (Table IV), eq. 11 losses, per condition the ε-greedy main method, the
-//                     noiseless controller's and CNN's final distances (cm: the learning curve
+//                     (Table IV), eq. 11 losses, the sampling network's runs at the
+//                     cnn.selection_targets (placed, mean cm; float, int8; -1 and NaN when
+//                     not run), per condition the ε-greedy main method, the noiseless controller's and CNN's final distances (cm: the learning curve
 //                     of Figs. 3 and 9 against `trajectories_before`), KL, η, step, policy
 //                     weight, KL to the policy, the trust region's centre (policy or
 //                     controller, badmm.trust_region), the noiseless int8 CNN's final distance

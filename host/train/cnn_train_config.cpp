@@ -214,6 +214,13 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     cnn.fail("network_selection", "last_iteration, best_training_runs, best_float_and_int8_runs or weight_average, got '" +
                                       selection + "'");
   }
+  if (cnn.has("selection_targets")) {
+    if (c.cnn.network_selection != NetworkSelection::kBestTrainingRuns &&
+        c.cnn.network_selection != NetworkSelection::kBestFloatAndInt8Runs) {
+      cnn.fail("selection_targets", "absent unless network_selection: best_training_runs or best_float_and_int8_runs");
+    }
+    c.cnn.selection_targets = cnn.integer("selection_targets", c.cnn.selection_targets, 0, 1000);
+  }
   if (cnn.has("weight_average_networks")) {
     if (c.cnn.network_selection != NetworkSelection::kWeightAverage) {
       cnn.fail("weight_average_networks", "absent unless network_selection: weight_average");

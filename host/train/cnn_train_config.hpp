@@ -36,6 +36,7 @@
 //            network_selection (last_iteration | best_training_runs | best_float_and_int8_runs |
 //            weight_average,
 //            NetworkSelection), weight_average_networks (K >= 2 with weight_average only),
+//            selection_targets (N >= 0 with best_training_runs | best_float_and_int8_runs only),
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset,
 //            arm_follows_target}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
@@ -241,6 +242,13 @@ struct CnnTrainingSettings {
   PoseRegressionSettings pose_regression;
   NetworkSelection network_selection = NetworkSelection::kLastIteration;
   int weight_average_networks = 4;  // K of NetworkSelection::kWeightAverage (fewer if the run is shorter)
+  // With best_training_runs or best_float_and_int8_runs: this many targets drawn once, uniformly
+  // over the training targets' box (std::mt19937_64 from train.seed), at which every candidate
+  // also runs noiselessly (and its int8 form too with best_float_and_int8_runs); the record
+  // counts those runs beside the vertices'. 0 = the vertices alone. Why: the vertices say
+  // nothing of the square's interior, where Table VII tests; these targets are not its test
+  // points (run_table7.sh draws those otherwise) but lie where they lie. Beyond the paper.
+  int selection_targets = 0;
 };
 
 // What the trajectory step's KL bound is measured against.

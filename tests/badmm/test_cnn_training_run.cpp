@@ -445,33 +445,46 @@ TEST(CnnTraining, BestTrainingRunsDeploysTheNetworkWhoseNoiselessRunsDidBest) {
   EXPECT_GT(result.int8_action_error.samples, 0u);
 }
 
-// cnn.network_selection: best_float_and_int8_runs — best_training_runs with each network's int8
-// quantisation run beside it: the record counts the placements of both and their mean distance.
-// The int8 runs change nothing the run learns from (the history is best_training_runs's to the
-// bit), the first iteration's untrained network has none, and the exported int8 blob repeats
-// the deployed network's int8 runs in `gpsplace eval` (they are of the blob it exports).
-TEST(CnnTraining, BestFloatAndInt8RunsCountsTheInt8NetworksRunsToo) {
+// cnn.network_selection: best_float_and_int8_runs with cnn.selection_targets — each network's
+// record counts its float and int8 runs at the vertices and at targets drawn over the square:
+// the placements of all of them, then their mean distance. Every record is recomputed here by
+// `gpsplace eval`'s function on the run's own networks (CnnTrainCallbacks::on_network), so the
+// int8 runs are those of the blob the export makes. The extra runs change nothing the run
+// learns from (the history is best_training_runs's to the bit), and the first iteration's
+// untrained network has none in its round.
+TEST(CnnTraining, BestFloatAndInt8RunsWithSelectionTargetsCountEveryRunOfTheNetwork) {
   const std::string dir = unique_temp("gpsplace_cnn_select_int8");
-  auto tiny_with = [&](const char* selection) {
-    CnnTrainConfig c = load_cnn_train_config(
-        tiny_config_with_cnn_key(dir, std::string(selection) + ".yaml", std::string("  network_selection: ") + selection));
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "t.yaml", "  selection_targets: 3"),
+                             "cnn.selection_targets");  // without a best_* selection
+  auto tiny_with = [&](const std::string& lines) {
+    CnnTrainConfig c = load_cnn_train_config(tiny_config_with_cnn_key(dir, "c.yaml", lines));
     c.base.iterations = 4;
-    c.base.seed = 2;
+    c.base.seed = 11;  // a run where the int8 and target runs change the choice (below)
     return c;
   };
-  const CnnTrainConfig config = tiny_with("best_float_and_int8_runs");
+  const CnnTrainConfig config = tiny_with("  network_selection: best_float_and_int8_runs\n  selection_targets: 3");
   ASSERT_EQ(config.cnn.network_selection, NetworkSelection::kBestFloatAndInt8Runs);
-  const CnnTrainResult result = train_cnn_badmm(config, {});
-  const CnnTrainResult float_only = train_cnn_badmm(tiny_with("best_training_runs"), {});
+  ASSERT_EQ(config.cnn.selection_targets, 3);
+  std::vector<std::vector<uint8_t>> float_blobs, int8_blobs;
+  CnnTrainCallbacks callbacks;
+  callbacks.on_network = [&](int, const std::vector<uint8_t>& f, const std::vector<uint8_t>& q) {
+    float_blobs.push_back(f);
+    int8_blobs.push_back(q);
+  };
+  const CnnTrainResult result = train_cnn_badmm(config, callbacks);
+  const CnnTrainResult float_only = train_cnn_badmm(tiny_with("  network_selection: best_training_runs"), {});
   ASSERT_TRUE(result.error.empty()) << result.error;
   ASSERT_TRUE(float_only.error.empty()) << float_only.error;
   ASSERT_EQ(result.history.size(), 4u);
   ASSERT_EQ(float_only.history.size(), 4u);
+  ASSERT_EQ(int8_blobs.size(), 4u);
   for (size_t k = 0; k < 4; ++k) {
     const CnnIterationStats& a = result.history[k];
     const CnnIterationStats& b = float_only.history[k];
     EXPECT_EQ(a.policy_loss_last, b.policy_loss_last) << "iteration " << k;
     EXPECT_EQ(a.policy_action_rms, b.policy_action_rms) << "iteration " << k;
+    EXPECT_EQ(a.selection_targets_placed >= 0, k > 0) << "iteration " << k;
+    EXPECT_EQ(b.selection_targets_placed, -1);
     ASSERT_EQ(a.conditions.size(), 4u);
     for (size_t m = 0; m < 4; ++m) {
       EXPECT_EQ(a.conditions[m].cnn_distance_cm, b.conditions[m].cnn_distance_cm) << k << " " << m;
@@ -481,63 +494,95 @@ TEST(CnnTraining, BestFloatAndInt8RunsCountsTheInt8NetworksRunsToo) {
     }
   }
   EXPECT_EQ(result.final_cnn_distance_cm, float_only.final_cnn_distance_cm);
-  ASSERT_EQ(result.final_cnn_int8_distance_cm.size(), 4u);
   EXPECT_TRUE(float_only.final_cnn_int8_distance_cm.empty());
+  EXPECT_TRUE(float_only.selection_targets.empty());
 
-  // Each network's record over its float and int8 runs, from outside the trainer.
+  // The targets: three, apart, inside the square of the four training targets, at its height.
+  std::vector<Eigen::Vector3d> corners, targets;
+  {
+    sim::Plant plant(config.base.plant, config.base.task);
+    for (int m = 0; m < plant.num_conditions(); ++m) corners.push_back(plant.condition(m).target);
+  }
+  ASSERT_EQ(result.selection_targets.size(), 3u);
+  for (const auto& t : result.selection_targets) {
+    targets.emplace_back(t[0], t[1], t[2]);
+    for (int axis = 0; axis < 3; ++axis) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (const Eigen::Vector3d& c : corners) lo = std::min(lo, c[axis]), hi = std::max(hi, c[axis]);
+      EXPECT_GE(t[axis], lo - 1e-12);
+      EXPECT_LE(t[axis], hi + 1e-12);
+    }
+  }
+  EXPECT_GT((targets[0] - targets[1]).norm(), 1e-3);
+  EXPECT_GT((targets[1] - targets[2]).norm(), 1e-3);
+
+  // Each network's runs and record, from outside the trainer.
+  auto runs_of = [&](const std::vector<uint8_t>& blob, bool at_targets) {
+    ValidatedBlob loaded;
+    load_blob_bytes(blob, &loaded);
+    EXPECT_EQ(loaded.status, Status::kOk) << describe_blob_error(loaded.error);
+    CnnEvalOptions options;
+    if (at_targets) options.targets = targets;
+    else options.conditions = {0, 1, 2, 3};
+    return evaluate_cnn(loaded.view, config.base.plant, config.base.task, options).runs;
+  };
   struct Record {
     int successes = 0;
     double mean_cm = 0.0;
+    std::vector<double> int8_vertices_cm, float_targets_cm;
   };
   std::vector<Record> records(4);
   bool int8_differs = false;
-  for (int k = 0; k < 4; ++k) {
-    std::vector<double> all_cm;
-    if (k < 3) {
-      for (const CnnConditionIterationStats& c : result.history[k + 1].conditions) {
-        all_cm.push_back(c.cnn_distance_cm);
-        all_cm.push_back(c.cnn_int8_distance_cm);
-        records[k].successes += (c.cnn_success ? 1 : 0) + (c.cnn_int8_success ? 1 : 0);
-        int8_differs = int8_differs || c.cnn_int8_distance_cm != c.cnn_distance_cm;
+  for (size_t k = 0; k < 4; ++k) {
+    Record& r = records[k];
+    int runs = 0;
+    for (int group = 0; group < 4; ++group) {
+      const bool int8 = group % 2 == 1, at_targets = group >= 2;
+      for (const EvalRun& run : runs_of(int8 ? int8_blobs[k] : float_blobs[k], at_targets)) {
+        r.successes += run.success ? 1 : 0;
+        r.mean_cm += run.placement_error_cm;
+        ++runs;
+        if (int8 && !at_targets) r.int8_vertices_cm.push_back(run.placement_error_cm);
+        if (!int8 && at_targets) r.float_targets_cm.push_back(run.placement_error_cm);
       }
-    } else {
-      all_cm = result.final_cnn_distance_cm;
-      all_cm.insert(all_cm.end(), result.final_cnn_int8_distance_cm.begin(), result.final_cnn_int8_distance_cm.end());
-      records[k].successes = result.final_cnn_successes + result.final_cnn_int8_successes;
     }
-    ASSERT_EQ(all_cm.size(), 8u);
-    for (double d : all_cm) records[k].mean_cm += d / 8.0;
+    ASSERT_EQ(runs, 14);
+    r.mean_cm /= runs;
+    // The trainer's own records of network k: the next round's, or the final runs.
+    const int placed = k < 3 ? result.history[k + 1].selection_record_placed : result.final_selection_record_placed;
+    const double record_cm = k < 3 ? result.history[k + 1].selection_record_cm : result.final_selection_record_cm;
+    EXPECT_EQ(placed, r.successes) << "network " << k;
+    EXPECT_NEAR(record_cm, r.mean_cm, 1e-9) << "network " << k;
+    if (k < 3) {
+      const CnnIterationStats& round = result.history[k + 1];
+      for (size_t m = 0; m < 4; ++m) {
+        EXPECT_NEAR(round.conditions[m].cnn_int8_distance_cm, r.int8_vertices_cm[m], 1e-9) << k << " " << m;
+        int8_differs = int8_differs || round.conditions[m].cnn_int8_distance_cm != round.conditions[m].cnn_distance_cm;
+      }
+      double mean = 0.0;
+      for (double d : r.float_targets_cm) mean += d / 3.0;
+      EXPECT_NEAR(round.selection_targets_cm, mean, 1e-4) << k;  // log.csv's %.4f is not at stake here
+    } else {
+      ASSERT_EQ(result.final_cnn_int8_distance_cm.size(), 4u);
+      for (size_t m = 0; m < 4; ++m) EXPECT_NEAR(result.final_cnn_int8_distance_cm[m], r.int8_vertices_cm[m], 1e-9);
+    }
   }
   EXPECT_TRUE(int8_differs) << "the int8 runs are the float runs";
   auto better = [](const Record& a, const Record& b) {
-    return a.successes != b.successes ? a.successes > b.successes : a.mean_cm < b.mean_cm;
+    return a.successes != b.successes ? a.successes > b.successes : a.mean_cm < b.mean_cm - 1e-9;
   };
   int expected = 0;
   for (int k = 1; k < 3; ++k)
     if (better(records[k], records[expected])) expected = k;
   if (!better(records[expected], records[3])) expected = 3;
   EXPECT_EQ(result.selected_iteration, expected);
-  std::vector<double> expected_int8_cm = result.final_cnn_int8_distance_cm;
-  if (expected < 3) {
-    for (size_t m = 0; m < 4; ++m) expected_int8_cm[m] = result.history[expected + 1].conditions[m].cnn_int8_distance_cm;
-  }
-  EXPECT_EQ(result.selected_cnn_int8_distance_cm, expected_int8_cm);
-
-  // The exported int8 blob is the one the selection ran: `gpsplace eval` at the conditions.
-  ValidatedBlob int8_blob;
-  load_blob_bytes(result.blob_int8, &int8_blob);
-  ASSERT_EQ(int8_blob.status, Status::kOk) << describe_blob_error(int8_blob.error);
-  CnnEvalOptions options;
-  options.conditions = {0, 1, 2, 3};
-  options.quant = "int8";
-  const EvalReport report = evaluate_cnn(int8_blob.view, config.base.plant, config.base.task, options);
-  ASSERT_EQ(report.runs.size(), 4u);
-  int placed = 0;
-  for (size_t m = 0; m < 4; ++m) {
-    EXPECT_NEAR(report.runs[m].placement_error_cm, result.selected_cnn_int8_distance_cm[m], 1e-9) << "condition " << m;
-    placed += report.runs[m].success ? 1 : 0;
-  }
-  EXPECT_EQ(placed, result.selected_cnn_int8_successes);
+  EXPECT_NE(result.selected_iteration, float_only.selected_iteration) << "the vertices' float runs alone choose alike";
+  EXPECT_TRUE(result.blob == float_blobs[static_cast<size_t>(expected)]);
+  EXPECT_TRUE(result.blob_int8 == int8_blobs[static_cast<size_t>(expected)]);
+  ASSERT_EQ(result.selected_target_distance_cm.size(), 3u);
+  for (size_t t = 0; t < 3; ++t)
+    EXPECT_NEAR(result.selected_target_distance_cm[t], records[static_cast<size_t>(expected)].float_targets_cm[t], 1e-9);
+  EXPECT_EQ(result.selected_target_int8_distance_cm.size(), 3u);
 }
 
 // cnn.network_selection: weight_average — the blobs hold the mean of the last K policy steps'
