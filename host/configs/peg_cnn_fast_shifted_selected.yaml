@@ -15,6 +15,9 @@
 # (the last network, peg_cnn_fast_shifted.yaml: 100/160 and 160/200), test points 0.90 cm off on
 # average; seeds 1, 5, 7 and 8 meet the goal in float (20/20, 25/25), seeds 5 and 8 in int8 too.
 # Int8 with this head: 125/160 and 175/200 (the 8-bit head's last network 95/160 and 125/200).
+# Seeds 1-10: float 185/200 and 210/250, int8 155/200 and 195/250. With network_selection:
+# best_float_and_int8_runs (the int8 form's vertex runs counted too) seed 2 meets the goal in
+# float and int8 (seeds 1-2 rerun; "Choosing with the int8 runs too").
 # About 21-28 minutes a run with two on two cores.
 #   gpsplace train --config host/configs/peg_cnn_fast_shifted_selected.yaml --seed S --out DIR
 #   tests/badmm/experiments/run_table7.sh build/host/bin host/configs/peg_cnn_fast_shifted_selected.yaml DIR OUT
