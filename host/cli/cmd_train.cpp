@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -120,6 +121,12 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
                   q.samples, q.rms_rad, q.float_rms_rad, q.max_abs_rad);
       std::printf("  error at FC2's input RMS %.5f, at FC2's output RMS %.5f (float FC2 output RMS %.5f)\n",
                   q.concat_rms, q.fc2_rms, q.fc2_float_rms);
+    }
+    const cnn::QuantisationAwareTuningReport& tuning = result.int8_tuning;
+    if (tuning.steps > 0) {
+      std::printf("  quantisation-aware tuning: %zu steps (%.1f s), rounded-network RMS gap %.5f -> %.5f rad (step %zu)\n",
+                  tuning.steps, result.int8_tuning_seconds, std::sqrt(tuning.initial_mean_squared_gap),
+                  std::sqrt(tuning.final_mean_squared_gap), tuning.best_step);
     }
     const cnn::Int8ActionError& minmax = result.int8_action_error_minmax;
     if (minmax.samples > 0) {

@@ -34,6 +34,7 @@ target_compile_options(gpsplace_cnn_export PRIVATE -Wall -Wextra -ffp-contract=o
 add_library(gpsplace_cnn STATIC
   policy_net.cpp
   policy_trainer.cpp
+  quantisation_aware_tuning.cpp
 )
 target_include_directories(gpsplace_cnn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(gpsplace_cnn PUBLIC gpsplace_cnn_export Eigen3::Eigen PRIVATE ${TORCH_LIBRARIES})

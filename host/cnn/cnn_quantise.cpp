@@ -220,12 +220,19 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
   CnnInt8Model m;
   m.architecture = a;
   TensorQuantisation* t = m.tensors;
-  t[kCnnQuantInput] = tensor_quantisation_from_range(input.lo, input.hi, 0.0f);
+  // QuantisationOptions::activation_grids: a given tensor's parameters where its scale keeps the
+  // requantisation multipliers below 1, else the calibrated ones.
+  const auto grid = [&options](CnnQuantTensor k, const TensorQuantisation& calibrated, float min_scale) {
+    const TensorQuantisation* given = options.activation_grids;
+    return given != nullptr && given[k].scale >= min_scale && given[k].scale > 0.0f ? given[k] : calibrated;
+  };
+  t[kCnnQuantInput] = grid(kCnnQuantInput, tensor_quantisation_from_range(input.lo, input.hi, 0.0f), 0.0f);
 
   m.conv1 = quantise_weights(weights.conv1_weight, a.conv1_channels);
   const float s_in = t[kCnnQuantInput].scale;
-  t[kCnnQuantConv1Out] = tensor_quantisation_from_range(
-      conv1.lo, conv1.hi, static_cast<float>(s_in * max_weight_scale(m.conv1) * kMultiplierMargin));
+  const float conv1_min_scale = static_cast<float>(s_in * max_weight_scale(m.conv1) * kMultiplierMargin);
+  t[kCnnQuantConv1Out] =
+      grid(kCnnQuantConv1Out, tensor_quantisation_from_range(conv1.lo, conv1.hi, conv1_min_scale), conv1_min_scale);
   if (!finish_layer(&m.conv1, weights.conv1_weight, weights.conv1_bias, s_in, t[kCnnQuantConv1Out].scale, "conv1",
                     error)) {
     return false;
@@ -241,12 +248,15 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
   if (a.fc1_outputs == 0) features.add(joints);
   // (without FC1 they are the head's first tensor, int16 with a 16-bit head)
   const float features_min_scale = a.soft_argmax ? 0.0f : conv2_min_scale;
-  const TensorQuantisation features_q = a.fc1_outputs == 0
-                                            ? head_tensor(features.lo, features.hi, features_min_scale)
-                                            : tensor_quantisation_from_range(features.lo, features.hi, features_min_scale);
+  const TensorQuantisation features_q =
+      grid(a.fc1_outputs == 0 ? kCnnQuantConcat : a.soft_argmax ? kCnnQuantFeaturePoints : kCnnQuantConv2Out,
+           a.fc1_outputs == 0 ? head_tensor(features.lo, features.hi, features_min_scale)
+                              : tensor_quantisation_from_range(features.lo, features.hi, features_min_scale),
+           features_min_scale);
   if (a.fc1_outputs == 0) t[kCnnQuantConcat] = features_q;
   if (a.soft_argmax) {
-    t[kCnnQuantConv2Out] = tensor_quantisation_from_range(conv2.lo, conv2.hi, conv2_min_scale);
+    t[kCnnQuantConv2Out] =
+        grid(kCnnQuantConv2Out, tensor_quantisation_from_range(conv2.lo, conv2.hi, conv2_min_scale), conv2_min_scale);
     t[kCnnQuantFeaturePoints] = features_q;
     // e[d] = round(2^24 exp(-beta s d)): the softmax weight of a pixel d quantisation steps below
     // its channel's peak.
@@ -268,9 +278,8 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
     const float s_c2 = t[a.soft_argmax ? kCnnQuantFeaturePoints : kCnnQuantConv2Out].scale;
     Range concat = fc1;
     concat.add(joints);
-    t[kCnnQuantConcat] = head_tensor(
-        concat.lo, concat.hi,
-        static_cast<float>(s_c2 * max_weight_scale(m.fc1) * kMultiplierMargin));
+    const float concat_min_scale = static_cast<float>(s_c2 * max_weight_scale(m.fc1) * kMultiplierMargin);
+    t[kCnnQuantConcat] = grid(kCnnQuantConcat, head_tensor(concat.lo, concat.hi, concat_min_scale), concat_min_scale);
     if (!finish_layer(&m.fc1, weights.fc1_weight, weights.fc1_bias, s_c2, t[kCnnQuantConcat].scale, "fc1", error)) {
       return false;
     }
@@ -278,8 +287,8 @@ bool quantise_cnn(const CnnFloatWeights& weights, const ObservationNormalisation
 
   m.fc2 = quantise_weights(weights.fc2_weight, a.fc2_outputs);
   const float s_cat = t[kCnnQuantConcat].scale;
-  t[kCnnQuantFc2Out] = head_tensor(
-      fc2.lo, fc2.hi, static_cast<float>(s_cat * max_weight_scale(m.fc2) * kMultiplierMargin));
+  const float fc2_min_scale = static_cast<float>(s_cat * max_weight_scale(m.fc2) * kMultiplierMargin);
+  t[kCnnQuantFc2Out] = grid(kCnnQuantFc2Out, head_tensor(fc2.lo, fc2.hi, fc2_min_scale), fc2_min_scale);
   const float s_f2 = t[kCnnQuantFc2Out].scale;
   // Per-channel FC2 output scales s_k (QuantisationOptions::fc2_channel_scales): FC2's
   // per-channel multipliers requantise channel k at s_k, every channel's zero point stays

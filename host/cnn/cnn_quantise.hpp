@@ -39,6 +39,13 @@ struct QuantisationOptions {
   // dozen steps across their range. Needs FC1 or soft-argmax features, and is not combined with
   // fc2_channel_scales (an 8-bit remedy for the same coarseness).
   uint32_t head_bits = 8;
+  // kCnnQuantTensorCount activation grids (CnnInt8Model::tensors) to use instead of calibrating
+  // them, each where its scale keeps the layer's requantisation multipliers below 1 (else the
+  // calibrated one): the weights are quantised anew on grids fixed earlier. Why: a network tuned
+  // on given grids (quantisation_aware_tuning.hpp) is exported on those grids; recalibrated,
+  // its ranges move by a step and the rounding it was tuned for moves with them. The pointer is
+  // the caller's; nullptr = calibrate every tensor.
+  const TensorQuantisation* activation_grids = nullptr;
 };
 
 // images: count x H x W x C bytes, joint_info: count x J. Returns false with a message when the

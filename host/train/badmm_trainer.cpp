@@ -698,6 +698,8 @@ struct Int8Quantisation {
   cnn::CnnFloatWeights deployable;  // the float weights with the normalisation folded in
   cnn::CnnInt8Model model;
   cnn::QuantisationOptions options;
+  cnn::QuantisationAwareTuningReport tuning;  // steps 0 without cnn.int8_tuning
+  double tuning_seconds = 0.0;
   std::vector<uint8_t> calibration_images;
   std::vector<float> calibration_joints;
   size_t calibration_count = 0;
@@ -732,6 +734,31 @@ Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFl
                          &q.model, &q.error, q.options)) {
     return q;
   }
+  if (config.cnn.int8_tuning_steps > 0) {
+    // Tuned on the whole set against the untuned network's actions, on the grids just
+    // calibrated; then quantised again on those grids, the weight scales the tuned weights' own.
+    cnn::QuantisationAwareTuningConfig tuning;
+    tuning.steps = static_cast<size_t>(config.cnn.int8_tuning_steps);
+    tuning.learning_rate = config.cnn.int8_tuning_learning_rate;
+    tuning.batch_size = static_cast<size_t>(config.cnn.int8_tuning_batch_size);
+    tuning.check_every = static_cast<size_t>(config.cnn.int8_tuning_check_every);
+    tuning.seed = config.cnn.seed;
+    const auto start = std::chrono::steady_clock::now();
+    cnn::CnnFloatWeights tuned;
+    if (cnn::tune_for_quantisation(q.deployable, q.model, normalisation, set.images.data(), set.joint_info.data(),
+                                   set.count, tuning, &tuned, &q.tuning, &q.error) != cnn::TuningStatus::kOk) {
+      return q;
+    }
+    cnn::TensorQuantisation grids[kCnnQuantTensorCount];
+    std::copy(std::begin(q.model.tensors), std::end(q.model.tensors), grids);
+    cnn::QuantisationOptions on_grids = q.options;
+    on_grids.activation_grids = grids;
+    if (!cnn::quantise_cnn(tuned, normalisation, q.calibration_images.data(), q.calibration_joints.data(), want,
+                           &q.model, &q.error, on_grids)) {
+      return q;
+    }
+    q.tuning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
   const std::vector<uint8_t> section = cnn::export_cnn_section_int8(q.model, &q.error);
   if (section.empty()) return q;
   try {
@@ -760,6 +787,8 @@ void export_int8_blob(const CnnTrainConfig& config, const cnn::CnnFloatWeights& 
   result->blob_int8 = q.blob;
   result->int8_error = q.error;
   if (q.blob.empty()) return;
+  result->int8_tuning = q.tuning;
+  result->int8_tuning_seconds = q.tuning_seconds;
   result->int8_action_error = cnn::int8_action_error(q.deployable, q.model, deployed_normalisation,
                                                     deployed_set.images.data(), deployed_set.joint_info.data(),
                                                     deployed_set.count);

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "cnn/int8_action_error.hpp"
+#include "cnn/quantisation_aware_tuning.hpp"
 #include "cnn/policy_trainer.hpp"
 #include "train/badmm_sampling.hpp"
 #include "train/cnn_train_config.hpp"
@@ -125,6 +126,9 @@ struct CnnTrainResult {
   // int8_head_bits: 16: the same for the default quantisation (min and max, one FC2 scale, an
   // 8-bit head), the comparison the options are judged by; samples 0 otherwise.
   cnn::Int8ActionError int8_action_error_minmax;
+  // cnn.int8_tuning: the quantisation-aware tuning of the int8 blob's network (steps 0 when off).
+  cnn::QuantisationAwareTuningReport int8_tuning;
+  double int8_tuning_seconds = 0.0;
   std::vector<CnnIterationStats> history;
   MethodCounts counts;             // every kept trajectory of the run (Table IV)
   int label_only = 0;              // label-only CNN episodes of the run (sampling.label_runs)

@@ -137,6 +137,18 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   };
   j["int8_action_error"] = action_error_json(result.int8_action_error);
   j["int8_action_error_minmax"] = action_error_json(result.int8_action_error_minmax);
+  const cnn::QuantisationAwareTuningReport& tuning = result.int8_tuning;
+  j["int8_tuning"] = config.cnn.int8_tuning_steps > 0
+                         ? nlohmann::json{{"steps", config.cnn.int8_tuning_steps},
+                                          {"learning_rate", config.cnn.int8_tuning_learning_rate},
+                                          {"batch_size", config.cnn.int8_tuning_batch_size},
+                                          {"check_every", config.cnn.int8_tuning_check_every},
+                                          {"steps_taken", tuning.steps},
+                                          {"best_step", tuning.best_step},
+                                          {"initial_rms_gap_rad", std::sqrt(tuning.initial_mean_squared_gap)},
+                                          {"final_rms_gap_rad", std::sqrt(tuning.final_mean_squared_gap)},
+                                          {"seconds", result.int8_tuning_seconds}}
+                         : nlohmann::json(nullptr);
   const int total = result.counts.total();
   j["trajectories"] = {{"controller", result.counts.controller},
                        {"cnn", result.counts.cnn},

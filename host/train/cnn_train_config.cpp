@@ -163,6 +163,15 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   if (c.cnn.int8_head_bits == 16 && c.cnn.calibration_fc2_channel_scales) {
     cnn.fail("int8_head_bits", "16 is not combined with calibration_fc2_scales: per_channel");
   }
+  YamlSection tuning = cnn.section("int8_tuning");
+  c.cnn.int8_tuning_steps = tuning.integer("steps", c.cnn.int8_tuning_steps, 0, 1000000);
+  c.cnn.int8_tuning_learning_rate = tuning.number("learning_rate", c.cnn.int8_tuning_learning_rate, 1e-9, 1.0);
+  c.cnn.int8_tuning_batch_size = tuning.integer("batch_size", c.cnn.int8_tuning_batch_size, 1, 100000);
+  c.cnn.int8_tuning_check_every = tuning.integer("check_every", c.cnn.int8_tuning_check_every, 1, 1000000);
+  tuning.reject_unknown_keys();
+  if (c.cnn.int8_tuning_steps > 0 && c.cnn.calibration_fc2_channel_scales) {
+    cnn.fail("int8_tuning", "not combined with calibration_fc2_scales: per_channel");
+  }
   c.cnn.replay_iterations = cnn.integer("replay_iterations", c.cnn.replay_iterations, 1, 1000);
   c.cnn.refit_joint_normalisation = cnn.boolean("refit_joint_normalisation", c.cnn.refit_joint_normalisation);
   const std::string weighting = cnn.text("precision_weighting", "controller");

@@ -25,6 +25,8 @@
 //            calibration_fc2_scales (per_tensor | per_channel: FC2's output at one int8 scale
 //            per unit, folded into FC3; cnn_quantise.hpp), int8_head_bits (8 | 16: the int8
 //            blob's concat and FC2 output in int16, kCnnFormatInt8Head16; 8 = the int8),
+//            int8_tuning {steps, learning_rate, batch_size, check_every} (quantisation-aware
+//            tuning of the int8 blob's network, quantisation_aware_tuning.hpp; steps 0 = off),
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
 //            precision_weighting (controller | task_curvature | unit_trace | isotropic),
 //            refit_joint_normalisation (true | false), perturbed_states {per_step,
@@ -200,6 +202,14 @@ struct CnnTrainingSettings {
   // cnn.int8_head_bits: cnn::QuantisationOptions::head_bits (8, the default: all int8; 16: the
   // concat and FC2's output int16).
   int int8_head_bits = 8;
+  // cnn.int8_tuning {steps, learning_rate, batch_size, check_every}: quantisation-aware tuning of
+  // the network the int8 blob gets, on the policy step's set that trained it, before it is
+  // quantised (cnn::tune_for_quantisation; steps 0 = off, post-training quantisation alone). The
+  // float blob keeps the untuned network; the int8 action error is measured against it.
+  int int8_tuning_steps = 0;
+  double int8_tuning_learning_rate = 1e-5;
+  int int8_tuning_batch_size = 64;
+  int int8_tuning_check_every = 50;
   // The policy step trains on the kept samples of the last `replay_iterations` sampling rounds
   // of each condition (1 = this round only, the public GPS code). Older states are relabelled
   // with the current controller's mean action and precision at that time step, so every target

@@ -1191,6 +1191,43 @@ TEST(CnnTrainConfig, Int8HeadBitsKeyAndARun) {
   EXPECT_LT(s["int8_action_error"]["concat_rms"].get<double>(), s["int8_action_error_minmax"]["concat_rms"].get<double>());
 }
 
+// cnn.int8_tuning {steps, learning_rate, batch_size, check_every}: off by default, unknown keys
+// and per-channel FC2 scales refused. A run with it writes the same float blob as without (the
+// tuned network goes to the int8 blob only), an int8 blob that eval runs, and the tuning's
+// report, never worse than where it started, in the summary.
+TEST(CnnTrainConfig, Int8TuningKeysAndARun) {
+  const std::string dir = unique_temp("gpsplace_cnn_int8_tuning");
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(load_cnn_train_config(tiny_config(dir, 16)).cnn.int8_tuning_steps, 0);
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "b.yaml", "  int8_tuning: {step: 3}"),
+                             "cnn.int8_tuning");
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "c.yaml", "  int8_tuning: {steps: -1}"),
+                             "cnn.int8_tuning.steps");
+  expect_config_error_naming(
+      tiny_config_with_cnn_key(dir, "d.yaml", "  int8_tuning: {steps: 5}\n  calibration_fc2_scales: per_channel"),
+      "cnn.int8_tuning");
+  const std::string plain = tiny_config_with_cnn_key(dir, "p.yaml", "  int8_head_bits: 16");
+  const std::string tuned = tiny_config_with_cnn_key(
+      dir, "t.yaml", "  int8_head_bits: 16\n  int8_tuning: {steps: 20, learning_rate: 1.0e-5, batch_size: 16, check_every: 5}");
+  const CnnTrainConfig c = load_cnn_train_config(tuned);
+  EXPECT_EQ(c.cnn.int8_tuning_steps, 20);
+  EXPECT_EQ(c.cnn.int8_tuning_batch_size, 16);
+  EXPECT_EQ(c.cnn.int8_tuning_check_every, 5);
+  EXPECT_DOUBLE_EQ(c.cnn.int8_tuning_learning_rate, 1e-5);
+  ASSERT_EQ(train_and_evaluate_cnn_blobs(plain, dir + "/plain").size(), 2u);
+  ASSERT_EQ(train_and_evaluate_cnn_blobs(tuned, dir + "/tuned").size(), 2u);
+  EXPECT_EQ(read_text(dir + "/plain/policy.blob"), read_text(dir + "/tuned/policy.blob"));
+  const nlohmann::json s = nlohmann::json::parse(read_text(dir + "/tuned/summary.json"));
+  ASSERT_TRUE(s["int8_tuning"].is_object()) << s.dump();
+  // the int8 blob changes unless the untuned weights were the best checked
+  EXPECT_EQ(read_text(dir + "/plain/policy_int8.blob") == read_text(dir + "/tuned/policy_int8.blob"),
+            s["int8_tuning"]["best_step"] == 0);
+  EXPECT_EQ(s["int8_tuning"]["steps_taken"], 20);
+  EXPECT_EQ(s["int8_tuning"]["best_step"].get<int>() % 5, 0);
+  EXPECT_LE(s["int8_tuning"]["final_rms_gap_rad"].get<double>(), s["int8_tuning"]["initial_rms_gap_rad"].get<double>());
+  EXPECT_TRUE(nlohmann::json::parse(read_text(dir + "/plain/summary.json"))["int8_tuning"].is_null());
+}
+
 // cnn.robot_input: target_relative needs the pose term (it trains the network's estimate of
 // the target) and refuses the object's offset labels and a joint re-normalisation;
 // image_to_fc2: false only with it. A run exports plain networks of J = dX inputs (the estimate

@@ -16,7 +16,8 @@ target_compile_options(cnn_no_alloc_tests PRIVATE -Wall -Wextra)
 gtest_discover_tests(cnn_no_alloc_tests PROPERTIES LABELS cnn)
 
 add_executable(cnn_torch_tests test_cnn_golden.cpp test_cnn_trainer.cpp test_linear_skip.cpp
-               test_target_estimate_fold.cpp test_unread_robot_inputs.cpp)
+               test_target_estimate_fold.cpp test_unread_robot_inputs.cpp
+               test_quantisation_aware_tuning.cpp)
 target_link_libraries(cnn_torch_tests PRIVATE gpsplace_cnn GTest::gtest_main)
 target_compile_options(cnn_torch_tests PRIVATE -Wall -Wextra ${GPSPLACE_HOST_SANITIZE_OPTIONS})
 gtest_discover_tests(cnn_torch_tests PROPERTIES LABELS cnn DISCOVERY_TIMEOUT 60)
