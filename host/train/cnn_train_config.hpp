@@ -205,7 +205,8 @@ struct CnnTrainingSettings {
   // cnn.int8_tuning {steps, learning_rate, batch_size, check_every}: quantisation-aware tuning of
   // the network the int8 blob gets, on the policy step's set that trained it, before it is
   // quantised (cnn::tune_for_quantisation; steps 0 = off, post-training quantisation alone). The
-  // float blob keeps the untuned network; the int8 action error is measured against it.
+  // float blob keeps the untuned network; the int8 action error is measured against it. With
+  // network_selection: best_float_and_int8_runs every candidate is tuned as it would be exported.
   int int8_tuning_steps = 0;
   double int8_tuning_learning_rate = 1e-5;
   int int8_tuning_batch_size = 64;
