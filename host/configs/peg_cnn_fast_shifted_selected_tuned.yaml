@@ -7,6 +7,10 @@
 #                    are quantised on the grids they were tuned on. About 20 s on one core.
 # Training and the float blob are the same to the bit as peg_cnn_fast_shifted_selected.yaml's on
 # one machine: only the int8 blob differs.
+# Seeds 1, 2, 5, 7-10 on an AMD EPYC (2 cores): the int8 action's error 26-47 % lower in every seed;
+# int8 Table VII 105/140 train and 150/175 test runs (untuned 120/140 and 140/175); seeds 1 and 8
+# meet the goal in float and int8 (untuned: 5 and 8). Test runs up, vertex runs down: an option,
+# not the selected config's default.
 #   gpsplace train --config host/configs/peg_cnn_fast_shifted_selected_tuned.yaml --seed S --out DIR
 #   tests/badmm/experiments/run_table7.sh build/host/bin host/configs/peg_cnn_fast_shifted_selected_tuned.yaml DIR OUT
 policy: cnn
