@@ -1,6 +1,6 @@
 # CNN policy on the host: the libtorch network and its training step (the only libtorch code
-# of the project: policy_net.cpp and policy_trainer.cpp), float and integer references,
-# post-training quantisation, section export and description.
+# of the project: policy_net.cpp, policy_trainer.cpp and quantisation_aware_tuning.cpp), float
+# and integer references, post-training quantisation, section export and description.
 find_package(Torch REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(nlohmann_json REQUIRED)

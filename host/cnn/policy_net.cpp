@@ -25,10 +25,10 @@ TorchPolicyModuleImpl::TorchPolicyModuleImpl(const CnnArchitecture& architecture
   if (arch.soft_argmax) {
     const int64_t hf = cnn_feature_height(arch.dims()), wf = cnn_feature_width(arch.dims());
     log_softmax_gain = register_parameter("log_softmax_gain", torch::zeros({1}));  // beta = 1
-    const torch::Tensor xs = torch::arange(wf, torch::kFloat32) * 2 - static_cast<float>(wf - 1);
-    const torch::Tensor ys = torch::arange(hf, torch::kFloat32) * 2 - static_cast<float>(hf - 1);
-    grid_x = register_buffer("grid_x", xs.repeat({hf}).reshape({1, 1, hf * wf}));
-    grid_y = register_buffer("grid_y", ys.repeat_interleave(wf).reshape({1, 1, hf * wf}));
+    torch::Tensor xs, ys;
+    soft_argmax_grids(hf, wf, &xs, &ys);
+    grid_x = register_buffer("grid_x", xs);
+    grid_y = register_buffer("grid_y", ys);
   }
   fc2 = register_module("fc2", torch::nn::Linear(arch.fc2_inputs(), arch.fc2_outputs));
   fc3 = register_module("fc3", torch::nn::Linear(arch.fc2_outputs, arch.action_dim));
@@ -62,13 +62,7 @@ torch::Tensor TorchPolicyModuleImpl::image_features(const torch::Tensor& images_
   x = torch::relu(conv2->forward(x));
   if (arch.pool_after_conv2) x = torch::max_pool2d(x, 2);
   if (arch.soft_argmax) {
-    // Feature points (cnn_section.hpp): p = softmax over the map of beta a, then the expected
-    // coordinates X / (W-1), Y / (H-1); [B, C2, 2] flattened as (c, {x, y}).
-    const int64_t hf = x.size(2), wf = x.size(3);
-    const torch::Tensor p = torch::softmax(x.flatten(2) * log_softmax_gain.exp(), 2);
-    const torch::Tensor fx = (p * grid_x).sum(2) / static_cast<float>(wf - 1);
-    const torch::Tensor fy = (p * grid_y).sum(2) / static_cast<float>(hf - 1);
-    x = torch::stack({fx, fy}, 2).flatten(1);
+    x = soft_argmax_points(x, log_softmax_gain.exp(), grid_x, grid_y);
   } else {
     x = x.flatten(1);  // channel-major (c, h, w)
   }
@@ -111,6 +105,22 @@ std::vector<torch::Tensor> TorchPolicyModuleImpl::regularised_weights() const {
   if (fc1) w.push_back(fc1->weight);
   if (skip) w.push_back(skip->weight);
   return w;
+}
+
+void soft_argmax_grids(int64_t hf, int64_t wf, torch::Tensor* grid_x, torch::Tensor* grid_y) {
+  const torch::Tensor xs = torch::arange(wf, torch::kFloat32) * 2 - static_cast<float>(wf - 1);
+  const torch::Tensor ys = torch::arange(hf, torch::kFloat32) * 2 - static_cast<float>(hf - 1);
+  *grid_x = xs.repeat({hf}).reshape({1, 1, hf * wf});
+  *grid_y = ys.repeat_interleave(wf).reshape({1, 1, hf * wf});
+}
+
+torch::Tensor soft_argmax_points(const torch::Tensor& x, const torch::Tensor& gain, const torch::Tensor& grid_x,
+                                 const torch::Tensor& grid_y) {
+  const int64_t hf = x.size(2), wf = x.size(3);
+  const torch::Tensor p = torch::softmax(x.flatten(2) * gain, 2);
+  const torch::Tensor fx = (p * grid_x).sum(2) / static_cast<float>(wf - 1);
+  const torch::Tensor fy = (p * grid_y).sum(2) / static_cast<float>(hf - 1);
+  return torch::stack({fx, fy}, 2).flatten(1);
 }
 
 torch::Tensor image_tensor(const CnnArchitecture& arch, const uint8_t* images, size_t count) {

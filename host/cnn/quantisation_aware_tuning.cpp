@@ -8,6 +8,8 @@
 #include <random>
 #include <vector>
 
+#include "cnn/torch_policy_module.hpp"
+
 namespace gpsplace::cnn {
 
 const char* tuning_status_name(TuningStatus status) {
@@ -92,11 +94,7 @@ struct RoundedNetwork {
     conv2_b = parameter(w.conv2_bias, {C2});
     if (arch.soft_argmax) {
       log_gain = torch::log(torch::tensor(w.softmax_gain, torch::kFloat32)).set_requires_grad(true);
-      const int64_t hf = cnn_feature_height(arch.dims()), wf = cnn_feature_width(arch.dims());
-      grid_x = (torch::arange(wf, torch::kFloat32) * 2 - static_cast<float>(wf - 1)).repeat({hf}).reshape({1, 1, hf * wf});
-      grid_y = (torch::arange(hf, torch::kFloat32) * 2 - static_cast<float>(hf - 1))
-                   .repeat_interleave(wf)
-                   .reshape({1, 1, hf * wf});
+      soft_argmax_grids(cnn_feature_height(arch.dims()), cnn_feature_width(arch.dims()), &grid_x, &grid_y);
     }
     const int64_t F1 = arch.fc1_outputs, F2 = arch.fc2_outputs, A = arch.action_dim;
     if (F1 > 0) {
@@ -148,11 +146,7 @@ struct RoundedNetwork {
     if (arch.pool_after_conv2) x = torch::max_pool2d(x, 2);  // commutes with the rounding
     torch::Tensor features;
     if (arch.soft_argmax) {
-      const int64_t hf = x.size(2), wf = x.size(3);
-      const torch::Tensor p = torch::softmax(x.flatten(2) * log_gain.exp(), 2);
-      const torch::Tensor fx = (p * grid_x).sum(2) / static_cast<float>(wf - 1);
-      const torch::Tensor fy = (p * grid_y).sum(2) / static_cast<float>(hf - 1);
-      features = act(torch::stack({fx, fy}, 2).flatten(1), points);
+      features = act(soft_argmax_points(x, log_gain.exp(), grid_x, grid_y), points);
     } else {
       features = x.flatten(1);
     }

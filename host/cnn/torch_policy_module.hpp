@@ -1,6 +1,6 @@
 #pragma once
-// Internal to host/cnn (policy_net.cpp, policy_trainer.cpp): the libtorch module behind
-// CnnPolicyNet. The only header that includes libtorch; never include it from a public header.
+// Internal to host/cnn (policy_net.cpp, policy_trainer.cpp, quantisation_aware_tuning.cpp): the
+// libtorch module behind CnnPolicyNet. The only header that includes libtorch; never include it from a public header.
 #include <torch/torch.h>
 
 #include <vector>
@@ -58,6 +58,14 @@ struct CnnPolicyNet::Impl {
   TorchPolicyModule module;
   ObservationNormalisation normalisation;
 };
+
+// Spatial soft-argmax (cnn_section.hpp), shared by the policy module and the rounded network of
+// quantisation_aware_tuning.cpp: the coordinate grids 2x - (Wf-1) and 2y - (Hf-1), [1, 1, Hf*Wf]
+// each; and the feature points of maps x [B, C, Hf, Wf]: a softmax over each map of gain * x, then
+// the expected coordinates X / (Wf-1), Y / (Hf-1), [B, 2C] flattened as (c, {x, y}).
+void soft_argmax_grids(int64_t hf, int64_t wf, torch::Tensor* grid_x, torch::Tensor* grid_y);
+torch::Tensor soft_argmax_points(const torch::Tensor& x, const torch::Tensor& gain, const torch::Tensor& grid_x,
+                                 const torch::Tensor& grid_y);
 
 // Wraps host arrays as tensors (no copy; the tensors must not outlive the arrays).
 torch::Tensor image_tensor(const CnnArchitecture& arch, const uint8_t* images, size_t count);
