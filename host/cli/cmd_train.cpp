@@ -127,6 +127,10 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
       std::printf("  quantisation-aware tuning: %zu steps (%.1f s), rounded-network RMS gap %.5f -> %.5f rad (step %zu)\n",
                   tuning.steps, result.int8_tuning_seconds, std::sqrt(tuning.initial_mean_squared_gap),
                   std::sqrt(tuning.final_mean_squared_gap), tuning.best_step);
+      for (const host::Int8TuningCandidate& c : result.int8_tuning_candidates) {
+        std::printf("    step %4zu: gap %.5f rad, int8 noiseless runs placed %d/%d (mean %.2f cm)%s\n", c.step,
+                    c.rms_gap_rad, c.placed, c.runs, c.mean_distance_cm, c.step == tuning.best_step ? "  <- exported" : "");
+      }
     }
     const cnn::Int8ActionError& minmax = result.int8_action_error_minmax;
     if (minmax.samples > 0) {

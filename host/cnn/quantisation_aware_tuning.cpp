@@ -187,7 +187,8 @@ bool same_shape(const CnnArchitecture& a, const CnnArchitecture& b) {
 TuningStatus tune_for_quantisation(const CnnFloatWeights& deployable, const CnnInt8Model& calibrated,
                                    const ObservationNormalisation& normalisation, const uint8_t* images,
                                    const float* joint_info, size_t count, const QuantisationAwareTuningConfig& config,
-                                   CnnFloatWeights* tuned, QuantisationAwareTuningReport* report, std::string* error) {
+                                   CnnFloatWeights* tuned, QuantisationAwareTuningReport* report, std::string* error,
+                                   std::vector<TuningCheckpoint>* checkpoints) {
   const CnnArchitecture& a = deployable.architecture;
   if (count == 0) {
     *error = "quantisation-aware tuning: no observations";
@@ -231,6 +232,8 @@ TuningStatus tune_for_quantisation(const CnnFloatWeights& deployable, const CnnI
   r.initial_mean_squared_gap = mean_squared_gap();
   r.final_mean_squared_gap = r.initial_mean_squared_gap;
   CnnFloatWeights best = deployable;  // the weights of the smallest gap checked so far
+  std::vector<TuningCheckpoint> checked;
+  if (checkpoints != nullptr) checked.push_back({0, r.initial_mean_squared_gap, deployable});
   const std::vector<torch::Tensor> params = net.parameters();
   torch::optim::Adam optimiser(params, torch::optim::AdamOptions(config.learning_rate));
   const int64_t batch = std::min<int64_t>(n, static_cast<int64_t>(std::max<size_t>(config.batch_size, 1)));
@@ -274,6 +277,7 @@ TuningStatus tune_for_quantisation(const CnnFloatWeights& deployable, const CnnI
         *error = "quantisation-aware tuning: the actions are not finite at step " + std::to_string(step);
         return TuningStatus::kNonFiniteLoss;
       }
+      if (checkpoints != nullptr) checked.push_back({step, gap, net.weights(deployable)});
       if (gap < r.final_mean_squared_gap) {
         r.final_mean_squared_gap = gap;
         r.best_step = step;
@@ -282,6 +286,7 @@ TuningStatus tune_for_quantisation(const CnnFloatWeights& deployable, const CnnI
     }
   }
   *tuned = std::move(best);
+  if (checkpoints != nullptr) *checkpoints = std::move(checked);
   if (report != nullptr) *report = r;
   return TuningStatus::kOk;
 }

@@ -42,6 +42,14 @@ struct QuantisationAwareTuningReport {
   size_t best_step = 0;  // the step whose weights are returned (0: the untuned ones)
 };
 
+// One set of weights the tuning checked: the untuned ones (step 0) and every check_every-th
+// step's (and the last's), with the gap over the whole set (rad², as the report's).
+struct TuningCheckpoint {
+  size_t step = 0;
+  double mean_squared_gap = 0.0;
+  CnnFloatWeights weights;
+};
+
 enum class TuningStatus { kOk, kEmptySet, kUnsupported, kNonFiniteLoss };
 const char* tuning_status_name(TuningStatus status);
 
@@ -49,11 +57,14 @@ const char* tuning_status_name(TuningStatus status);
 // `calibrated`: its post-training quantisation (the activation grids); images count x H x W x C
 // bytes (HWC), joint_info count x J. On kOk *tuned holds the tuned weights (same architecture);
 // otherwise *tuned is untouched and *error says why (kUnsupported: per-channel FC2 output scales,
-// or a model of another architecture; kNonFiniteLoss: the loss diverged).
+// or a model of another architecture; kNonFiniteLoss: the loss diverged). Where `checkpoints` is
+// not null it receives every checked set of weights, the untuned first, in step order, for a
+// caller that chooses among them by another measure (the closed loop's placements).
 TuningStatus tune_for_quantisation(const CnnFloatWeights& deployable, const CnnInt8Model& calibrated,
                                    const ObservationNormalisation& normalisation, const uint8_t* images,
                                    const float* joint_info, size_t count, const QuantisationAwareTuningConfig& config,
-                                   CnnFloatWeights* tuned, QuantisationAwareTuningReport* report, std::string* error);
+                                   CnnFloatWeights* tuned, QuantisationAwareTuningReport* report, std::string* error,
+                                   std::vector<TuningCheckpoint>* checkpoints = nullptr);
 
 // The rounded network's actions, count x A (rad): `weights` on `model`'s activation grids with
 // their own per-channel weight grids — what tuning minimises, and what the integer reference of

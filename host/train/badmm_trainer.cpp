@@ -700,16 +700,37 @@ struct Int8Quantisation {
   cnn::QuantisationOptions options;
   cnn::QuantisationAwareTuningReport tuning;  // steps 0 without cnn.int8_tuning
   double tuning_seconds = 0.0;
+  std::vector<Int8TuningCandidate> tuning_candidates;  // selection: training_runs
   std::vector<uint8_t> calibration_images;
   std::vector<float> calibration_joints;
   size_t calibration_count = 0;
   std::string error;
 };
 
+// An int8 model's policy blob: its CNN section with `controllers` and the normalisation; empty
+// with *error set where it cannot be exported.
+std::vector<uint8_t> int8_policy_blob(const cnn::CnnInt8Model& model, const cnn::ObservationNormalisation& normalisation,
+                                      const std::vector<gps::LinearGaussianPolicy>& controllers, int T,
+                                      const DeploymentInfo& info, std::string* error) {
+  const std::vector<uint8_t> section = cnn::export_cnn_section_int8(model, error);
+  if (section.empty()) return {};
+  try {
+    return cnn_policy_blob(export_controller_blob(controllers, T, info), section,
+                           cnn::export_observation_normalisation_section(normalisation));
+  } catch (const std::exception& e) {
+    *error = e.what();
+  }
+  return {};
+}
+
+// Runs an int8 blob noiselessly where cnn.int8_tuning.selection: training_runs judges it.
+using Int8BlobRuns = std::function<NoiselessRuns(const std::vector<uint8_t>& blob)>;
+
 Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFloatWeights& weights,
                                   const cnn::ObservationNormalisation& normalisation, const cnn::PolicyTrainingSet& set,
                                   const std::vector<gps::LinearGaussianPolicy>& controllers,
-                                  const cnn::CnnArchitecture& arch, int T, const DeploymentInfo& info) {
+                                  const cnn::CnnArchitecture& arch, int T, const DeploymentInfo& info,
+                                  const Int8BlobRuns& runs_of = {}) {
   Int8Quantisation q;
   if (set.count == 0) {
     q.error = "no samples to calibrate the int8 model on";
@@ -743,30 +764,53 @@ Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFl
     tuning.batch_size = static_cast<size_t>(config.cnn.int8_tuning_batch_size);
     tuning.check_every = static_cast<size_t>(config.cnn.int8_tuning_check_every);
     tuning.seed = config.cnn.seed;
+    const bool by_runs = config.cnn.int8_tuning_by_training_runs && runs_of;
     const auto start = std::chrono::steady_clock::now();
     cnn::CnnFloatWeights tuned;
+    std::vector<cnn::TuningCheckpoint> checkpoints;
     if (cnn::tune_for_quantisation(q.deployable, q.model, normalisation, set.images.data(), set.joint_info.data(),
-                                   set.count, tuning, &tuned, &q.tuning, &q.error) != cnn::TuningStatus::kOk) {
+                                   set.count, tuning, &tuned, &q.tuning, &q.error,
+                                   by_runs ? &checkpoints : nullptr) != cnn::TuningStatus::kOk) {
       return q;
     }
     cnn::TensorQuantisation grids[kCnnQuantTensorCount];
     std::copy(std::begin(q.model.tensors), std::end(q.model.tensors), grids);
     cnn::QuantisationOptions on_grids = q.options;
     on_grids.activation_grids = grids;
-    if (!cnn::quantise_cnn(tuned, normalisation, q.calibration_images.data(), q.calibration_joints.data(), want,
-                           &q.model, &q.error, on_grids)) {
-      return q;
+    if (!by_runs) {
+      if (!cnn::quantise_cnn(tuned, normalisation, q.calibration_images.data(), q.calibration_joints.data(), want,
+                             &q.model, &q.error, on_grids)) {
+        return q;
+      }
+    } else {
+      // Every checked set on the same grids (the untuned one is the calibrated model itself),
+      // run in int8; best_int8_tuning_candidate chooses.
+      std::vector<cnn::CnnInt8Model> models(checkpoints.size(), q.model);
+      for (size_t i = 0; i < checkpoints.size(); ++i) {
+        const cnn::TuningCheckpoint& c = checkpoints[i];
+        if (c.step > 0 && !cnn::quantise_cnn(c.weights, normalisation, q.calibration_images.data(),
+                                             q.calibration_joints.data(), want, &models[i], &q.error, on_grids)) {
+          return q;
+        }
+        const std::vector<uint8_t> blob = int8_policy_blob(models[i], normalisation, controllers, T, info, &q.error);
+        if (blob.empty()) return q;
+        const NoiselessRuns runs = runs_of(blob);
+        Int8TuningCandidate record;
+        record.step = c.step;
+        record.rms_gap_rad = std::sqrt(c.mean_squared_gap);
+        record.placed = runs.successes;
+        record.runs = static_cast<int>(runs.placed.size());
+        record.mean_distance_cm = mean_of(runs.distance_cm);
+        q.tuning_candidates.push_back(record);
+      }
+      const size_t best = best_int8_tuning_candidate(q.tuning_candidates);
+      q.model = std::move(models[best]);
+      q.tuning.best_step = checkpoints[best].step;
+      q.tuning.final_mean_squared_gap = checkpoints[best].mean_squared_gap;
     }
     q.tuning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  const std::vector<uint8_t> section = cnn::export_cnn_section_int8(q.model, &q.error);
-  if (section.empty()) return q;
-  try {
-    q.blob = cnn_policy_blob(export_controller_blob(controllers, T, info), section,
-                             cnn::export_observation_normalisation_section(normalisation));
-  } catch (const std::exception& e) {
-    q.error = e.what();
-  }
+  q.blob = int8_policy_blob(q.model, normalisation, controllers, T, info, &q.error);
   return q;
 }
 
@@ -777,18 +821,20 @@ void export_int8_blob(const CnnTrainConfig& config, const cnn::CnnFloatWeights& 
                       const cnn::ObservationNormalisation& deployed_normalisation,
                       const cnn::PolicyTrainingSet& deployed_set,
                       const std::vector<gps::LinearGaussianPolicy>& deployed_controllers,
-                      const cnn::CnnArchitecture& arch, int T, const DeploymentInfo& info, CnnTrainResult* result) {
+                      const cnn::CnnArchitecture& arch, int T, const DeploymentInfo& info,
+                      const Int8BlobRuns& runs_of, CnnTrainResult* result) {
   if (!result->error.empty()) {
     result->int8_error = "not quantised: training stopped with an error";
     return;
   }
-  const Int8Quantisation q =
-      quantise_network(config, deployed_weights, deployed_normalisation, deployed_set, deployed_controllers, arch, T, info);
+  const Int8Quantisation q = quantise_network(config, deployed_weights, deployed_normalisation, deployed_set,
+                                              deployed_controllers, arch, T, info, runs_of);
   result->blob_int8 = q.blob;
   result->int8_error = q.error;
   if (q.blob.empty()) return;
   result->int8_tuning = q.tuning;
   result->int8_tuning_seconds = q.tuning_seconds;
+  result->int8_tuning_candidates = q.tuning_candidates;
   result->int8_action_error = cnn::int8_action_error(q.deployable, q.model, deployed_normalisation,
                                                     deployed_set.images.data(), deployed_set.joint_info.data(),
                                                     deployed_set.count);
@@ -1000,6 +1046,21 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     }
     selection_plant = std::make_unique<sim::Plant>(base.plant, base.task);
   }
+  // cnn.int8_tuning.selection: training_runs judges each checked set of weights by its int8
+  // blob's noiseless runs at the training conditions and the selection targets, one list.
+  Int8BlobRuns int8_runs_of;
+  if (config.cnn.int8_tuning_steps > 0 && config.cnn.int8_tuning_by_training_runs) {
+    int8_runs_of = [&](const std::vector<uint8_t>& blob) {
+      NoiselessRuns runs = noiseless_runs(blob, base.iterations, nullptr);
+      if (!selection_targets.empty()) {
+        const NoiselessRuns at_targets = noiseless_runs(blob, base.iterations, &selection_targets);
+        runs.distance_cm.insert(runs.distance_cm.end(), at_targets.distance_cm.begin(), at_targets.distance_cm.end());
+        runs.placed.insert(runs.placed.end(), at_targets.placed.begin(), at_targets.placed.end());
+        runs.successes += at_targets.successes;
+      }
+      return runs;
+    };
+  }
   // The record of the network `net` holds (trained on `set`, its blob `float_blob` with
   // controllers `c`), given its float runs at the vertices: its int8 form quantised and run
   // (select_with_int8; nothing runs where it cannot be quantised, and the record then has fewer
@@ -1010,7 +1071,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     NoiselessRuns int8_vertices, float_targets, int8_targets;
     const bool targets_on = !selection_targets.empty();
     if (select_with_int8) {
-      const Int8Quantisation q = quantise_network(config, net.weights(), net.normalisation(), set, c, arch, T, info);
+      const Int8Quantisation q =
+          quantise_network(config, net.weights(), net.normalisation(), set, c, arch, T, info, int8_runs_of);
       if (!q.blob.empty()) {
         int8_vertices = noiseless_runs(q.blob, seed_iteration, nullptr);
         if (targets_on) int8_targets = noiseless_runs(q.blob, seed_iteration, &selection_targets);
@@ -1277,7 +1339,8 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
     if (callbacks.on_iteration) callbacks.on_iteration(stats, result.blob);
     if (callbacks.on_network) {
       const Int8Quantisation q =
-          quantise_network(config, net.weights(), net.normalisation(), last_set, controllers(), arch, T, info);
+          quantise_network(config, net.weights(), net.normalisation(), last_set, controllers(), arch, T, info,
+                           int8_runs_of);
       callbacks.on_network(itr, result.blob, q.blob);
     }
   }
@@ -1340,7 +1403,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   const std::vector<gps::LinearGaussianPolicy> deployed_controllers = deploy_earlier ? best.controllers : controllers();
 
   export_int8_blob(config, deployed_weights, deployed_normalisation, deployed_set, deployed_controllers, arch, T, info,
-                   &result);
+                   int8_runs_of, &result);
   return result;
 }
 

@@ -39,6 +39,7 @@
 #include "cnn/quantisation_aware_tuning.hpp"
 #include "cnn/policy_trainer.hpp"
 #include "train/badmm_sampling.hpp"
+#include "train/int8_tuning_choice.hpp"
 #include "train/cnn_train_config.hpp"
 
 namespace gpsplace::host {
@@ -129,6 +130,10 @@ struct CnnTrainResult {
   // cnn.int8_tuning: the quantisation-aware tuning of the int8 blob's network (steps 0 when off).
   cnn::QuantisationAwareTuningReport int8_tuning;
   double int8_tuning_seconds = 0.0;
+  // cnn.int8_tuning.selection: training_runs — every checked set of weights, untuned first, as
+  // its int8 blob ran (int8_tuning_choice.hpp); int8_tuning.best_step names the one exported.
+  // Empty otherwise.
+  std::vector<Int8TuningCandidate> int8_tuning_candidates;
   std::vector<CnnIterationStats> history;
   MethodCounts counts;             // every kept trajectory of the run (Table IV)
   int label_only = 0;              // label-only CNN episodes of the run (sampling.label_runs)

@@ -149,6 +149,18 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
                                           {"final_rms_gap_rad", std::sqrt(tuning.final_mean_squared_gap)},
                                           {"seconds", result.int8_tuning_seconds}}
                          : nlohmann::json(nullptr);
+  if (config.cnn.int8_tuning_steps > 0) {
+    j["int8_tuning"]["selection"] = config.cnn.int8_tuning_by_training_runs ? "training_runs" : "smallest_gap";
+    nlohmann::json candidates = nlohmann::json::array();
+    for (const Int8TuningCandidate& c : result.int8_tuning_candidates) {
+      candidates.push_back({{"step", c.step},
+                            {"rms_gap_rad", c.rms_gap_rad},
+                            {"placed", c.placed},
+                            {"runs", c.runs},
+                            {"mean_distance_cm", c.mean_distance_cm}});
+    }
+    j["int8_tuning"]["candidates"] = candidates;
+  }
   const int total = result.counts.total();
   j["trajectories"] = {{"controller", result.counts.controller},
                        {"cnn", result.counts.cnn},

@@ -168,6 +168,11 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
   c.cnn.int8_tuning_learning_rate = tuning.number("learning_rate", c.cnn.int8_tuning_learning_rate, 1e-9, 1.0);
   c.cnn.int8_tuning_batch_size = tuning.integer("batch_size", c.cnn.int8_tuning_batch_size, 1, 100000);
   c.cnn.int8_tuning_check_every = tuning.integer("check_every", c.cnn.int8_tuning_check_every, 1, 1000000);
+  const std::string tuning_selection = tuning.text("selection", "smallest_gap");
+  if (tuning_selection != "smallest_gap" && tuning_selection != "training_runs") {
+    tuning.fail("selection", "smallest_gap or training_runs, got '" + tuning_selection + "'");
+  }
+  c.cnn.int8_tuning_by_training_runs = tuning_selection == "training_runs";
   tuning.reject_unknown_keys();
   if (c.cnn.int8_tuning_steps > 0 && c.cnn.calibration_fc2_channel_scales) {
     cnn.fail("int8_tuning", "not combined with calibration_fc2_scales: per_channel");

@@ -25,8 +25,10 @@
 //            calibration_fc2_scales (per_tensor | per_channel: FC2's output at one int8 scale
 //            per unit, folded into FC3; cnn_quantise.hpp), int8_head_bits (8 | 16: the int8
 //            blob's concat and FC2 output in int16, kCnnFormatInt8Head16; 8 = the int8),
-//            int8_tuning {steps, learning_rate, batch_size, check_every} (quantisation-aware
-//            tuning of the int8 blob's network, quantisation_aware_tuning.hpp; steps 0 = off),
+//            int8_tuning {steps, learning_rate, batch_size, check_every, selection}
+//            (quantisation-aware tuning of the int8 blob's network,
+//            quantisation_aware_tuning.hpp; steps 0 = off; selection smallest_gap |
+//            training_runs: which checked weights the int8 blob gets),
 //            replay_iterations (how many sampling rounds' states the policy step trains on),
 //            precision_weighting (controller | task_curvature | unit_trace | isotropic),
 //            refit_joint_normalisation (true | false), perturbed_states {per_step,
@@ -211,6 +213,14 @@ struct CnnTrainingSettings {
   double int8_tuning_learning_rate = 1e-5;
   int int8_tuning_batch_size = 64;
   int int8_tuning_check_every = 50;
+  // cnn.int8_tuning.selection: smallest_gap (the default) exports the checked weights of the
+  // smallest rounded-action gap over the set; training_runs quantises every checked set (the
+  // untuned one included) on the tuning's grids, runs its int8 blob without noise at the
+  // training conditions (and at cnn.selection_targets where set) and exports the one that
+  // placed the most objects, a tie to the smaller gap. Why: the gap is an average over 4 480
+  // states, and at a vertex the peg goes in or rests on the rim by millimetres that the average
+  // does not show (tests/badmm/experiments/README.md, "Quantisation-aware tuning").
+  bool int8_tuning_by_training_runs = false;
   // The policy step trains on the kept samples of the last `replay_iterations` sampling rounds
   // of each condition (1 = this round only, the public GPS code). Older states are relabelled
   // with the current controller's mean action and precision at that time step, so every target

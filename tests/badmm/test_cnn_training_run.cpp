@@ -585,6 +585,90 @@ TEST(CnnTraining, BestFloatAndInt8RunsWithSelectionTargetsCountEveryRunOfTheNetw
   EXPECT_EQ(result.selected_target_int8_distance_cm.size(), 3u);
 }
 
+// cnn.int8_tuning.selection: training_runs chooses among the checked sets of weights by their
+// int8 runs: the most placements, then the smaller gap, then the earlier step.
+TEST(Int8TuningChoice, MostPlacementsThenTheSmallerGapThenTheEarlierStep) {
+  auto candidate = [](size_t step, double gap, int placed) {
+    Int8TuningCandidate c;
+    c.step = step;
+    c.rms_gap_rad = gap;
+    c.placed = placed;
+    c.runs = 4;
+    return c;
+  };
+  EXPECT_EQ(best_int8_tuning_candidate({}), 0u);
+  EXPECT_EQ(best_int8_tuning_candidate({candidate(0, 0.003, 3), candidate(50, 0.002, 3), candidate(100, 0.001, 2)}), 1u);
+  EXPECT_EQ(best_int8_tuning_candidate({candidate(0, 0.003, 4), candidate(50, 0.002, 3), candidate(100, 0.001, 3)}), 0u);
+  EXPECT_EQ(best_int8_tuning_candidate({candidate(0, 0.003, 2), candidate(50, 0.002, 2), candidate(100, 0.002, 2)}), 1u);
+  EXPECT_EQ(best_int8_tuning_candidate({candidate(0, 0.003, 0), candidate(50, 0.004, 1)}), 1u);
+}
+
+// cnn.int8_tuning.selection: training_runs — every checked set of the tuning's weights (the
+// untuned first) is quantised and run in int8 at the vertices and the selection targets, and the
+// exported int8 blob is the one best_int8_tuning_candidate names: `gpsplace eval`'s function on
+// that blob repeats its record. Training and the float blob are smallest_gap's to the bit, and
+// both rules see the same checkpoints (the smallest gap is smallest_gap's export).
+TEST(CnnTraining, Int8TuningByTrainingRunsExportsTheCheckedWeightsThatPlacedMost) {
+  const std::string dir = unique_temp("gpsplace_cnn_tuning_runs");
+  std::filesystem::remove_all(dir);
+  const std::string lines =
+      "  int8_head_bits: 16\n  network_selection: best_training_runs\n  selection_targets: 2\n"
+      "  int8_tuning: {steps: 20, learning_rate: 1.0e-4, batch_size: 16, check_every: 5, selection: ";
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "bad.yaml", lines + "nearest}"),
+                             "cnn.int8_tuning.selection");
+  const CnnTrainConfig config = load_cnn_train_config(tiny_config_with_cnn_key(dir, "r.yaml", lines + "training_runs}"));
+  const CnnTrainConfig by_gap = load_cnn_train_config(tiny_config_with_cnn_key(dir, "g.yaml", lines + "smallest_gap}"));
+  ASSERT_TRUE(config.cnn.int8_tuning_by_training_runs);
+  ASSERT_FALSE(by_gap.cnn.int8_tuning_by_training_runs);
+  const CnnTrainResult result = train_cnn_badmm(config, {});
+  const CnnTrainResult plain = train_cnn_badmm(by_gap, {});
+  ASSERT_TRUE(result.error.empty()) << result.error;
+  ASSERT_TRUE(result.int8_error.empty()) << result.int8_error;
+  ASSERT_TRUE(plain.int8_error.empty()) << plain.int8_error;
+  EXPECT_TRUE(result.blob == plain.blob);
+  EXPECT_TRUE(plain.int8_tuning_candidates.empty());
+
+  const std::vector<Int8TuningCandidate>& candidates = result.int8_tuning_candidates;
+  ASSERT_EQ(candidates.size(), 5u);
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    EXPECT_EQ(candidates[i].step, 5 * i);
+    EXPECT_EQ(candidates[i].runs, 6) << "4 vertices and 2 selection targets";
+  }
+  EXPECT_DOUBLE_EQ(candidates[0].rms_gap_rad, std::sqrt(result.int8_tuning.initial_mean_squared_gap));
+  const Int8TuningCandidate& chosen = candidates[best_int8_tuning_candidate(candidates)];
+  EXPECT_EQ(result.int8_tuning.best_step, chosen.step);
+  EXPECT_DOUBLE_EQ(std::sqrt(result.int8_tuning.final_mean_squared_gap), chosen.rms_gap_rad);
+  const auto smallest_gap = std::min_element(
+      candidates.begin(), candidates.end(),
+      [](const Int8TuningCandidate& a, const Int8TuningCandidate& b) { return a.rms_gap_rad < b.rms_gap_rad; });
+  EXPECT_EQ(plain.int8_tuning.best_step, smallest_gap->step);
+  EXPECT_EQ(result.blob_int8 == plain.blob_int8, chosen.step == smallest_gap->step);
+  // The tiny run places nothing and its tuning lowers the gap (0.0083 -> 0.0077 rad here), so a
+  // tuned set is exported and the check below is of a re-quantised network, not the calibrated.
+  EXPECT_GT(chosen.step, 0u);
+
+  // The exported int8 blob's runs, from outside the trainer.
+  ValidatedBlob loaded;
+  load_blob_bytes(result.blob_int8, &loaded);
+  ASSERT_EQ(loaded.status, Status::kOk) << describe_blob_error(loaded.error);
+  ASSERT_EQ(result.selection_targets.size(), 2u);
+  CnnEvalOptions at_vertices, at_targets;
+  at_vertices.conditions = {0, 1, 2, 3};
+  for (const auto& t : result.selection_targets) at_targets.targets.emplace_back(t[0], t[1], t[2]);
+  int placed = 0, runs = 0;
+  double sum_cm = 0.0;
+  for (const CnnEvalOptions* options : {&at_vertices, &at_targets}) {
+    for (const EvalRun& run : evaluate_cnn(loaded.view, config.base.plant, config.base.task, *options).runs) {
+      placed += run.success ? 1 : 0;
+      sum_cm += run.placement_error_cm;
+      ++runs;
+    }
+  }
+  ASSERT_EQ(runs, 6);
+  EXPECT_EQ(placed, chosen.placed);
+  EXPECT_NEAR(sum_cm / runs, chosen.mean_distance_cm, 1e-9);
+}
+
 // cnn.network_selection: weight_average — the blobs hold the mean of the last K policy steps'
 // networks: every float weight and bias of the float blob is the mean of the last K
 // iterations' blobs' (the tiny config folds nothing into the weights, and the section's layouts
@@ -1226,6 +1310,8 @@ TEST(CnnTrainConfig, Int8TuningKeysAndARun) {
   EXPECT_EQ(s["int8_tuning"]["best_step"].get<int>() % 5, 0);
   EXPECT_LE(s["int8_tuning"]["final_rms_gap_rad"].get<double>(), s["int8_tuning"]["initial_rms_gap_rad"].get<double>());
   EXPECT_TRUE(nlohmann::json::parse(read_text(dir + "/plain/summary.json"))["int8_tuning"].is_null());
+  EXPECT_EQ(s["int8_tuning"]["selection"], "smallest_gap");
+  EXPECT_TRUE(s["int8_tuning"]["candidates"].empty());
 }
 
 // cnn.robot_input: target_relative needs the pose term (it trains the network's estimate of

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include "cnn/cnn_int8_reference.hpp"
 #include "cnn/cnn_quantise.hpp"
@@ -123,6 +124,44 @@ TEST(QuantisationAwareTuning, ReturnsTheBestCheckedWeightsNeverWorseThanTheUntun
     EXPECT_NE(tuned.conv2_weight, c.weights.conv2_weight);
     EXPECT_LT(report.final_mean_squared_gap, report.initial_mean_squared_gap);
   }
+}
+
+// The checkpoints a caller may choose from: the untuned weights first, then every check in step
+// order (the last step checked too when check_every does not divide the steps), each with the
+// gap the report would give it; the returned weights are the smallest gap's, and asking for the
+// checkpoints changes nothing else.
+TEST(QuantisationAwareTuning, ReportsEveryCheckedSetOfWeights) {
+  const TuningCase c = tuning_case(soft_argmax_architecture(16, false, 0), 48, 77, 8);
+  QuantisationAwareTuningConfig config;
+  config.steps = 70;
+  config.check_every = 30;
+  config.learning_rate = 3e-5;
+  config.batch_size = 16;
+  const TunedCase plain = tune_case(c, config);
+  ASSERT_EQ(plain.status, TuningStatus::kOk) << plain.error;
+  CnnFloatWeights tuned;
+  QuantisationAwareTuningReport report;
+  std::string error;
+  std::vector<TuningCheckpoint> checkpoints;
+  ASSERT_EQ(tune_for_quantisation(c.weights, c.model, c.batch.normalisation, c.batch.images.data(),
+                                  c.batch.joints.data(), c.count, config, &tuned, &report, &error, &checkpoints),
+            TuningStatus::kOk)
+      << error;
+  ASSERT_EQ(checkpoints.size(), 4u);
+  const size_t steps[] = {0, 30, 60, 70};
+  for (size_t i = 0; i < checkpoints.size(); ++i) EXPECT_EQ(checkpoints[i].step, steps[i]);
+  EXPECT_EQ(checkpoints[0].weights.conv2_weight, c.weights.conv2_weight);
+  EXPECT_EQ(checkpoints[0].mean_squared_gap, report.initial_mean_squared_gap);
+  EXPECT_NE(checkpoints[3].weights.fc3_weight, c.weights.fc3_weight);
+  const auto smallest = std::min_element(checkpoints.begin(), checkpoints.end(),
+                                         [](const TuningCheckpoint& a, const TuningCheckpoint& b) {
+                                           return a.mean_squared_gap < b.mean_squared_gap;
+                                         });
+  EXPECT_EQ(smallest->step, report.best_step);
+  EXPECT_EQ(smallest->mean_squared_gap, report.final_mean_squared_gap);
+  EXPECT_EQ(smallest->weights.fc3_weight, tuned.fc3_weight);
+  EXPECT_EQ(tuned.fc3_weight, plain.weights.fc3_weight);
+  EXPECT_EQ(report.best_step, plain.report.best_step);
 }
 
 TEST(QuantisationAwareTuning, LowersTheInt8ActionErrorOfASoftArgmaxNetworkAllInt8) {
