@@ -80,6 +80,11 @@ int run_cnn_train(const std::string& config_path, const std::string& out_dir, co
   std::signal(SIGINT, SIG_DFL);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (result.history.empty()) run.record_iteration({}, result.blob);  // the initial policy
+  if (keep_networks) {
+    for (const host::Int8TuningCandidate& c : result.int8_tuning_candidates) {
+      run.record_int8_tuning_candidate(c.step, c.blob);
+    }
+  }
   run.finish(config, result, wall);
   for (const auto& s : result.history) {
     std::printf("iteration %2d  trajectories %4d (controller %d, cnn %d)  loss %9.4f  %6.1f s ", s.iteration,
@@ -167,7 +172,8 @@ int run_train(int argc, char** argv) {
                       ->check(CLI::Range(1, 10000));
   app.add_option("--dump", dump_dir, "write per-iteration .npy dumps under this directory (lg: samples, dynamics, cost, controllers; cnn: the policy step's training set)");
   app.add_flag("--keep-networks", keep_networks,
-               "policy: cnn: write every iteration's network to OUT/networks/ (iteration_<ii>.blob, iteration_<ii>_int8.blob)");
+               "policy: cnn: write every iteration's network to OUT/networks/ (iteration_<ii>.blob, iteration_<ii>_int8.blob; "
+               "with cnn.int8_tuning.selection: training_runs also int8_tuning_step_<nnnn>.blob, every int8 blob it ran)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -801,7 +801,8 @@ Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFl
         record.placed = runs.successes;
         record.runs = static_cast<int>(runs.placed.size());
         record.mean_distance_cm = mean_of(runs.distance_cm);
-        q.tuning_candidates.push_back(record);
+        record.blob = blob;
+        q.tuning_candidates.push_back(std::move(record));
       }
       const size_t best = best_int8_tuning_candidate(q.tuning_candidates);
       q.model = std::move(models[best]);

@@ -67,6 +67,16 @@ void CnnRunDirectory::record_network(int iteration, const std::vector<uint8_t>& 
   if (!int8_blob.empty()) write_blob_file_atomic(networks + name + "_int8.blob", int8_blob);
 }
 
+void CnnRunDirectory::record_int8_tuning_candidate(size_t step, const std::vector<uint8_t>& int8_blob) {
+  const std::string networks = dir_ + "/networks";
+  std::error_code ec;
+  std::filesystem::create_directories(networks, ec);
+  if (ec) throw std::runtime_error(networks + ": cannot create: " + ec.message());
+  char name[64];
+  std::snprintf(name, sizeof name, "/int8_tuning_step_%04zu.blob", step);
+  write_blob_file_atomic(networks + name, int8_blob);
+}
+
 void CnnRunDirectory::record_estimates(const CnnIterationStats& s) {
   bool any = false;
   for (const auto& c : s.conditions) any = any || !c.controller_estimate_cm.empty() || !c.cnn_estimate_cm.empty();

@@ -19,7 +19,9 @@
 //   networks/         with `gpsplace train --keep-networks`: iteration_<ii>.blob and
 //                     iteration_<ii>_int8.blob, every iteration's network (CnnTrainCallbacks::
 //                     on_network), for evaluating each of them (tests/badmm/experiments/
-//                     run_table7.sh takes a blob pair);
+//                     run_table7.sh takes a blob pair), and with cnn.int8_tuning.selection:
+//                     training_runs int8_tuning_step_<nnnn>.blob, every int8 blob the
+//                     selection ran (the exported one is policy_int8.blob);
 //   summary.json      at the end: Table IV counts and ratio, the final CNN's distances, timing.
 #include <fstream>
 #include <string>
@@ -35,6 +37,9 @@ class CnnRunDirectory {
   void record_iteration(const CnnIterationStats& stats, const std::vector<uint8_t>& blob);
   // networks/iteration_<ii>.blob and, when not empty, networks/iteration_<ii>_int8.blob.
   void record_network(int iteration, const std::vector<uint8_t>& float_blob, const std::vector<uint8_t>& int8_blob);
+  // networks/int8_tuning_step_<nnnn>.blob: one checked set of the int8 tuning's weights as it
+  // ran (cnn.int8_tuning.selection: training_runs).
+  void record_int8_tuning_candidate(size_t step, const std::vector<uint8_t>& int8_blob);
   // Writes policy_int8.blob (if any) and summary.json.
   void finish(const CnnTrainConfig& config, const CnnTrainResult& result, double wall_seconds);
   const std::string& blob_path() const { return blob_path_; }

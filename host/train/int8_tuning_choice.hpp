@@ -7,6 +7,7 @@
 // network's actions is expected to follow it at targets it was not run at, and the float network
 // is the one chosen by its runs.
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace gpsplace::host {
@@ -17,6 +18,7 @@ struct Int8TuningCandidate {
   int placed = 0;                 // noiseless int8 runs that placed the object
   int runs = 0;                   // noiseless int8 runs
   double mean_distance_cm = 0.0;  // their mean final placement error, cm
+  std::vector<uint8_t> blob;      // the int8 policy blob that ran (gpsplace train --keep-networks writes it)
 };
 
 // Index of the candidate to export; 0 for an empty list.

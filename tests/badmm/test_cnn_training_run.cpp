@@ -667,6 +667,20 @@ TEST(CnnTraining, Int8TuningByTrainingRunsExportsTheCheckedWeightsThatPlacedMost
   ASSERT_EQ(runs, 6);
   EXPECT_EQ(placed, chosen.placed);
   EXPECT_NEAR(sum_cm / runs, chosen.mean_distance_cm, 1e-9);
+  EXPECT_TRUE(chosen.blob == result.blob_int8);
+
+  // `gpsplace train --keep-networks` writes every candidate's int8 blob; the chosen one is the
+  // exported policy_int8.blob byte for byte.
+  const std::string out = dir + "/cli";
+  const CommandResult train = run(std::string(GPSPLACE_CLI) + " train --keep-networks --config " + dir +
+                                  "/r.yaml --out " + out);
+  ASSERT_EQ(train.exit_code, 0) << train.out;
+  EXPECT_NE(train.out.find("<- exported"), std::string::npos) << train.out;
+  for (const Int8TuningCandidate& c : candidates) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/networks/int8_tuning_step_%04zu.blob", c.step);
+    EXPECT_EQ(read_text(out + name) == read_text(out + "/policy_int8.blob"), c.step == chosen.step) << name;
+  }
 }
 
 // cnn.network_selection: weight_average — the blobs hold the mean of the last K policy steps'
