@@ -1,16 +1,19 @@
 # peg_cnn_fast_shifted_selected.yaml with one option of the int8 export, beyond the paper
-# (tests/badmm/experiments/README.md, "Quantisation-aware tuning of the int8 network"):
+# (tests/badmm/experiments/README.md, "Quantisation-aware tuning of the int8 network" and
+# "The int8 tuning chosen by its runs"):
 #   cnn.int8_tuning  before its int8 export the deployed network is tuned for 100 Adam steps with
 #                    every tensor the int8 model quantises rounded to its grid, towards the float
-#                    network's own actions on the policy step's observations; the weights of the
-#                    smallest gap over the set (checked every 50 steps, the untuned ones counted)
-#                    are quantised on the grids they were tuned on. About 20 s on one core.
+#                    network's own actions on the policy step's observations; every 50 steps the
+#                    weights are checked. selection: training_runs quantises every checked set
+#                    (the untuned one included) on the grids it was tuned on, runs its int8 blob
+#                    without noise at the four vertices and exports the one that placed the most,
+#                    a tie to the smallest gap. 12-16 s a run.
 # Training and the float blob are the same to the bit as peg_cnn_fast_shifted_selected.yaml's on
 # one machine: only the int8 blob differs.
-# Seeds 1, 2, 5, 7-10 on an AMD EPYC (2 cores): the int8 action's error 26-47 % lower in every seed;
-# int8 Table VII 105/140 train and 150/175 test runs (untuned 120/140 and 140/175); seeds 1 and 8
-# meet the goal in float and int8 (untuned: 5 and 8). Test runs up, vertex runs down: an option,
-# not the selected config's default.
+# Seeds 1-10 on an AMD EPYC with AVX-512 (2 cores, two runs at once, 13-16 min each): Table VII
+# float 180/200 train and 205/250 test runs, int8 180/200 and 210/250; seeds 4, 6, 7, 8 and 10
+# meet the goal in float and int8, seed 9 in int8. With selection: smallest_gap (seeds 1, 2,
+# 5, 7-10 on another AMD EPYC) int8 105/140 and 150/175, untuned 120/140 and 140/175.
 #   gpsplace train --config host/configs/peg_cnn_fast_shifted_selected_tuned.yaml --seed S --out DIR
 #   tests/badmm/experiments/run_table7.sh build/host/bin host/configs/peg_cnn_fast_shifted_selected_tuned.yaml DIR OUT
 policy: cnn
@@ -70,7 +73,7 @@ cnn:
   network_selection: best_training_runs   # the network of the best noiseless vertex runs
   int8_head_bits: 16             # int16 concat and FC2 output in the int8 blob
   calibration_samples: 200       # observations for the int8 post-training quantisation
-  int8_tuning: {steps: 100, learning_rate: 1.0e-5, batch_size: 64, check_every: 50}  # quantisation-aware, int8 blob only
+  int8_tuning: {steps: 100, learning_rate: 1.0e-5, batch_size: 64, check_every: 50, selection: training_runs}  # int8 blob only
 badmm:                           # public GPS algorithm_badmm defaults unless noted
   inner_iterations: 1            # public default 4; 1 keeps an iteration at one policy step
   policy_dual_rate: 0.1          # step of the mean-action multipliers λ_t
