@@ -723,14 +723,15 @@ std::vector<uint8_t> int8_policy_blob(const cnn::CnnInt8Model& model, const cnn:
   return {};
 }
 
-// Runs an int8 blob noiselessly where cnn.int8_tuning.selection: training_runs judges it.
+// Runs an int8 blob noiselessly where cnn.int8_tuning.selection: training_runs judges it (empty
+// with smallest_gap; quantise_network then exports the smallest gap's weights).
 using Int8BlobRuns = std::function<NoiselessRuns(const std::vector<uint8_t>& blob)>;
 
 Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFloatWeights& weights,
                                   const cnn::ObservationNormalisation& normalisation, const cnn::PolicyTrainingSet& set,
                                   const std::vector<gps::LinearGaussianPolicy>& controllers,
                                   const cnn::CnnArchitecture& arch, int T, const DeploymentInfo& info,
-                                  const Int8BlobRuns& runs_of = {}) {
+                                  const Int8BlobRuns& runs_of) {
   Int8Quantisation q;
   if (set.count == 0) {
     q.error = "no samples to calibrate the int8 model on";

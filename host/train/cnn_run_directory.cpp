@@ -55,12 +55,17 @@ void CnnRunDirectory::record_iteration(const CnnIterationStats& s, const std::ve
   record_estimates(s);
 }
 
-void CnnRunDirectory::record_network(int iteration, const std::vector<uint8_t>& float_blob,
-                                     const std::vector<uint8_t>& int8_blob) {
+std::string CnnRunDirectory::networks_dir() const {
   const std::string networks = dir_ + "/networks";
   std::error_code ec;
   std::filesystem::create_directories(networks, ec);
   if (ec) throw std::runtime_error(networks + ": cannot create: " + ec.message());
+  return networks;
+}
+
+void CnnRunDirectory::record_network(int iteration, const std::vector<uint8_t>& float_blob,
+                                     const std::vector<uint8_t>& int8_blob) {
+  const std::string networks = networks_dir();
   char name[64];
   std::snprintf(name, sizeof name, "/iteration_%02d", iteration);
   write_blob_file_atomic(networks + name + ".blob", float_blob);
@@ -68,10 +73,7 @@ void CnnRunDirectory::record_network(int iteration, const std::vector<uint8_t>& 
 }
 
 void CnnRunDirectory::record_int8_tuning_candidate(size_t step, const std::vector<uint8_t>& int8_blob) {
-  const std::string networks = dir_ + "/networks";
-  std::error_code ec;
-  std::filesystem::create_directories(networks, ec);
-  if (ec) throw std::runtime_error(networks + ": cannot create: " + ec.message());
+  const std::string networks = networks_dir();
   char name[64];
   std::snprintf(name, sizeof name, "/int8_tuning_step_%04zu.blob", step);
   write_blob_file_atomic(networks + name, int8_blob);

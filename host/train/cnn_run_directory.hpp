@@ -47,6 +47,7 @@ class CnnRunDirectory {
 
  private:
   void record_estimates(const CnnIterationStats& stats);  // estimates.csv, when the stats have them
+  std::string networks_dir() const;                       // dir/networks, created if absent
 
   std::string dir_;
   std::string blob_path_;
