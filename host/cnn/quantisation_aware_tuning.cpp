@@ -281,7 +281,7 @@ TuningStatus tune_for_quantisation(const CnnFloatWeights& deployable, const CnnI
       if (gap < r.final_mean_squared_gap) {
         r.final_mean_squared_gap = gap;
         r.best_step = step;
-        best = net.weights(deployable);
+        best = checkpoints != nullptr ? checked.back().weights : net.weights(deployable);
       }
     }
   }

@@ -793,7 +793,7 @@ Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFl
                                              q.calibration_joints.data(), want, &models[i], &q.error, on_grids)) {
           return q;
         }
-        const std::vector<uint8_t> blob = int8_policy_blob(models[i], normalisation, controllers, T, info, &q.error);
+        std::vector<uint8_t> blob = int8_policy_blob(models[i], normalisation, controllers, T, info, &q.error);
         if (blob.empty()) return q;
         const NoiselessRuns runs = runs_of(blob);
         Int8TuningCandidate record;
@@ -802,7 +802,7 @@ Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFl
         record.placed = runs.successes;
         record.runs = static_cast<int>(runs.placed.size());
         record.mean_distance_cm = mean_of(runs.distance_cm);
-        record.blob = blob;
+        record.blob = std::move(blob);
         q.tuning_candidates.push_back(std::move(record));
       }
       const size_t best = best_int8_tuning_candidate(q.tuning_candidates);

@@ -40,17 +40,29 @@ TuningCase tuning_case(const CnnArchitecture& a, size_t count, uint64_t seed, ui
   return c;
 }
 
-// tune_for_quantisation on the case's own network, model and observations.
+QuantisationAwareTuningConfig tuning_config(size_t steps, size_t check_every, double learning_rate) {
+  QuantisationAwareTuningConfig config;
+  config.steps = steps;
+  config.check_every = check_every;
+  config.learning_rate = learning_rate;
+  config.batch_size = 16;
+  return config;
+}
+
+// tune_for_quantisation on the case's own network, model and observations; `checkpoints` only
+// where asked for.
 struct TunedCase {
   TuningStatus status = TuningStatus::kOk;
   CnnFloatWeights weights;
   QuantisationAwareTuningReport report;
   std::string error;
+  std::vector<TuningCheckpoint> checkpoints;
 };
-TunedCase tune_case(const TuningCase& c, const QuantisationAwareTuningConfig& config) {
+TunedCase tune_case(const TuningCase& c, const QuantisationAwareTuningConfig& config, bool keep_checkpoints = false) {
   TunedCase t;
   t.status = tune_for_quantisation(c.weights, c.model, c.batch.normalisation, c.batch.images.data(),
-                                   c.batch.joints.data(), c.count, config, &t.weights, &t.report, &t.error);
+                                   c.batch.joints.data(), c.count, config, &t.weights, &t.report, &t.error,
+                                   keep_checkpoints ? &t.checkpoints : nullptr);
   return t;
 }
 
@@ -62,12 +74,7 @@ Int8ActionError int8_error_of(const TuningCase& c, const CnnInt8Model& model) {
 // Tunes, re-quantises the tuned weights on the grids they were tuned on, and returns the int8 action
 // error of the result against the untuned float network.
 Int8ActionError tuned_int8_error(const TuningCase& c, size_t steps, QuantisationAwareTuningReport* report) {
-  QuantisationAwareTuningConfig config;
-  config.steps = steps;
-  config.learning_rate = 3e-5;
-  config.batch_size = 16;
-  config.check_every = 25;
-  const TunedCase t = tune_case(c, config);
+  const TunedCase t = tune_case(c, tuning_config(steps, 25, 3e-5));
   EXPECT_EQ(t.status, TuningStatus::kOk) << t.error;
   *report = t.report;
   const CnnFloatWeights& tuned = t.weights;
@@ -105,12 +112,7 @@ void expect_tuning_lowers_error(const CnnArchitecture& a, uint64_t seed, uint32_
 // the set than what went in, in the rounded network that is minimised.
 TEST(QuantisationAwareTuning, ReturnsTheBestCheckedWeightsNeverWorseThanTheUntuned) {
   const TuningCase c = tuning_case(soft_argmax_architecture(16, false, 0), 48, 71, 16);
-  QuantisationAwareTuningConfig config;
-  config.steps = 120;
-  config.check_every = 40;
-  config.learning_rate = 1e-4;
-  config.batch_size = 16;
-  const TunedCase t = tune_case(c, config);
+  const TunedCase t = tune_case(c, tuning_config(120, 40, 1e-4));
   ASSERT_EQ(t.status, TuningStatus::kOk) << t.error;
   const CnnFloatWeights& tuned = t.weights;
   const QuantisationAwareTuningReport& report = t.report;
@@ -132,21 +134,14 @@ TEST(QuantisationAwareTuning, ReturnsTheBestCheckedWeightsNeverWorseThanTheUntun
 // checkpoints changes nothing else.
 TEST(QuantisationAwareTuning, ReportsEveryCheckedSetOfWeights) {
   const TuningCase c = tuning_case(soft_argmax_architecture(16, false, 0), 48, 77, 8);
-  QuantisationAwareTuningConfig config;
-  config.steps = 70;
-  config.check_every = 30;
-  config.learning_rate = 3e-5;
-  config.batch_size = 16;
+  const QuantisationAwareTuningConfig config = tuning_config(70, 30, 3e-5);
   const TunedCase plain = tune_case(c, config);
   ASSERT_EQ(plain.status, TuningStatus::kOk) << plain.error;
-  CnnFloatWeights tuned;
-  QuantisationAwareTuningReport report;
-  std::string error;
-  std::vector<TuningCheckpoint> checkpoints;
-  ASSERT_EQ(tune_for_quantisation(c.weights, c.model, c.batch.normalisation, c.batch.images.data(),
-                                  c.batch.joints.data(), c.count, config, &tuned, &report, &error, &checkpoints),
-            TuningStatus::kOk)
-      << error;
+  const TunedCase kept = tune_case(c, config, true);
+  ASSERT_EQ(kept.status, TuningStatus::kOk) << kept.error;
+  const CnnFloatWeights& tuned = kept.weights;
+  const QuantisationAwareTuningReport& report = kept.report;
+  const std::vector<TuningCheckpoint>& checkpoints = kept.checkpoints;
   ASSERT_EQ(checkpoints.size(), 4u);
   const size_t steps[] = {0, 30, 60, 70};
   for (size_t i = 0; i < checkpoints.size(); ++i) EXPECT_EQ(checkpoints[i].step, steps[i]);
