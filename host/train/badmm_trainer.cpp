@@ -34,6 +34,7 @@
 #include "train/policy_jacobian_linearisation.hpp"
 #include "train/shifted_states.hpp"
 #include "train/target_position_images.hpp"
+#include "train/training_runs_record.hpp"
 
 namespace gpsplace::host {
 
@@ -194,52 +195,6 @@ std::vector<Eigen::MatrixXd> network_means(const cnn::CnnPolicyNet& net, const C
     out.push_back(a);
   }
   return out;
-}
-
-// A network's noiseless episodes, one per training condition or selection target.
-struct NoiselessRuns {
-  std::vector<double> distance_cm;  // final placement error per episode
-  std::vector<bool> placed;         // the task's constraint met, per episode
-  int successes = 0;
-};
-
-// One network's noiseless runs that cnn.network_selection judges it by: the float network's at
-// the training conditions, its int8 form's there with best_float_and_int8_runs, and both at the
-// cnn.selection_targets (empty where not run).
-struct TrainingRunsRecord {
-  NoiselessRuns float_vertices, int8_vertices, float_targets, int8_targets;
-  int successes = 0;                   // over every run of the record
-  double mean_distance_cm = INFINITY;  // over every run of the record
-};
-
-double mean_of(const std::vector<double>& v) {
-  double sum = 0.0;
-  for (double d : v) sum += d;
-  return v.empty() ? NAN : sum / static_cast<double>(v.size());
-}
-
-// More objects placed, then nearer on average. A non-finite mean is never better.
-bool better_training_runs(const TrainingRunsRecord& a, const TrainingRunsRecord& b) {
-  if (a.successes != b.successes) return a.successes > b.successes;
-  return a.mean_distance_cm < b.mean_distance_cm;
-}
-
-TrainingRunsRecord training_runs_record(NoiselessRuns float_vertices, NoiselessRuns int8_vertices,
-                                        NoiselessRuns float_targets, NoiselessRuns int8_targets) {
-  TrainingRunsRecord r;
-  r.float_vertices = std::move(float_vertices);
-  r.int8_vertices = std::move(int8_vertices);
-  r.float_targets = std::move(float_targets);
-  r.int8_targets = std::move(int8_targets);
-  double sum = 0.0;
-  size_t runs = 0;
-  for (const NoiselessRuns* g : {&r.float_vertices, &r.int8_vertices, &r.float_targets, &r.int8_targets}) {
-    r.successes += g->successes;
-    for (double d : g->distance_cm) sum += d;
-    runs += g->distance_cm.size();
-  }
-  r.mean_distance_cm = r.float_vertices.distance_cm.empty() || !std::isfinite(sum) ? INFINITY : sum / runs;
-  return r;
 }
 
 // A network the run may deploy instead of its last (cnn.network_selection: best_training_runs),
@@ -723,9 +678,15 @@ std::vector<uint8_t> int8_policy_blob(const cnn::CnnInt8Model& model, const cnn:
   return {};
 }
 
+// An int8 blob's noiseless runs at the training conditions and at the selection targets (empty
+// where there are none).
+struct Int8BlobRecord {
+  NoiselessRuns at_conditions, at_targets;
+};
+
 // Runs an int8 blob noiselessly where cnn.int8_tuning.selection: training_runs judges it (empty
 // with smallest_gap; quantise_network then exports the smallest gap's weights).
-using Int8BlobRuns = std::function<NoiselessRuns(const std::vector<uint8_t>& blob)>;
+using Int8BlobRuns = std::function<Int8BlobRecord(const std::vector<uint8_t>& blob)>;
 
 Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFloatWeights& weights,
                                   const cnn::ObservationNormalisation& normalisation, const cnn::PolicyTrainingSet& set,
@@ -795,17 +756,20 @@ Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFl
         }
         std::vector<uint8_t> blob = int8_policy_blob(models[i], normalisation, controllers, T, info, &q.error);
         if (blob.empty()) return q;
-        const NoiselessRuns runs = runs_of(blob);
+        const Int8BlobRecord runs = runs_of(blob);
+        std::vector<double> distance_cm = runs.at_conditions.distance_cm;
+        distance_cm.insert(distance_cm.end(), runs.at_targets.distance_cm.begin(), runs.at_targets.distance_cm.end());
         Int8TuningCandidate record;
         record.step = c.step;
         record.rms_gap_rad = std::sqrt(c.mean_squared_gap);
-        record.placed = runs.successes;
-        record.runs = static_cast<int>(runs.placed.size());
-        record.mean_distance_cm = mean_of(runs.distance_cm);
+        record.placed = runs.at_conditions.successes + runs.at_targets.successes;
+        record.placed_at_conditions = runs.at_conditions.successes;
+        record.runs = static_cast<int>(distance_cm.size());
+        record.mean_distance_cm = mean_of(distance_cm);
         record.blob = std::move(blob);
         q.tuning_candidates.push_back(std::move(record));
       }
-      const size_t best = best_int8_tuning_candidate(q.tuning_candidates);
+      const size_t best = best_int8_tuning_candidate(q.tuning_candidates, config.cnn.selection_vertices_first);
       q.model = std::move(models[best]);
       q.tuning.best_step = checkpoints[best].step;
       q.tuning.final_mean_squared_gap = checkpoints[best].mean_squared_gap;
@@ -1053,13 +1017,9 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   Int8BlobRuns int8_runs_of;
   if (config.cnn.int8_tuning_steps > 0 && config.cnn.int8_tuning_by_training_runs) {
     int8_runs_of = [&](const std::vector<uint8_t>& blob) {
-      NoiselessRuns runs = noiseless_runs(blob, base.iterations, nullptr);
-      if (!selection_targets.empty()) {
-        const NoiselessRuns at_targets = noiseless_runs(blob, base.iterations, &selection_targets);
-        runs.distance_cm.insert(runs.distance_cm.end(), at_targets.distance_cm.begin(), at_targets.distance_cm.end());
-        runs.placed.insert(runs.placed.end(), at_targets.placed.begin(), at_targets.placed.end());
-        runs.successes += at_targets.successes;
-      }
+      Int8BlobRecord runs;
+      runs.at_conditions = noiseless_runs(blob, base.iterations, nullptr);
+      if (!selection_targets.empty()) runs.at_targets = noiseless_runs(blob, base.iterations, &selection_targets);
       return runs;
     };
   }
@@ -1148,7 +1108,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
         outcomes[m].stats.cnn_int8_success = record.int8_vertices.placed[m];
       }
       round_record = record;
-      if (best.iteration < 0 || better_training_runs(record, best.record)) {
+      if (best.iteration < 0 || better_training_runs(record, best.record, config.cnn.selection_vertices_first)) {
         best.iteration = itr - 1;
         best.record = std::move(record);
         best.blob = blob_bytes;
@@ -1368,7 +1328,7 @@ CnnTrainResult train_cnn_badmm(const CnnTrainConfig& config, const CnnTrainCallb
   // error the last good blob stands.
   result.selected_iteration = static_cast<int>(result.history.size()) - 1;
   const bool deploy_earlier = select_best && result.error.empty() && best.iteration >= 0 &&
-                              better_training_runs(best.record, final_runs);
+                              better_training_runs(best.record, final_runs, config.cnn.selection_vertices_first);
   const TrainingRunsRecord& deployed_record = deploy_earlier ? best.record : final_runs;
   if (deploy_earlier) {
     result.blob = best.blob;

@@ -168,6 +168,7 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
       candidates.push_back({{"step", c.step},
                             {"rms_gap_rad", c.rms_gap_rad},
                             {"placed", c.placed},
+                            {"placed_at_conditions", c.placed_at_conditions},
                             {"runs", c.runs},
                             {"mean_distance_cm", c.mean_distance_cm}});
     }
@@ -187,6 +188,7 @@ void CnnRunDirectory::finish(const CnnTrainConfig& config, const CnnTrainResult&
   j["selected_cnn_successes"] = result.selected_cnn_successes;
   if (config.cnn.selection_targets > 0) {
     j["selection_targets"] = result.selection_targets;
+    j["selection_rank"] = config.cnn.selection_vertices_first ? "vertices_first" : "pooled";
     j["selected_target_distance_cm"] = result.selected_target_distance_cm;
     j["selected_target_successes"] = result.selected_target_successes;
     if (config.cnn.network_selection == NetworkSelection::kBestFloatAndInt8Runs) {

@@ -235,6 +235,14 @@ CnnTrainConfig load_cnn_train_config(const std::string& path) {
     }
     c.cnn.selection_targets = cnn.integer("selection_targets", c.cnn.selection_targets, 0, 1000);
   }
+  if (cnn.has("selection_rank")) {
+    if (c.cnn.selection_targets <= 0) cnn.fail("selection_rank", "absent unless selection_targets > 0");
+    const std::string rank = cnn.text("selection_rank", "pooled");
+    if (rank != "pooled" && rank != "vertices_first") {
+      cnn.fail("selection_rank", "pooled or vertices_first, got '" + rank + "'");
+    }
+    c.cnn.selection_vertices_first = rank == "vertices_first";
+  }
   if (cnn.has("weight_average_networks")) {
     if (c.cnn.network_selection != NetworkSelection::kWeightAverage) {
       cnn.fail("weight_average_networks", "absent unless network_selection: weight_average");

@@ -41,6 +41,7 @@
 //            weight_average,
 //            NetworkSelection), weight_average_networks (K >= 2 with weight_average only),
 //            selection_targets (N >= 0 with best_training_runs | best_float_and_int8_runs only),
+//            selection_rank (pooled | vertices_first, with selection_targets > 0 only),
 //            pose_regression {images_per_iteration, weight, margin, pool, holdout, object_offset,
 //            arm_follows_target}
 //            (PoseRegressionSettings; images_per_iteration 0 = off, the paper).
@@ -270,6 +271,14 @@ struct CnnTrainingSettings {
   // nothing of the square's interior, where Table VII tests; these targets are not its test
   // points (run_table7.sh draws those otherwise) but lie where they lie. Beyond the paper.
   int selection_targets = 0;
+  // How a record with selection targets ranks (cnn.selection_rank), for the network selection
+  // and for int8_tuning's training_runs choice alike. pooled (false, the default): every run
+  // counts the same, the vertex and target placements added. vertices_first (true): the
+  // placements at the training conditions first, then those at the selection targets, then the
+  // mean distance over all runs. Why: pooled gives up a training vertex, which Table VII tests
+  // as well, for any interior target; vertices_first uses the targets only among networks equal
+  // at the vertices. Beyond the paper.
+  bool selection_vertices_first = false;
 };
 
 // What the trajectory step's KL bound is measured against.

@@ -28,6 +28,7 @@
 #include "train/cnn_run_directory.hpp"
 #include "train/cnn_train_config.hpp"
 #include "train/policy_step_dump.hpp"
+#include "train/training_runs_record.hpp"
 #include "sim/plant.hpp"
 
 namespace gpsplace::host {
@@ -456,6 +457,14 @@ TEST(CnnTraining, BestFloatAndInt8RunsWithSelectionTargetsCountEveryRunOfTheNetw
   const std::string dir = unique_temp("gpsplace_cnn_select_int8");
   expect_config_error_naming(tiny_config_with_cnn_key(dir, "t.yaml", "  selection_targets: 3"),
                              "cnn.selection_targets");  // without a best_* selection
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "r.yaml",
+                                                      "  network_selection: best_training_runs\n"
+                                                      "  selection_rank: vertices_first"),
+                             "cnn.selection_rank");  // without selection targets
+  expect_config_error_naming(tiny_config_with_cnn_key(dir, "v.yaml",
+                                                      "  network_selection: best_training_runs\n"
+                                                      "  selection_targets: 3\n  selection_rank: nearest"),
+                             "cnn.selection_rank");
   auto tiny_with = [&](const std::string& lines) {
     CnnTrainConfig c = load_cnn_train_config(tiny_config_with_cnn_key(dir, "c.yaml", lines));
     c.base.iterations = 4;
@@ -465,6 +474,7 @@ TEST(CnnTraining, BestFloatAndInt8RunsWithSelectionTargetsCountEveryRunOfTheNetw
   const CnnTrainConfig config = tiny_with("  network_selection: best_float_and_int8_runs\n  selection_targets: 3");
   ASSERT_EQ(config.cnn.network_selection, NetworkSelection::kBestFloatAndInt8Runs);
   ASSERT_EQ(config.cnn.selection_targets, 3);
+  ASSERT_FALSE(config.cnn.selection_vertices_first);
   std::vector<std::vector<uint8_t>> float_blobs, int8_blobs;
   CnnTrainCallbacks callbacks;
   callbacks.on_network = [&](int, const std::vector<uint8_t>& f, const std::vector<uint8_t>& q) {
@@ -473,6 +483,11 @@ TEST(CnnTraining, BestFloatAndInt8RunsWithSelectionTargetsCountEveryRunOfTheNetw
   };
   const CnnTrainResult result = train_cnn_badmm(config, callbacks);
   const CnnTrainResult float_only = train_cnn_badmm(tiny_with("  network_selection: best_training_runs"), {});
+  const CnnTrainConfig ranked_config = tiny_with(
+      "  network_selection: best_float_and_int8_runs\n  selection_targets: 3\n  selection_rank: vertices_first");
+  ASSERT_TRUE(ranked_config.cnn.selection_vertices_first);
+  const CnnTrainResult vertices_first = train_cnn_badmm(ranked_config, {});
+  ASSERT_TRUE(vertices_first.error.empty()) << vertices_first.error;
   ASSERT_TRUE(result.error.empty()) << result.error;
   ASSERT_TRUE(float_only.error.empty()) << float_only.error;
   ASSERT_EQ(result.history.size(), 4u);
@@ -527,7 +542,7 @@ TEST(CnnTraining, BestFloatAndInt8RunsWithSelectionTargetsCountEveryRunOfTheNetw
     return evaluate_cnn(loaded.view, config.base.plant, config.base.task, options).runs;
   };
   struct Record {
-    int successes = 0;
+    int successes = 0, vertex_successes = 0;
     double mean_cm = 0.0;
     std::vector<double> int8_vertices_cm, float_targets_cm;
   };
@@ -540,6 +555,7 @@ TEST(CnnTraining, BestFloatAndInt8RunsWithSelectionTargetsCountEveryRunOfTheNetw
       const bool int8 = group % 2 == 1, at_targets = group >= 2;
       for (const EvalRun& run : runs_of(int8 ? int8_blobs[k] : float_blobs[k], at_targets)) {
         r.successes += run.success ? 1 : 0;
+        if (!at_targets) r.vertex_successes += run.success ? 1 : 0;
         r.mean_cm += run.placement_error_cm;
         ++runs;
         if (int8 && !at_targets) r.int8_vertices_cm.push_back(run.placement_error_cm);
@@ -583,6 +599,70 @@ TEST(CnnTraining, BestFloatAndInt8RunsWithSelectionTargetsCountEveryRunOfTheNetw
   for (size_t t = 0; t < 3; ++t)
     EXPECT_NEAR(result.selected_target_distance_cm[t], records[static_cast<size_t>(expected)].float_targets_cm[t], 1e-9);
   EXPECT_EQ(result.selected_target_int8_distance_cm.size(), 3u);
+
+  // cnn.selection_rank: vertices_first — the same runs (the same history to the bit), ranked by
+  // their placements at the vertices first, then over all, then by the mean distance.
+  ASSERT_EQ(vertices_first.history.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(vertices_first.history[k].policy_loss_last, result.history[k].policy_loss_last) << k;
+    EXPECT_EQ(vertices_first.history[k].selection_record_placed, result.history[k].selection_record_placed) << k;
+  }
+  auto better_at_vertices = [&](const Record& a, const Record& b) {
+    return a.vertex_successes != b.vertex_successes ? a.vertex_successes > b.vertex_successes : better(a, b);
+  };
+  int ranked = 0;
+  for (int k = 1; k < 3; ++k)
+    if (better_at_vertices(records[k], records[ranked])) ranked = k;
+  if (!better_at_vertices(records[ranked], records[3])) ranked = 3;
+  EXPECT_EQ(vertices_first.selected_iteration, ranked);
+  EXPECT_TRUE(vertices_first.blob == float_blobs[static_cast<size_t>(ranked)]);
+  const int most_at_vertices =
+      std::max_element(records.begin(), records.end(), [](const Record& a, const Record& b) {
+        return a.vertex_successes < b.vertex_successes;
+      })->vertex_successes;
+  EXPECT_EQ(records[static_cast<size_t>(ranked)].vertex_successes, most_at_vertices);
+}
+
+// cnn.network_selection's rank of two networks' records: the placements over every run, then
+// the mean distance; with cnn.selection_rank: vertices_first the placements at the training
+// conditions (float and int8) first.
+TEST(TrainingRunsRecord, PlacementsThenDistanceAndWithVerticesFirstTheVerticesBeforeTheTargets) {
+  auto runs = [](std::vector<double> cm, std::vector<bool> placed) {
+    NoiselessRuns r;
+    r.distance_cm = std::move(cm);
+    r.placed = std::move(placed);
+    for (bool p : r.placed) r.successes += p ? 1 : 0;
+    return r;
+  };
+  // a: all four vertices, one of two targets; b: three vertices, both targets.
+  const TrainingRunsRecord a = training_runs_record(runs({0.5, 0.6, 0.7, 0.8}, {true, true, true, true}), {},
+                                                    runs({0.6, 9.0}, {true, false}), {});
+  const TrainingRunsRecord b = training_runs_record(runs({0.5, 0.6, 0.7, 3.0}, {true, true, true, false}), {},
+                                                    runs({0.6, 0.7}, {true, true}), {});
+  EXPECT_EQ(a.successes, 5);
+  EXPECT_EQ(a.vertex_successes, 4);
+  EXPECT_EQ(b.successes, 5);
+  EXPECT_EQ(b.vertex_successes, 3);
+  EXPECT_NEAR(a.mean_distance_cm, (0.5 + 0.6 + 0.7 + 0.8 + 0.6 + 9.0) / 6.0, 1e-12);
+  // Pooled: five each, b nearer on average.
+  EXPECT_TRUE(better_training_runs(b, a, false));
+  EXPECT_FALSE(better_training_runs(a, b, false));
+  // Vertices first: a's fourth vertex outranks b's second target.
+  EXPECT_TRUE(better_training_runs(a, b, true));
+  EXPECT_FALSE(better_training_runs(b, a, true));
+  // Equal at the vertices, the targets decide, then the distance.
+  const TrainingRunsRecord c = training_runs_record(runs({0.5, 0.6, 0.7, 0.8}, {true, true, true, true}), {},
+                                                    runs({0.6, 0.7}, {true, true}), {});
+  EXPECT_TRUE(better_training_runs(c, a, true));
+  EXPECT_FALSE(better_training_runs(c, c, true));
+  // int8 vertex runs count as vertices; a record without float vertex runs is never better.
+  const TrainingRunsRecord d = training_runs_record(runs({0.5, 0.6, 0.7, 0.8}, {true, true, true, true}),
+                                                    runs({0.5, 0.6, 0.7, 0.8}, {true, true, true, true}), {}, {});
+  EXPECT_EQ(d.vertex_successes, 8);
+  EXPECT_TRUE(better_training_runs(d, c, true));
+  const TrainingRunsRecord none = training_runs_record({}, {}, runs({0.1}, {true}), {});
+  EXPECT_TRUE(std::isinf(none.mean_distance_cm));
+  EXPECT_FALSE(better_training_runs(none, training_runs_record(runs({0.1}, {true}), {}, {}, {}), true));
 }
 
 // cnn.int8_tuning.selection: training_runs chooses among the checked sets of weights by their
@@ -601,6 +681,17 @@ TEST(Int8TuningChoice, MostPlacementsThenTheSmallerGapThenTheEarlierStep) {
   EXPECT_EQ(best_int8_tuning_candidate({candidate(0, 0.003, 4), candidate(50, 0.002, 3), candidate(100, 0.001, 3)}), 0u);
   EXPECT_EQ(best_int8_tuning_candidate({candidate(0, 0.003, 2), candidate(50, 0.002, 2), candidate(100, 0.002, 2)}), 1u);
   EXPECT_EQ(best_int8_tuning_candidate({candidate(0, 0.003, 0), candidate(50, 0.004, 1)}), 1u);
+  // cnn.selection_rank: vertices_first — the placements at the training conditions first.
+  auto with_vertices = [&](size_t step, double gap, int placed, int at_conditions) {
+    Int8TuningCandidate c = candidate(step, gap, placed);
+    c.placed_at_conditions = at_conditions;
+    return c;
+  };
+  const std::vector<Int8TuningCandidate> split = {with_vertices(0, 0.003, 5, 2), with_vertices(50, 0.002, 4, 3),
+                                                  with_vertices(100, 0.001, 4, 3)};
+  EXPECT_EQ(best_int8_tuning_candidate(split), 0u);
+  EXPECT_EQ(best_int8_tuning_candidate(split, true), 2u);
+  EXPECT_EQ(best_int8_tuning_candidate({with_vertices(0, 0.003, 4, 3), with_vertices(50, 0.002, 3, 3)}, true), 0u);
 }
 
 // cnn.int8_tuning.selection: training_runs — every checked set of the tuning's weights (the
@@ -655,17 +746,19 @@ TEST(CnnTraining, Int8TuningByTrainingRunsExportsTheCheckedWeightsThatPlacedMost
   CnnEvalOptions at_vertices, at_targets;
   at_vertices.conditions = {0, 1, 2, 3};
   for (const auto& t : result.selection_targets) at_targets.targets.emplace_back(t[0], t[1], t[2]);
-  int placed = 0, runs = 0;
+  int placed = 0, placed_at_vertices = 0, runs = 0;
   double sum_cm = 0.0;
   for (const CnnEvalOptions* options : {&at_vertices, &at_targets}) {
     for (const EvalRun& run : evaluate_cnn(loaded.view, config.base.plant, config.base.task, *options).runs) {
       placed += run.success ? 1 : 0;
+      if (options == &at_vertices) placed_at_vertices += run.success ? 1 : 0;
       sum_cm += run.placement_error_cm;
       ++runs;
     }
   }
   ASSERT_EQ(runs, 6);
   EXPECT_EQ(placed, chosen.placed);
+  EXPECT_EQ(placed_at_vertices, chosen.placed_at_conditions);
   EXPECT_NEAR(sum_cm / runs, chosen.mean_distance_cm, 1e-9);
   EXPECT_TRUE(chosen.blob == result.blob_int8);
 
