@@ -1697,7 +1697,8 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
                            "peg_cnn_fast_perturbed", "peg_cnn_fast_enlarged", "peg_cnn_fast_softargmax",
                            "peg_cnn_fast_target_relative", "peg_cnn_fast_target_relative_features",
                            "peg_cnn_fast_mirror", "peg_cnn_fast_approach_phase_label_runs",
-                           "peg_cnn_fast_shifted", "peg_cnn_fast_shifted_selected"}) {
+                           "peg_cnn_fast_shifted", "peg_cnn_fast_shifted_selected",
+                           "peg_cnn_fast_shifted_selected_tuned"}) {
     const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
     ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
   }
@@ -1832,6 +1833,23 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(selected.sampling.epsilon, shifted.sampling.epsilon);
   EXPECT_EQ(selected.base.cost.approach_steps, shifted.base.cost.approach_steps);
   EXPECT_EQ(selected.base.iterations, shifted.base.iterations);
+  // The selected config with quantisation-aware tuning of the int8 network, the checked weights
+  // chosen by their int8 vertex runs; the training is the same.
+  const CnnTrainConfig tuned =
+      load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_shifted_selected_tuned.yaml");
+  EXPECT_EQ(tuned.cnn.int8_tuning_steps, 100);
+  EXPECT_EQ(tuned.cnn.int8_tuning_check_every, 50);
+  EXPECT_TRUE(tuned.cnn.int8_tuning_by_training_runs);
+  EXPECT_EQ(selected.cnn.int8_tuning_steps, 0);
+  EXPECT_EQ(tuned.cnn.network_selection, selected.cnn.network_selection);
+  EXPECT_EQ(tuned.cnn.selection_targets, 0);
+  EXPECT_FALSE(tuned.cnn.selection_vertices_first);
+  EXPECT_EQ(tuned.cnn.int8_head_bits, selected.cnn.int8_head_bits);
+  EXPECT_EQ(tuned.cnn.shifted_states.per_episode, selected.cnn.shifted_states.per_episode);
+  EXPECT_EQ(tuned.cnn.architecture.fc2_outputs, selected.cnn.architecture.fc2_outputs);
+  EXPECT_EQ(tuned.cnn.train_steps, selected.cnn.train_steps);
+  EXPECT_EQ(tuned.sampling.label_runs, selected.sampling.label_runs);
+  EXPECT_EQ(tuned.base.iterations, selected.base.iterations);
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
