@@ -756,16 +756,17 @@ Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFl
         }
         std::vector<uint8_t> blob = int8_policy_blob(models[i], normalisation, controllers, T, info, &q.error);
         if (blob.empty()) return q;
-        const Int8BlobRecord runs = runs_of(blob);
-        std::vector<double> distance_cm = runs.at_conditions.distance_cm;
-        distance_cm.insert(distance_cm.end(), runs.at_targets.distance_cm.begin(), runs.at_targets.distance_cm.end());
+        Int8BlobRecord runs = runs_of(blob);
+        const size_t run_count = runs.at_conditions.placed.size() + runs.at_targets.placed.size();
+        const TrainingRunsRecord counted = training_runs_record(std::move(runs.at_conditions), {},
+                                                                std::move(runs.at_targets), {});
         Int8TuningCandidate record;
         record.step = c.step;
         record.rms_gap_rad = std::sqrt(c.mean_squared_gap);
-        record.placed = runs.at_conditions.successes + runs.at_targets.successes;
-        record.placed_at_conditions = runs.at_conditions.successes;
-        record.runs = static_cast<int>(distance_cm.size());
-        record.mean_distance_cm = mean_of(distance_cm);
+        record.placed = counted.successes;
+        record.placed_at_conditions = counted.vertex_successes;
+        record.runs = static_cast<int>(run_count);
+        record.mean_distance_cm = counted.mean_distance_cm;
         record.blob = std::move(blob);
         q.tuning_candidates.push_back(std::move(record));
       }
