@@ -1698,7 +1698,7 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
                            "peg_cnn_fast_target_relative", "peg_cnn_fast_target_relative_features",
                            "peg_cnn_fast_mirror", "peg_cnn_fast_approach_phase_label_runs",
                            "peg_cnn_fast_shifted", "peg_cnn_fast_shifted_selected",
-                           "peg_cnn_fast_shifted_selected_tuned"}) {
+                           "peg_cnn_fast_shifted_selected_tuned", "peg_cnn_fast_shifted_targets_decayed"}) {
     const std::string path = std::string(GPSPLACE_SOURCE_DIR "/host/configs/") + name + ".yaml";
     ASSERT_NO_THROW(load_cnn_train_config(path)) << path;
   }
@@ -1850,6 +1850,25 @@ TEST(CnnTrainConfig, ShippedCnnConfigsLoad) {
   EXPECT_EQ(tuned.cnn.train_steps, selected.cnn.train_steps);
   EXPECT_EQ(tuned.sampling.label_runs, selected.sampling.label_runs);
   EXPECT_EQ(tuned.base.iterations, selected.base.iterations);
+  // The tuned config with eight selection targets ranked after the vertices and Adam's step size
+  // decayed over each policy step; nothing else differs.
+  const CnnTrainConfig decayed =
+      load_cnn_train_config(GPSPLACE_SOURCE_DIR "/host/configs/peg_cnn_fast_shifted_targets_decayed.yaml");
+  EXPECT_EQ(decayed.cnn.selection_targets, 8);
+  EXPECT_TRUE(decayed.cnn.selection_vertices_first);
+  EXPECT_EQ(decayed.cnn.final_learning_rate, 1.0e-4);
+  EXPECT_EQ(tuned.cnn.final_learning_rate, -1.0);  // a constant step
+  EXPECT_EQ(decayed.cnn.learning_rate, tuned.cnn.learning_rate);
+  EXPECT_EQ(decayed.cnn.network_selection, tuned.cnn.network_selection);
+  EXPECT_EQ(decayed.cnn.int8_tuning_steps, tuned.cnn.int8_tuning_steps);
+  EXPECT_EQ(decayed.cnn.int8_tuning_by_training_runs, tuned.cnn.int8_tuning_by_training_runs);
+  EXPECT_EQ(decayed.cnn.int8_head_bits, tuned.cnn.int8_head_bits);
+  EXPECT_EQ(decayed.cnn.shifted_states.per_episode, tuned.cnn.shifted_states.per_episode);
+  EXPECT_EQ(decayed.cnn.architecture.fc2_outputs, tuned.cnn.architecture.fc2_outputs);
+  EXPECT_EQ(decayed.cnn.train_steps, tuned.cnn.train_steps);
+  EXPECT_EQ(decayed.sampling.label_runs, tuned.sampling.label_runs);
+  EXPECT_EQ(decayed.sampling.epsilon, tuned.sampling.epsilon);
+  EXPECT_EQ(decayed.base.iterations, tuned.base.iterations);
 }
 
 TEST(CnnTrainConfig, BadKeysNameTheFileAndKey) {
