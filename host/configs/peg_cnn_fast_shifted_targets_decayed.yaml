@@ -1,4 +1,4 @@
-# peg_cnn_fast_shifted_selected_tuned.yaml with two more options, beyond the paper
+# peg_cnn_fast_shifted_selected_tuned.yaml with three more options, beyond the paper
 # (tests/badmm/experiments/README.md, "The vertices before the targets"):
 #   cnn.selection_targets      8 targets drawn inside the square (none of them a test point) on
 #                              which every iteration's network also runs once without noise
@@ -10,10 +10,10 @@
 #                              to the next)
 # It uses targets between the vertices in training and in the choice, so it is not the paper's
 # Table VII protocol, though no test point is used.
-# Seeds 1-10 on an AMD EPYC with AVX-512 (2 cores, two runs at once, 16-31 min each): Table VII
-# float 190/200 train and 230/250 test runs, int8 185/200 and 230/250; seeds 1, 3, 4, 6 and 10
-# meet the goal in float and int8, seed 2 in float. (The tuned config on the same machine:
-# 180/200 and 205/250, 180/200 and 210/250.)
+# Seeds 1-10 on an AMD EPYC with AVX-512 (2 cores, two runs at once, 17-23 min each, 31 beside
+# a CI run): Table VII float 190/200 train and 230/250 test runs, int8 185/200 and 230/250;
+# seeds 1, 3, 4, 6 and 10 meet the goal in float and int8, seed 2 in float. (The tuned config on
+# the same machine: 180/200 and 205/250, 180/200 and 210/250.)
 #   gpsplace train --config host/configs/peg_cnn_fast_shifted_targets_decayed.yaml --seed S --out DIR
 #   tests/badmm/experiments/run_table7.sh build/host/bin host/configs/peg_cnn_fast_shifted_targets_decayed.yaml DIR OUT
 policy: cnn
@@ -56,7 +56,7 @@ cnn:
   softmax_gain: 1.0              # β the softmax starts from (learnt)
   fc1_outputs: 0                 # feature points and joints straight into FC2
   learning_rate: 1.0e-3          # Adam
-  final_learning_rate: 1.0e-4     # Adam step at the end of each policy step (half cosine)
+  final_learning_rate: 1.0e-4    # Adam step at the end of each policy step (half cosine)
   weight_decay: 0.005            # λ of eq. 11
   batch_size: 25
   train_steps: 3000              # Adam steps per policy step

@@ -757,7 +757,6 @@ Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFl
         std::vector<uint8_t> blob = int8_policy_blob(models[i], normalisation, controllers, T, info, &q.error);
         if (blob.empty()) return q;
         Int8BlobRecord runs = runs_of(blob);
-        const size_t run_count = runs.at_conditions.placed.size() + runs.at_targets.placed.size();
         const TrainingRunsRecord counted = training_runs_record(std::move(runs.at_conditions), {},
                                                                 std::move(runs.at_targets), {});
         Int8TuningCandidate record;
@@ -765,7 +764,7 @@ Int8Quantisation quantise_network(const CnnTrainConfig& config, const cnn::CnnFl
         record.rms_gap_rad = std::sqrt(c.mean_squared_gap);
         record.placed = counted.successes;
         record.placed_at_conditions = counted.vertex_successes;
-        record.runs = static_cast<int>(run_count);
+        record.runs = counted.runs;
         record.mean_distance_cm = counted.mean_distance_cm;
         record.blob = std::move(blob);
         q.tuning_candidates.push_back(std::move(record));

@@ -21,6 +21,7 @@ struct NoiselessRuns {
 // cnn.selection_targets (empty where not run).
 struct TrainingRunsRecord {
   NoiselessRuns float_vertices, int8_vertices, float_targets, int8_targets;
+  int runs = 0;                        // every run of the record, vertices and targets
   int successes = 0;                   // over every run of the record
   int vertex_successes = 0;            // over the float and int8 runs at the training conditions
   double mean_distance_cm = INFINITY;  // over every run of the record
@@ -50,14 +51,13 @@ inline TrainingRunsRecord training_runs_record(NoiselessRuns float_vertices, Noi
   r.float_targets = std::move(float_targets);
   r.int8_targets = std::move(int8_targets);
   double sum = 0.0;
-  size_t runs = 0;
   for (const NoiselessRuns* g : {&r.float_vertices, &r.int8_vertices, &r.float_targets, &r.int8_targets}) {
     r.successes += g->successes;
     if (g == &r.float_vertices || g == &r.int8_vertices) r.vertex_successes += g->successes;
     for (double d : g->distance_cm) sum += d;
-    runs += g->distance_cm.size();
+    r.runs += static_cast<int>(g->distance_cm.size());
   }
-  r.mean_distance_cm = r.float_vertices.distance_cm.empty() || !std::isfinite(sum) ? INFINITY : sum / runs;
+  r.mean_distance_cm = r.float_vertices.distance_cm.empty() || !std::isfinite(sum) ? INFINITY : sum / r.runs;
   return r;
 }
 
